@@ -1,0 +1,133 @@
+#pragma once
+// The virtual rig's scene (design.md §6): what is in the room, how it moves, and the true rig
+// with its deliberate imperfections. Read from YAML by loadScene(); see resources/scenes/README.md
+// for the file format.
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "rig/rig_calibration.hpp"
+
+namespace air::sim {
+
+struct Material {
+  std::string name;
+  enum class Pattern { Uniform, Checker, Image };
+  Pattern pattern = Pattern::Uniform;
+  Eigen::Vector3f albedo{0.7f, 0.7f, 0.7f};   ///< linear RGB in [0, 1]
+  Eigen::Vector3f albedo2{0.05f, 0.05f, 0.05f};  ///< second checker colour
+  float square = 0.1f;          ///< checker square size, metres (surface uv is in metres)
+  std::string image_path;       ///< Image: file, resolved relative to the scene file
+  cv::Mat image;                ///< Image: CV_32FC3 linear RGB, loaded by loadScene
+  Eigen::Vector2f image_size{1.0f, 1.0f};  ///< Image: metres covered by the whole image
+};
+
+/// Time-varying deformation of a Sheet: a travelling wave along the sheet's x, displacing it
+/// along its normal: z = amplitude * sin(2 pi (x / wavelength - frequency * t)) * envelope.
+struct SheetMotion {
+  double amplitude = 0.05;   ///< metres
+  double wavelength = 1.0;   ///< metres
+  double frequency = 0.2;    ///< Hz
+  int resolution = 64;       ///< grid vertices along each side
+};
+
+struct Shape {
+  enum class Kind { Plane, Box, Cylinder, Sphere, Mesh, Sheet };
+  Kind kind = Kind::Plane;
+  std::string name;
+  /// Object frame: Plane and Sheet lie in their z = 0 plane, centred, facing -z (towards a camera
+  /// looking along +z); Box centred; Cylinder's axis is its y, centred; Sphere centred.
+  Eigen::Isometry3d world_from_object = Eigen::Isometry3d::Identity();
+  /// Plane/Sheet: width, height; Box: full extents x y z; Cylinder: radius, height; Sphere: radius.
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();
+  std::string mesh_path;  ///< Mesh: OBJ/STL/PLY, resolved relative to the scene file
+  double mesh_scale = 1.0;
+  SheetMotion sheet;
+  std::string material;   ///< name of a Material
+};
+
+/// A person walking along a polyline on the floor, at constant speed, back and forth.
+struct Person {
+  std::string name;
+  std::vector<Eigen::Vector3d> path;  ///< world points on the floor (at least one)
+  double speed = 1.0;                 ///< m/s along the path
+  double height = 1.75;               ///< metres, floor to top of head
+  double body_radius = 0.2;
+  double head_radius = 0.1;
+  std::string material;
+};
+
+/// A printed chessboard on a rigid plate. Board frame as OpenCV's: origin at the first inner
+/// corner, x along the columns, y along the rows, z into the board (its printed face looks -z).
+struct Board {
+  std::string name;
+  int cols = 9;          ///< inner corners along x
+  int rows = 6;          ///< inner corners along y
+  double square = 0.04;  ///< metres
+  double margin = 0.03;  ///< white border around the squares, metres
+  std::vector<Eigen::Isometry3d> poses;  ///< world_from_board, one per placement
+  int active_pose = 0;   ///< -1 hides the board
+};
+
+enum class DepthModel { KinectV2, Kinect360, Ideal };
+const char* toString(DepthModel m);
+
+struct SensorConfig {
+  DepthModel model = DepthModel::KinectV2;
+  double noise_scale = 1.0;  ///< multiplies every noise figure (0 = noiseless geometry)
+  double rate_hz = 30.0;
+};
+
+struct ProjectorConfig {
+  double brightness = 1.0;  ///< irradiance of a white pixel relative to ambient 1
+  double blur_px = 0.5;     ///< focus blur, Gaussian sigma in projector pixels
+  double gamma = 2.2;       ///< projector response: linear = (value/255)^gamma
+};
+
+struct ServoConfig {
+  double quantization = 0.0017;  ///< radians per command step (0.1 deg)
+  double max_speed = 5.2;        ///< rad/s (60 deg per 0.2 s)
+  double settle_time = 0.15;     ///< seconds after reaching the target before it holds still
+};
+
+struct ObserverConfig {
+  Eigen::Vector3d eye{0.0, -0.2, -1.5};   ///< world
+  Eigen::Vector3d target{0.0, 0.0, 2.0};  ///< world
+  PinholeCamera camera = PinholeCamera::fromFov(1920, 1080, 60.0);
+};
+
+struct SceneDescription {
+  std::string name;
+  std::string file;         ///< path it was loaded from
+  std::string description;
+  double ambient = 0.3;     ///< ambient irradiance (white projector pixel adds `brightness`)
+  double color_noise = 2.0; ///< color camera noise, sigma in grey levels
+  std::vector<Material> materials;
+  std::vector<Shape> shapes;
+  std::vector<Person> people;
+  std::vector<Board> boards;
+  RigCalibration truth;     ///< the true rig, deliberately imperfect
+  SensorConfig front_sensor;
+  SensorConfig rear_sensor{DepthModel::Kinect360, 1.0, 30.0};
+  ProjectorConfig projector;
+  ServoConfig servos;
+  ObserverConfig observer;
+  double initial_pan = 0.0;   ///< commanded, radians
+  double initial_tilt = 0.0;
+
+  const Material* findMaterial(const std::string& name) const;
+};
+
+/// Loads a scene file. `name_or_path` is a path to a .yaml file or the name of a scene shipped in
+/// resources/scenes (e.g. "living_room"). Throws air::FileError naming the file and the field.
+SceneDescription loadScene(const std::string& name_or_path);
+
+/// Names of the scenes shipped in resources/scenes.
+std::vector<std::string> shippedScenes();
+
+/// The folder of shipped resources: $AIR_RESOURCE_DIR, else the installed share/air, else the
+/// source tree's resources/.
+std::string resourceDir();
+
+}  // namespace air::sim

@@ -1,0 +1,67 @@
+#pragma once
+// The virtual rig (design.md §6): a simulated world standing in for every device, with known
+// ground truth. It implements the device ports: front and rear RGB-D cameras, the pan/tilt drive
+// and the projector. Time is simulated (a ManualClock) so runs are deterministic for a seed.
+//
+// Timing: each camera has a frame period (1 / rate_hz). grab() moves the rig's clock forward to
+// that camera's next frame time if the clock is behind it (never backwards), moves the world
+// (people, sheets, servos) to that time, renders, and stamps the frame with it. advance() moves
+// the clock by hand. Servos move towards their last command at their speed limit, then settle.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <opencv2/core.hpp>
+
+#include "ports/device_ports.hpp"
+#include "rig/rig_calibration.hpp"
+#include "sim/scene.hpp"
+
+namespace air::sim {
+
+class World;
+
+class VirtualRig {
+ public:
+  explicit VirtualRig(SceneDescription scene, std::uint64_t seed = 1);
+  ~VirtualRig();
+  VirtualRig(const VirtualRig&) = delete;
+  VirtualRig& operator=(const VirtualRig&) = delete;
+
+  const SceneDescription& scene() const;
+  /// The scene's true rig: what a perfect calibration would find.
+  const RigCalibration& truth() const;
+  const Clock& clock() const;
+  Timestamp now() const;
+  /// Moves simulated time forward by `seconds` (world and servos follow).
+  void advance(double seconds);
+
+  // Device ports, owned by the rig.
+  RgbdSource& front();
+  RgbdSource& rear();
+  PanTiltDrive& motors();
+  ProjectorSink& projector();
+
+  /// True servo angles now, in the commanded units (what the commanded angle has physically
+  /// reached, after quantization and speed limit); truth().worldFromFront(trueCommand()) is the
+  /// front camera's true pose.
+  PanTilt servoPosition() const;
+  Eigen::Isometry3d trueWorldFromFront() const;
+  /// What the projector currently shows (BGR, projector resolution); black at start.
+  const cv::Mat& projectedImage() const;
+
+  /// The observer's view now (BGR, the observer camera's size): an ideal camera at the user's eye
+  /// seeing albedo x (ambient + projector light). Default pose from the scene file.
+  cv::Mat renderObserver();
+  void setObserver(const Eigen::Isometry3d& world_from_eye, const PinholeCamera& camera);
+  Eigen::Isometry3d worldFromObserver() const;
+  /// Moves board `board` to its placement `pose` (-1 hides it).
+  void setBoardPose(int board, int pose);
+
+  World& world();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace air::sim

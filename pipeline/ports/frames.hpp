@@ -1,0 +1,37 @@
+#pragma once
+// What the devices deliver. Depth is float metres (0 = no measurement), color is 8-bit BGR.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "geometry/pinhole_camera.hpp"
+#include "ports/clock.hpp"
+
+namespace air {
+
+/// Intrinsics and extrinsics of one RGB-D camera. Its reference frame is the depth camera's.
+struct RgbdIntrinsics {
+  PinholeCamera depth;
+  PinholeCamera color;
+  Eigen::Isometry3d color_from_depth = Eigen::Isometry3d::Identity();
+};
+
+struct RgbdFrame {
+  std::uint64_t sequence = 0;   ///< counts frames of this source from 0
+  Timestamp depth_time = 0;     ///< capture time of the depth image
+  Timestamp color_time = 0;     ///< capture time of the color image
+  cv::Mat depth;                ///< CV_32FC1, metres along z; 0 where invalid; may be empty
+  cv::Mat color;                ///< CV_8UC3, BGR; may be empty
+};
+
+/// Commanded pan and tilt (radians) at a time. Hobby servos give no feedback: this is what was
+/// commanded, and the calibrated motor model maps it to the true angle.
+struct MotorReading {
+  Timestamp time = 0;
+  double pan = 0.0;
+  double tilt = 0.0;
+  bool moving = false;  ///< still travelling towards the last command (as far as the driver knows)
+};
+
+}  // namespace air

@@ -1,0 +1,27 @@
+#pragma once
+// One motor axis of the pan/tilt platform (design.md §4): a line (unit direction and a point on
+// it, in the frame the axis is fixed in) plus the servo's gain and offset, which map the
+// commanded angle to the true one: true = gain * commanded + offset.
+#include <Eigen/Geometry>
+#include <string>
+
+namespace air {
+
+struct MotorAxis {
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitY();  ///< unit; rotation is right-handed about it
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();       ///< metres
+  double gain = 1.0;
+  double offset = 0.0;  ///< radians
+
+  double trueAngle(double commanded) const { return gain * commanded + offset; }
+  double commandedAngle(double true_angle) const { return (true_angle - offset) / gain; }
+  /// The rigid motion of the link when the servo is commanded to `commanded` radians.
+  Eigen::Isometry3d motion(double commanded) const;
+  /// Empty when valid; otherwise a reason naming the field.
+  std::string invalidReason() const;
+
+  /// The paper's axis: through the origin (the front camera centre), gain 1, offset 0.
+  static MotorAxis pure(const Eigen::Vector3d& unit_direction);
+};
+
+}  // namespace air

@@ -1,0 +1,5 @@
+foreach(part world sensors)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake")
+    include("${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake")
+  endif()
+endforeach()

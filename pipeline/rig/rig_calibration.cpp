@@ -21,7 +21,8 @@ void writeCamera(cv::FileStorage& fs, const std::string& key, const PinholeCamer
   fs << key << "{";
   fs << "image_width" << c.width << "image_height" << c.height;
   fs << "camera_matrix" << cv::Mat(c.cameraMatrix());
-  fs << "distortion_coefficients" << c.distCoeffs();
+  // OpenCV's tools expect a distortion vector; an ideal lens is written as five zeros.
+  fs << "distortion_coefficients" << (c.dist.empty() ? cv::Mat::zeros(1, 5, CV_64F) : c.distCoeffs());
   fs << "}";
 }
 

@@ -1,0 +1,136 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/calib3d.hpp>
+#include <random>
+
+#include "geometry/axis_rotation.hpp"
+#include "geometry/pose.hpp"
+#include "rig/pan_tilt_kinematics.hpp"
+
+namespace air {
+namespace {
+
+// The paper's eq. 1 (P_world = R(beta) R(alpha) P_front), written from the paper's matrix.
+Eigen::Matrix3d paperEquation1(const Eigen::Vector3d& pan_axis, const Eigen::Vector3d& tilt_axis,
+                               double alpha, double beta) {
+  return rotationAboutAxis(tilt_axis, beta) * rotationAboutAxis(pan_axis, alpha);
+}
+
+PanTiltKinematics imperfectRig(ChainOrder order) {
+  PanTiltKinematics k;
+  k.order = order;
+  k.pan.direction = Eigen::Vector3d(0.021, -0.9995, 0.017).normalized();
+  k.pan.point = Eigen::Vector3d(0.031, 0.052, -0.044);
+  k.pan.gain = 1.031;
+  k.pan.offset = degToRad(1.4);
+  k.tilt.direction = Eigen::Vector3d(0.9993, 0.012, -0.031).normalized();
+  k.tilt.point = Eigen::Vector3d(-0.012, 0.071, -0.022);
+  k.tilt.gain = 0.972;
+  k.tilt.offset = degToRad(-0.8);
+  return k;
+}
+
+// Paper's special case: axes through the camera centre, gain 1, offset 0, the paper's order.
+// Exact: the same floating-point operations must give bit-identical matrices.
+TEST(Kinematics, PaperSpecialCaseIsEquationOneExactly) {
+  PanTiltKinematics k;
+  k.order = ChainOrder::TiltOuter;
+  k.pan = MotorAxis::pure(Eigen::Vector3d(0.02, -0.999, 0.03).normalized());
+  k.tilt = MotorAxis::pure(Eigen::Vector3d(0.998, 0.01, -0.05).normalized());
+  for (double alpha : {-0.9, -0.1, 0.0, 0.35, 1.2}) {
+    for (double beta : {-0.6, 0.0, 0.25, 0.7}) {
+      const Eigen::Isometry3d t = k.worldFromFront(alpha, beta);
+      const Eigen::Matrix3d expected = paperEquation1(k.pan.direction, k.tilt.direction, alpha, beta);
+      EXPECT_EQ(t.linear(), expected) << alpha << " " << beta;
+      EXPECT_EQ(t.translation(), Eigen::Vector3d::Zero());
+    }
+  }
+}
+
+// With the pan servo on the base (PanOuter) the same pure rig is eq. 1 with the tilt axis carried
+// by the pan rotation: R_pan(a) R_tilt(b) = R_{R_pan(a) tilt}(b) R_pan(a).
+TEST(Kinematics, PanOuterIsEquationOneWithTheTiltAxisRidingOnPan) {
+  PanTiltKinematics k;
+  k.pan = MotorAxis::pure(Eigen::Vector3d(0.0, -1.0, 0.0));
+  k.tilt = MotorAxis::pure(Eigen::Vector3d(1.0, 0.0, 0.0));
+  const double a = 0.6;
+  const double b = -0.3;
+  const Eigen::Vector3d carried = rotationAboutAxis(k.pan.direction, a) * k.tilt.direction;
+  const Eigen::Matrix3d expected = paperEquation1(k.pan.direction, carried, a, b);
+  EXPECT_LT((k.worldFromFront(a, b).linear() - expected).norm(), 1e-15);
+}
+
+// Independent numeric reference: 4x4 homogeneous matrices with OpenCV's Rodrigues, translate to
+// the axis point, rotate, translate back; composed in the chain order.
+cv::Matx44d referenceAxisMotion(const MotorAxis& axis, double commanded) {
+  const double theta = axis.gain * commanded + axis.offset;
+  cv::Matx33d r;
+  cv::Rodrigues(cv::Vec3d(axis.direction.x(), axis.direction.y(), axis.direction.z()) * theta, r);
+  const cv::Matx44d to_origin(1, 0, 0, -axis.point.x(), 0, 1, 0, -axis.point.y(), 0, 0, 1,
+                              -axis.point.z(), 0, 0, 0, 1);
+  const cv::Matx44d back(1, 0, 0, axis.point.x(), 0, 1, 0, axis.point.y(), 0, 0, 1, axis.point.z(),
+                         0, 0, 0, 1);
+  const cv::Matx44d rot(r(0, 0), r(0, 1), r(0, 2), 0, r(1, 0), r(1, 1), r(1, 2), 0, r(2, 0),
+                        r(2, 1), r(2, 2), 0, 0, 0, 0, 1);
+  return back * rot * to_origin;
+}
+
+TEST(Kinematics, FullChainMatchesIndependentReference) {
+  for (ChainOrder order : {ChainOrder::PanOuter, ChainOrder::TiltOuter}) {
+    const PanTiltKinematics k = imperfectRig(order);
+    for (double pan = -2.5; pan <= 2.5; pan += 0.5) {
+      for (double tilt = -1.0; tilt <= 1.0; tilt += 0.25) {
+        const cv::Matx44d p = referenceAxisMotion(k.pan, pan);
+        const cv::Matx44d t = referenceAxisMotion(k.tilt, tilt);
+        const cv::Matx44d ref = order == ChainOrder::PanOuter ? p * t : t * p;
+        const cv::Matx44d got = toCv(k.worldFromFront(pan, tilt));
+        EXPECT_LT(cv::norm(got - ref), 1e-12) << toString(order) << " " << pan << " " << tilt;
+      }
+    }
+  }
+}
+
+TEST(Kinematics, OrientationInverseRoundTrips) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> pan_u(-2.8, 2.8);
+  std::uniform_real_distribution<double> tilt_u(-1.2, 1.2);
+  for (ChainOrder order : {ChainOrder::PanOuter, ChainOrder::TiltOuter}) {
+    const PanTiltKinematics k = imperfectRig(order);
+    for (int i = 0; i < 500; ++i) {
+      const PanTilt a{pan_u(rng), tilt_u(rng)};
+      const Eigen::Isometry3d pose = k.worldFromFront(a);
+      const auto back = k.anglesFor(pose.linear());
+      ASSERT_TRUE(back.has_value());
+      EXPECT_NEAR(back->pan, a.pan, 1e-9);
+      EXPECT_NEAR(back->tilt, a.tilt, 1e-9);
+      EXPECT_LT((k.worldFromFront(*back).matrix() - pose.matrix()).norm(), 1e-9);
+    }
+  }
+}
+
+TEST(Kinematics, UnreachableOrientationIsRefused) {
+  const PanTiltKinematics k = imperfectRig(ChainOrder::PanOuter);
+  // A roll about the optical axis is not something a pan/tilt head can do.
+  EXPECT_FALSE(k.anglesFor(rotationAboutAxis(Eigen::Vector3d::UnitZ(), 0.5)).has_value());
+}
+
+TEST(Kinematics, LookAtPointsTheOpticalAxisAtTheTarget) {
+  const PanTiltKinematics k = imperfectRig(ChainOrder::PanOuter);
+  for (const Eigen::Vector3d& target : {Eigen::Vector3d(0.0, 0.0, 2.0), Eigen::Vector3d(1.5, -0.4, 2.0),
+                                       Eigen::Vector3d(-2.0, 0.6, 0.5)}) {
+    const auto a = k.anglesToLookAt(target);
+    ASSERT_TRUE(a.has_value());
+    const Eigen::Vector3d q = k.worldFromFront(*a).inverse() * target;
+    EXPECT_GT(q.z(), 0.0);
+    EXPECT_LT(std::hypot(q.x(), q.y()) / q.z(), 1e-9);
+  }
+}
+
+TEST(Kinematics, ServoGainAndOffsetRoundTrip) {
+  const PanTiltKinematics k = imperfectRig(ChainOrder::PanOuter);
+  for (double c = -2.0; c <= 2.0; c += 0.1)
+    EXPECT_NEAR(k.pan.commandedAngle(k.pan.trueAngle(c)), c, 1e-12);
+}
+
+}  // namespace
+}  // namespace air

@@ -12,6 +12,7 @@ endif()
 
 option(AIR_BUILD_TESTS "Build the tests" ON)
 option(AIR_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(AIR_PIPELINE_ONLY "Build only pipeline/ and its tests (quick iteration on the maths)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(AirCompiler)      # warnings, ccache, helper functions
@@ -21,8 +22,10 @@ include(AirDependencies)  # every find_package of the project lives here
 set(AIR_SOURCE_RESOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/resources")
 
 add_subdirectory(pipeline)
-add_subdirectory(io)
-add_subdirectory(app)
+if(NOT AIR_PIPELINE_ONLY)
+  add_subdirectory(io)
+  add_subdirectory(app)
+endif()
 
 if(AIR_BUILD_TESTS)
   enable_testing()

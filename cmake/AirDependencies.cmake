@@ -1,11 +1,14 @@
 # Every find_package of AIR. Each dependency and why it is there: README.md, "Dependencies".
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d objdetect)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d objdetect
+  aruco structured_light)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(embree 3 REQUIRED)
+# Ceres: the joint nonlinear refinements of the calibrations (motor axes, rear camera, projector).
+find_package(Ceres 2.1 REQUIRED)
 # VTK: only its data model and mesh readers here (the console's rendering comes later).
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore FiltersGeneral
   IOGeometry IOPLY)

@@ -2,3 +2,4 @@
 add_subdirectory(geometry)
 add_subdirectory(rig)
 add_subdirectory(ports)
+add_subdirectory(calibration)

@@ -20,12 +20,19 @@ function(air_add_test name)
 endfunction()
 
 # One folder per module; each owns its CMakeLists.txt.
-foreach(module rig sim recording app)
+set(modules rig calibration)
+if(NOT AIR_PIPELINE_ONLY)
+  list(APPEND modules sim recording app)
+endif()
+foreach(module ${modules})
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()
 endforeach()
 
-if(AIR_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
+if(AIR_BUILD_BENCHMARKS AND NOT AIR_PIPELINE_ONLY AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
   add_subdirectory(bench)
 endif()
+
+add_test(NAME layering COMMAND "${CMAKE_SOURCE_DIR}/scripts/check-layers")
+set_tests_properties(layering PROPERTIES LABELS unit)

@@ -1,0 +1,5 @@
+air_add_library(air_calibration
+  INCLUDE "${CMAKE_CURRENT_SOURCE_DIR}/.."
+  SOURCES chessboard.cpp intrinsics_calibration.cpp motor_axis_calibration.cpp
+  PUBLIC air::rig opencv_core
+  PRIVATE opencv_imgproc opencv_calib3d opencv_aruco Ceres::ceres)

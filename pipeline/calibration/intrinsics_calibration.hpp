@@ -1,0 +1,57 @@
+#pragma once
+// Camera intrinsics from board views (OpenCV calibrateCamera), with outlier views found and named,
+// and the result written in the layout of OpenCV's own calibration sample so OpenCV tools read it.
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "calibration/chessboard.hpp"
+#include "geometry/pinhole_camera.hpp"
+
+namespace air {
+
+struct BoardView {
+  std::string name;                      ///< file name or capture label, for reports
+  std::vector<cv::Point2f> image_points;
+  std::vector<cv::Point3f> object_points;
+};
+
+struct IntrinsicsOptions {
+  bool fix_aspect_ratio = false;
+  bool rational_model = false;     ///< 8 coefficients instead of 5
+  int min_views = 4;               ///< fewer usable views are refused
+  /// A view whose RMS exceeds max(outlier_factor * median, outlier_floor_px) is dropped as an
+  /// outlier and the calibration is repeated without it.
+  double outlier_factor = 3.0;
+  double outlier_floor_px = 0.5;
+};
+
+struct RejectedView {
+  std::string name;
+  std::string reason;
+};
+
+struct IntrinsicsResult {
+  PinholeCamera camera;
+  double rms = 0.0;                      ///< over all corners of the used views, pixels
+  std::vector<std::string> used;
+  std::vector<double> per_view_rms;      ///< parallel to `used`
+  std::vector<RejectedView> rejected;    ///< not found or outliers, with why
+  std::vector<cv::Mat> rvecs;            ///< board poses (camera_from_board), parallel to `used`
+  std::vector<cv::Mat> tvecs;
+  cv::Mat std_intrinsics;                ///< standard deviations of fx fy cx cy k1 k2 p1 p2 k3 ...
+};
+
+/// Calibrates from views. Throws InvalidInput (naming why) when fewer than min_views are usable,
+/// or all views are nearly coplanar with one orientation (degenerate).
+IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Size image_size,
+                                     const IntrinsicsOptions& options,
+                                     std::vector<RejectedView> already_rejected = {});
+
+/// Writes camera_matrix, distortion_coefficients, image_width, image_height,
+/// avg_reprojection_error, per_view_reprojection_errors, calibration_time, nr_of_frames, ...
+/// (OpenCV's calibration sample layout). Atomic: a temp file, then rename.
+void saveOpenCvIntrinsics(const std::string& path, const IntrinsicsResult& result,
+                          const BoardSpec& board, const IntrinsicsOptions& options);
+
+}  // namespace air

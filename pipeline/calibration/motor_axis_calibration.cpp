@@ -1,0 +1,357 @@
+#include "calibration/motor_axis_calibration.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+
+#include "calibration/camera_projection.hpp"
+#include "geometry/axis_rotation.hpp"
+#include "geometry/errors.hpp"
+#include "geometry/pose.hpp"
+
+namespace air {
+
+namespace {
+
+// p -> R(angle about dir) (p - q) + q, templated for Ceres.
+template <typename T>
+void rotateAboutLine(const T* dir, const T* q, const T& angle, const T* p, T* out) {
+  const T aa[3] = {dir[0] * angle, dir[1] * angle, dir[2] * angle};
+  const T rel[3] = {p[0] - q[0], p[1] - q[1], p[2] - q[2]};
+  T r[3];
+  ceres::AngleAxisRotatePoint(aa, rel, r);
+  out[0] = r[0] + q[0];
+  out[1] = r[1] + q[1];
+  out[2] = r[2] + q[2];
+}
+
+struct CornerCost {
+  CornerCost(const cv::Point2f& observed, const cv::Point3f& object, const PanTilt& commanded,
+             const PinholeCamera* cam, const Eigen::Isometry3d* color_front, ChainOrder chain)
+      : u(observed.x), v(observed.y), obj{object.x, object.y, object.z}, cmd(commanded),
+        camera(cam), color_from_front(color_front), order(chain) {}
+
+  template <typename T>
+  bool operator()(const T* pan_dir, const T* pan_pt, const T* pan_gain, const T* tilt_dir,
+                  const T* tilt_pt, const T* tilt_gain, const T* board, T* res) const {
+    const T xb[3] = {T(obj[0]), T(obj[1]), T(obj[2])};
+    T xw[3];
+    ceres::AngleAxisRotatePoint(board, xb, xw);
+    for (int i = 0; i < 3; ++i) xw[i] += board[3 + i];
+    // front_from_world = F^-1; F = M_outer(a) M_inner(b), so F^-1 = M_inner(-b) M_outer(-a).
+    const T pan_angle = -pan_gain[0] * cmd.pan;
+    const T tilt_angle = -tilt_gain[0] * cmd.tilt;
+    T tmp[3];
+    T xf[3];
+    if (order == ChainOrder::PanOuter) {
+      rotateAboutLine(pan_dir, pan_pt, pan_angle, xw, tmp);
+      rotateAboutLine(tilt_dir, tilt_pt, tilt_angle, tmp, xf);
+    } else {
+      rotateAboutLine(tilt_dir, tilt_pt, tilt_angle, xw, tmp);
+      rotateAboutLine(pan_dir, pan_pt, pan_angle, tmp, xf);
+    }
+    const Eigen::Matrix3d& r = color_from_front->linear();
+    const Eigen::Vector3d& t = color_from_front->translation();
+    T xc[3];
+    for (int i = 0; i < 3; ++i) xc[i] = r(i, 0) * xf[0] + r(i, 1) * xf[1] + r(i, 2) * xf[2] + t(i);
+    const double k[4] = {camera->fx, camera->fy, camera->cx, camera->cy};
+    T uv[2];
+    projectWithDistortion(k, camera->dist, xc, uv);
+    res[0] = uv[0] - u;
+    res[1] = uv[1] - v;
+    return true;
+  }
+
+  double u, v;
+  double obj[3];
+  PanTilt cmd;
+  const PinholeCamera* camera;
+  const Eigen::Isometry3d* color_from_front;
+  ChainOrder order;
+};
+
+// Fixes where along its line an axis point sits: the point closest to the world origin.
+struct AxisPointGauge {
+  template <typename T>
+  bool operator()(const T* dir, const T* pt, T* res) const {
+    res[0] = 1e3 * (dir[0] * pt[0] + dir[1] * pt[1] + dir[2] * pt[2]);
+    return true;
+  }
+};
+
+struct Params {
+  double pan_dir[3], pan_pt[3], pan_gain[1];
+  double tilt_dir[3], tilt_pt[3], tilt_gain[1];
+  double board[6];
+
+  void from(const PanTiltKinematics& k, const Eigen::Isometry3d& world_from_board) {
+    for (int i = 0; i < 3; ++i) {
+      pan_dir[i] = k.pan.direction(i);
+      pan_pt[i] = k.pan.point(i);
+      tilt_dir[i] = k.tilt.direction(i);
+      tilt_pt[i] = k.tilt.point(i);
+    }
+    pan_gain[0] = k.pan.gain;
+    tilt_gain[0] = k.tilt.gain;
+    const Eigen::Vector3d rv = rotationVectorOf(world_from_board.linear());
+    for (int i = 0; i < 3; ++i) {
+      board[i] = rv(i);
+      board[3 + i] = world_from_board.translation()(i);
+    }
+  }
+  PanTiltKinematics kinematics(ChainOrder order) const {
+    PanTiltKinematics k;
+    k.order = order;
+    k.pan.direction = Eigen::Vector3d(pan_dir[0], pan_dir[1], pan_dir[2]).normalized();
+    k.pan.point = Eigen::Vector3d(pan_pt[0], pan_pt[1], pan_pt[2]);
+    k.pan.gain = pan_gain[0];
+    k.pan.offset = 0.0;
+    k.tilt.direction = Eigen::Vector3d(tilt_dir[0], tilt_dir[1], tilt_dir[2]).normalized();
+    k.tilt.point = Eigen::Vector3d(tilt_pt[0], tilt_pt[1], tilt_pt[2]);
+    k.tilt.gain = tilt_gain[0];
+    k.tilt.offset = 0.0;
+    return k;
+  }
+  Eigen::Isometry3d worldFromBoard() const {
+    return poseFromRotationVector({board[0], board[1], board[2]}, {board[3], board[4], board[5]});
+  }
+};
+
+std::vector<const AxisSample*> allSamples(const MotorCalibrationInput& in) {
+  std::vector<const AxisSample*> all;
+  for (const auto* list : {&in.pan_sweep, &in.tilt_sweep, &in.extra})
+    for (const AxisSample& s : *list) all.push_back(&s);
+  return all;
+}
+
+// Fits the model to every corner. `paper_model` keeps both axes through the camera centre with
+// gain 1, refining only their directions and the board pose.
+MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& start,
+                  const Eigen::Isometry3d& board_start, bool paper_model, int max_iterations) {
+  Params p{};
+  p.from(start, board_start);
+  ceres::Problem problem;
+  const auto samples = allSamples(in);
+  for (const AxisSample* s : samples) {
+    for (size_t j = 0; j < s->image_points.size(); ++j) {
+      auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6>(
+          new CornerCost(s->image_points[j], s->object_points[j], s->commanded, &in.camera,
+                         &in.color_from_front, in.order));
+      problem.AddResidualBlock(cost, new ceres::HuberLoss(2.0), p.pan_dir, p.pan_pt, p.pan_gain,
+                               p.tilt_dir, p.tilt_pt, p.tilt_gain, p.board);
+    }
+  }
+  problem.SetManifold(p.pan_dir, new ceres::SphereManifold<3>());
+  problem.SetManifold(p.tilt_dir, new ceres::SphereManifold<3>());
+  if (paper_model) {
+    for (double* block : {p.pan_pt, p.pan_gain, p.tilt_pt, p.tilt_gain})
+      problem.SetParameterBlockConstant(block);
+  } else {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AxisPointGauge, 1, 3, 3>(
+                                 new AxisPointGauge),
+                             nullptr, p.pan_dir, p.pan_pt);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AxisPointGauge, 1, 3, 3>(
+                                 new AxisPointGauge),
+                             nullptr, p.tilt_dir, p.tilt_pt);
+  }
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = max_iterations;
+  options.function_tolerance = 1e-12;
+  options.gradient_tolerance = 1e-12;
+  options.parameter_tolerance = 1e-12;
+  options.num_threads = 2;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+
+  MotorModelFit out;
+  out.kinematics = p.kinematics(in.order);
+  out.world_from_board = p.worldFromBoard();
+  double sum = 0.0;
+  size_t n = 0;
+  for (const AxisSample* s : samples) {
+    const Eigen::Isometry3d color_from_world =
+        in.color_from_front * out.kinematics.worldFromFront(s->commanded).inverse();
+    double ss = 0.0;
+    for (size_t j = 0; j < s->image_points.size(); ++j) {
+      const cv::Point3f& o = s->object_points[j];
+      const Eigen::Vector2d uv =
+          in.camera.project(color_from_world * out.world_from_board * Eigen::Vector3d(o.x, o.y, o.z));
+      ss += (uv - Eigen::Vector2d(s->image_points[j].x, s->image_points[j].y)).squaredNorm();
+    }
+    sum += ss;
+    n += s->image_points.size();
+    out.samples.push_back({s->label, s->commanded,
+                           std::sqrt(ss / std::max<size_t>(1, s->image_points.size()))});
+  }
+  out.rms_px = std::sqrt(sum / std::max<size_t>(1, n));
+  return out;
+}
+
+Eigen::Isometry3d frontFromBoard(const MotorCalibrationInput& in, const AxisSample& s) {
+  cv::Mat rvec;
+  cv::Mat tvec;
+  if (!cv::solvePnP(s.object_points, s.image_points, in.camera.cameraMatrix(),
+                    in.camera.distCoeffs(), rvec, tvec, false, cv::SOLVEPNP_ITERATIVE))
+    throw InvalidInput("motor axes: the board pose of capture '" + s.label + "' cannot be found");
+  const Eigen::Isometry3d color_from_board = poseFromRotationVector(
+      {rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)},
+      {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)});
+  return in.color_from_front.inverse() * color_from_board;
+}
+
+struct PaperAxis {
+  Eigen::Vector3d direction;
+  std::vector<double> residual_deg;
+};
+
+// The paper's least squares: the unit a minimising sum |(R_i - I) a|^2 over the sweep's rotations
+// relative to its reference capture (the one nearest commanded 0).
+PaperAxis paperAxis(const MotorCalibrationInput& in, const std::vector<AxisSample>& sweep,
+                    bool is_pan, const char* name) {
+  auto commanded = [&](const AxisSample& s) { return is_pan ? s.commanded.pan : s.commanded.tilt; };
+  size_t ref = 0;
+  for (size_t i = 1; i < sweep.size(); ++i)
+    if (std::abs(commanded(sweep[i])) < std::abs(commanded(sweep[ref]))) ref = i;
+  const Eigen::Isometry3d f_ref = frontFromBoard(in, sweep[ref]);
+  std::vector<Eigen::Matrix3d> rel;
+  std::vector<double> dcmd;
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < sweep.size(); ++i) {
+    if (i == ref) continue;
+    // F_ref^-1 F_i = f_ref f_i^-1 (the board pose cancels).
+    const Eigen::Matrix3d r = (f_ref * frontFromBoard(in, sweep[i]).inverse()).linear();
+    const Eigen::Matrix3d a = r - Eigen::Matrix3d::Identity();
+    m += a.transpose() * a;
+    rel.push_back(r);
+    dcmd.push_back(commanded(sweep[i]) - commanded(sweep[ref]));
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
+  Eigen::Vector3d axis = eig.eigenvectors().col(0);
+  // Orient it so that commanding a larger angle turns positively about it.
+  double sign = 0.0;
+  for (size_t i = 0; i < rel.size(); ++i) {
+    const Eigen::AngleAxisd aa(rel[i]);
+    sign += dcmd[i] * aa.angle() * aa.axis().dot(axis);
+  }
+  if (sign < 0.0) axis = -axis;
+  PaperAxis out;
+  out.direction = axis;
+  for (const Eigen::Matrix3d& r : rel) {
+    const Eigen::AngleAxisd aa(r);
+    Eigen::Vector3d own = aa.axis();
+    if (own.dot(axis) < 0.0) own = -own;
+    out.residual_deg.push_back(radToDeg(std::acos(std::clamp(own.dot(axis), -1.0, 1.0))));
+  }
+  (void)name;
+  return out;
+}
+
+void checkSweep(const std::vector<AxisSample>& sweep, bool is_pan,
+                const MotorCalibrationOptions& o) {
+  const char* name = is_pan ? "pan" : "tilt";
+  if (static_cast<int>(sweep.size()) < o.min_samples)
+    throw InvalidInput(std::string("motor axes: the ") + name + " sweep has " +
+                       std::to_string(sweep.size()) + " captures, at least " +
+                       std::to_string(o.min_samples) + " needed");
+  double lo = 1e9;
+  double hi = -1e9;
+  for (const AxisSample& s : sweep) {
+    const double moving = is_pan ? s.commanded.pan : s.commanded.tilt;
+    const double held = is_pan ? s.commanded.tilt : s.commanded.pan;
+    if (std::abs(held) > 1e-9)
+      throw InvalidInput(std::string("motor axes: the ") + name + " sweep must hold the other axis "
+                         "at commanded 0 (capture '" + s.label + "' does not)");
+    if (s.image_points.size() < 4 || s.image_points.size() != s.object_points.size())
+      throw InvalidInput("motor axes: capture '" + s.label + "' has no usable board corners");
+    lo = std::min(lo, moving);
+    hi = std::max(hi, moving);
+  }
+  if (radToDeg(hi - lo) < o.min_sweep_deg) {
+    char why[200];
+    std::snprintf(why, sizeof(why),
+                  "motor axes: the %s sweep spans %.1f deg, at least %.1f deg needed for a "
+                  "well-determined axis",
+                  name, radToDeg(hi - lo), o.min_sweep_deg);
+    throw InvalidInput(why);
+  }
+}
+
+}  // namespace
+
+MotorCalibrationResult calibrateMotorAxes(const MotorCalibrationInput& in,
+                                          const MotorCalibrationOptions& options) {
+  checkSweep(in.pan_sweep, true, options);
+  checkSweep(in.tilt_sweep, false, options);
+  for (const AxisSample& s : in.extra)
+    if (s.image_points.size() < 4 || s.image_points.size() != s.object_points.size())
+      throw InvalidInput("motor axes: capture '" + s.label + "' has no usable board corners");
+
+  MotorCalibrationResult result;
+  const PaperAxis pan = paperAxis(in, in.pan_sweep, true, "pan");
+  const PaperAxis tilt = paperAxis(in, in.tilt_sweep, false, "tilt");
+  result.pan_axis_residual_deg = pan.residual_deg;
+  result.tilt_axis_residual_deg = tilt.residual_deg;
+
+  PanTiltKinematics paper;
+  paper.order = in.order;
+  paper.pan = MotorAxis::pure(pan.direction);
+  paper.tilt = MotorAxis::pure(tilt.direction);
+  // Board pose from the capture nearest (0, 0), carried to world by the paper model.
+  const AxisSample* nearest = &in.pan_sweep.front();
+  for (const AxisSample* s : allSamples(in))
+    if (std::hypot(s->commanded.pan, s->commanded.tilt) <
+        std::hypot(nearest->commanded.pan, nearest->commanded.tilt))
+      nearest = s;
+  const Eigen::Isometry3d board0 = paper.worldFromFront(nearest->commanded) * frontFromBoard(in, *nearest);
+
+  result.paper = fit(in, paper, board0, true, options.max_iterations);
+  result.full = fit(in, result.paper.kinematics, result.paper.world_from_board, false,
+                    options.max_iterations);
+
+  const double gain = result.paper.rms_px / std::max(result.full.rms_px, 1e-9);
+  result.full_model_supported = gain > 1.2 && result.paper.rms_px - result.full.rms_px > 0.05;
+  char verdict[300];
+  if (result.full_model_supported) {
+    std::snprintf(verdict, sizeof(verdict),
+                  "the data supports the full model: its reprojection RMS is %.3f px against "
+                  "%.3f px for the paper's (axes through the camera centre, gain 1)",
+                  result.full.rms_px, result.paper.rms_px);
+  } else {
+    std::snprintf(verdict, sizeof(verdict),
+                  "the paper's model explains the data as well as the full one (%.3f px against "
+                  "%.3f px): axis offsets and gain errors are below what these captures resolve",
+                  result.paper.rms_px, result.full.rms_px);
+  }
+  result.verdict = verdict;
+  return result;
+}
+
+PanTiltKinematics toCommandedZeroGauge(const PanTiltKinematics& k,
+                                       Eigen::Isometry3d* world_from_new_world) {
+  const Eigen::Isometry3d f0 = k.worldFromFront(0.0, 0.0);
+  PanTiltKinematics out = k;
+  // See the header: the inner axis keeps its numbers; the outer is carried back by the inner
+  // axis's offset rotation; offsets become 0 and the gains stay.
+  if (k.order == ChainOrder::PanOuter) {
+    const Eigen::Isometry3d back = rotationAboutLine(k.tilt.direction, k.tilt.point, -k.tilt.offset);
+    out.pan.direction = back.linear() * k.pan.direction;
+    out.pan.point = back * k.pan.point;
+  } else {
+    const Eigen::Isometry3d back = rotationAboutLine(k.pan.direction, k.pan.point, -k.pan.offset);
+    out.tilt.direction = back.linear() * k.tilt.direction;
+    out.tilt.point = back * k.tilt.point;
+  }
+  out.pan.offset = 0.0;
+  out.tilt.offset = 0.0;
+  // Points closest to the new origin, the calibration's convention.
+  for (MotorAxis* a : {&out.pan, &out.tilt}) a->point -= a->direction * a->direction.dot(a->point);
+  if (world_from_new_world) *world_from_new_world = f0;
+  return out;
+}
+
+}  // namespace air

@@ -1,0 +1,84 @@
+#pragma once
+// Motor-axis calibration (paper eq. 1, design.md §4): the platform turns about one axis at a time
+// through a sweep while a board stays fixed; the board's poses give the axes.
+//
+// Two models are fitted to the same captures:
+//  - the paper's: both axes through the front camera centre, gain 1, offset 0; each direction
+//    starts as the least-squares axis of the sweep's relative rotations (the paper's "least mean
+//    square") and is then refined with the board pose over the corners' reprojection error;
+//  - the full model: each axis a line (direction and point) with a servo gain, refined jointly
+//    with the board pose over every corner's reprojection error (Ceres).
+//
+// Gauge: images see only relative motion, so a servo offset cannot be told apart from a rotation
+// of the world frame about that axis (rotating the world and shifting the offset give identical
+// images). AIR fixes the gauge as the paper does: world is the front camera's frame at commanded
+// pan = tilt = 0, so calibrated offsets are 0 by definition. toCommandedZeroGauge() re-expresses
+// any rig (e.g. the virtual rig's truth) in that gauge so the two can be compared.
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "geometry/pinhole_camera.hpp"
+#include "rig/pan_tilt_kinematics.hpp"
+
+namespace air {
+
+struct AxisSample {
+  std::string label;
+  PanTilt commanded;
+  std::vector<cv::Point2f> image_points;   ///< board corners in the front color image
+  std::vector<cv::Point3f> object_points;  ///< the same corners in the board frame (metres)
+};
+
+struct MotorCalibrationInput {
+  PinholeCamera camera;  ///< front color camera intrinsics
+  Eigen::Isometry3d color_from_front = Eigen::Isometry3d::Identity();
+  ChainOrder order = ChainOrder::PanOuter;
+  std::vector<AxisSample> pan_sweep;   ///< tilt held still
+  std::vector<AxisSample> tilt_sweep;  ///< pan held still
+  std::vector<AxisSample> extra;       ///< optional views at other pan/tilt combinations
+};
+
+struct MotorCalibrationOptions {
+  double min_sweep_deg = 10.0;  ///< a sweep spanning less is refused
+  int min_samples = 3;          ///< per sweep
+  int max_iterations = 200;
+};
+
+struct SampleResidual {
+  std::string label;
+  PanTilt commanded;
+  double rms_px = 0.0;
+};
+
+struct MotorModelFit {
+  PanTiltKinematics kinematics;
+  double rms_px = 0.0;                  ///< corner reprojection RMS over all samples
+  std::vector<SampleResidual> samples;
+  Eigen::Isometry3d world_from_board = Eigen::Isometry3d::Identity();
+};
+
+struct MotorCalibrationResult {
+  MotorModelFit paper;
+  MotorModelFit full;
+  /// Angle between each sample's measured relative rotation and the paper model's axis fit,
+  /// degrees: the axis-fit residuals a plot shows.
+  std::vector<double> pan_axis_residual_deg;
+  std::vector<double> tilt_axis_residual_deg;
+  bool full_model_supported = false;
+  std::string verdict;  ///< one sentence: which model the data supports, and why
+};
+
+/// Throws InvalidInput with the reason for degenerate input (too few samples, sweep too small,
+/// board poses that cannot be found).
+MotorCalibrationResult calibrateMotorAxes(const MotorCalibrationInput& input,
+                                          const MotorCalibrationOptions& options = {});
+
+/// The same physical rig with world re-defined as the front frame at commanded (0, 0): axes
+/// re-expressed and offsets folded in. `world_from_new_world` receives the change of frame
+/// (old world from new world), to carry other world-frame quantities along.
+PanTiltKinematics toCommandedZeroGauge(const PanTiltKinematics& k,
+                                       Eigen::Isometry3d* world_from_new_world = nullptr);
+
+}  // namespace air

@@ -1,0 +1,84 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/core/persistence.hpp>
+
+#include "calibration/intrinsics_calibration.hpp"
+#include "geometry/errors.hpp"
+#include "geometry/pose.hpp"
+#include "synthetic_views.hpp"
+
+namespace air {
+namespace {
+
+std::vector<BoardView> views(const PinholeCamera& cam, const BoardSpec& board, int n,
+                             double noise, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<BoardView> out;
+  for (int i = 0; out.size() < static_cast<size_t>(n) && i < 1000; ++i) {
+    const Eigen::Isometry3d pose = poseFromRotationVector(
+        {0.5 * u(rng), 0.5 * u(rng), 0.3 * u(rng)}, {-0.2 + 0.4 * u(rng), -0.15 + 0.2 * u(rng),
+                                                     0.9 + 0.5 * u(rng)});
+    BoardView v;
+    v.name = "view" + std::to_string(out.size()) + ".png";
+    if (testing::synthesizeCorners(cam, pose, board, noise, rng, &v.image_points,
+                                   &v.object_points))
+      out.push_back(v);
+  }
+  return out;
+}
+
+TEST(Intrinsics, RecoversTheCameraAndNamesTheOutlier) {
+  const PinholeCamera truth = testing::kinectV2Color();
+  BoardSpec board;
+  board.square = 0.04;
+  std::vector<BoardView> v = views(truth, board, 15, 0.1, 3);
+  ASSERT_EQ(v.size(), 15u);
+  // One view with a gross error (wrongly ordered corners), which must be found and named.
+  std::reverse(v[4].image_points.begin(), v[4].image_points.begin() + 9);
+  const IntrinsicsResult r = calibrateIntrinsics(v, truth.size(), {});
+  ASSERT_EQ(r.rejected.size(), 1u);
+  EXPECT_EQ(r.rejected[0].name, "view4.png");
+  EXPECT_NE(r.rejected[0].reason.find("outlier"), std::string::npos);
+  // 0.1 px noise over 14 views: the focal length to well under 0.1 %, centre under 1 px.
+  EXPECT_NEAR(r.camera.fx, truth.fx, 1.0);
+  EXPECT_NEAR(r.camera.fy, truth.fy, 1.0);
+  EXPECT_NEAR(r.camera.cx, truth.cx, 1.0);
+  EXPECT_NEAR(r.camera.cy, truth.cy, 1.0);
+  EXPECT_LT(r.rms, 0.2);
+}
+
+TEST(Intrinsics, RefusesTooFewViews) {
+  const PinholeCamera truth = testing::kinectV2Color();
+  BoardSpec board;
+  EXPECT_THROW(calibrateIntrinsics(views(truth, board, 3, 0.1, 1), truth.size(), {}),
+               InvalidInput);
+}
+
+TEST(Intrinsics, WritesOpenCvSampleLayout) {
+  const PinholeCamera truth = testing::kinectV2Color();
+  BoardSpec board;
+  const IntrinsicsResult r = calibrateIntrinsics(views(truth, board, 8, 0.1, 2), truth.size(), {});
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "air_test_intrinsics.yaml").string();
+  saveOpenCvIntrinsics(path, r, board, {});
+  cv::FileStorage fs(path, cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  cv::Mat k;
+  cv::Mat d;
+  fs["camera_matrix"] >> k;
+  fs["distortion_coefficients"] >> d;
+  EXPECT_NEAR(k.at<double>(0, 0), r.camera.fx, 1e-9);
+  EXPECT_EQ(d.total(), 5u);
+  EXPECT_EQ(static_cast<int>(fs["image_width"]), 1920);
+  EXPECT_EQ(static_cast<int>(fs["image_height"]), 1080);
+  EXPECT_NEAR(static_cast<double>(fs["avg_reprojection_error"]), r.rms, 1e-12);
+  cv::Mat per_view;
+  fs["per_view_reprojection_errors"] >> per_view;
+  EXPECT_EQ(per_view.total(), 8u);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace air

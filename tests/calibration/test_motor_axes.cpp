@@ -1,0 +1,146 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "calibration/motor_axis_calibration.hpp"
+#include "geometry/errors.hpp"
+#include "geometry/pose.hpp"
+#include "synthetic_views.hpp"
+
+namespace air {
+namespace {
+
+// The imperfect rig of the virtual rig's scenes: axes ~1-2 deg off, points a few cm off the
+// camera centre, gains a few per cent off, offsets of a degree or two.
+PanTiltKinematics trueRig() {
+  PanTiltKinematics k;
+  k.pan.direction = Eigen::Vector3d(0.026, -0.9993, 0.021).normalized();
+  k.pan.point = Eigen::Vector3d(0.035, 0.06, -0.045);
+  k.pan.gain = 1.027;
+  k.pan.offset = degToRad(1.3);
+  k.tilt.direction = Eigen::Vector3d(0.9994, 0.017, -0.028).normalized();
+  k.tilt.point = Eigen::Vector3d(-0.01, 0.04, -0.03);
+  k.tilt.gain = 0.968;
+  k.tilt.offset = degToRad(-1.7);
+  return k;
+}
+
+struct Captures {
+  MotorCalibrationInput input;
+};
+
+Captures makeCaptures(const PanTiltKinematics& truth, double pan_span_deg, double noise_px,
+                      unsigned seed) {
+  Captures c;
+  MotorCalibrationInput& in = c.input;
+  in.camera = testing::kinectV2Color();
+  in.color_from_front.translation() = Eigen::Vector3d(-0.052, 0.0, 0.0);
+  in.order = truth.order;
+  BoardSpec board;
+  board.cols = 9;
+  board.rows = 6;
+  board.square = 0.06;
+  // The board hangs 1.6 m in front of the rig at its zero pose, slightly turned.
+  const Eigen::Isometry3d world_from_board =
+      poseFromRotationVector({0.05, 0.15, 0.02}, {-0.24, -0.15, 1.6});
+  std::mt19937 rng(seed);
+  auto add = [&](std::vector<AxisSample>* list, double pan, double tilt) {
+    AxisSample s;
+    s.label = "pan " + std::to_string(radToDeg(pan)) + " tilt " + std::to_string(radToDeg(tilt));
+    s.commanded = {pan, tilt};
+    const Eigen::Isometry3d color_from_board =
+        in.color_from_front * truth.worldFromFront(pan, tilt).inverse() * world_from_board;
+    if (testing::synthesizeCorners(in.camera, color_from_board, board, noise_px, rng,
+                                   &s.image_points, &s.object_points))
+      list->push_back(s);
+  };
+  for (double d = -pan_span_deg / 2; d <= pan_span_deg / 2 + 1e-9; d += pan_span_deg / 12)
+    add(&in.pan_sweep, degToRad(d), 0.0);
+  for (double d = -20.0; d <= 20.0 + 1e-9; d += 4.0) add(&in.tilt_sweep, 0.0, degToRad(d));
+  for (double p : {-20.0, 20.0})
+    for (double t : {-12.0, 12.0}) add(&in.extra, degToRad(p), degToRad(t));
+  return c;
+}
+
+double lineDistanceMm(const MotorAxis& a, const MotorAxis& b) {
+  // Distance between the points closest to the origin of each line.
+  const Eigen::Vector3d pa = a.point - a.direction * a.direction.dot(a.point);
+  const Eigen::Vector3d pb = b.point - b.direction * b.direction.dot(b.point);
+  return 1000.0 * (pa - pb).norm();
+}
+
+double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return radToDeg(std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)));
+}
+
+TEST(MotorAxisCalibration, GaugeChangeKeepsEveryPose) {
+  const PanTiltKinematics truth = trueRig();
+  Eigen::Isometry3d world_from_new;
+  const PanTiltKinematics g = toCommandedZeroGauge(truth, &world_from_new);
+  for (double pan : {-0.5, 0.0, 0.3})
+    for (double tilt : {-0.3, 0.2}) {
+      const Eigen::Isometry3d a = truth.worldFromFront(pan, tilt);
+      const Eigen::Isometry3d b = world_from_new * g.worldFromFront(pan, tilt);
+      EXPECT_LT((a.matrix() - b.matrix()).norm(), 1e-12);
+    }
+  EXPECT_LT((g.worldFromFront(0, 0).matrix() - Eigen::Matrix4d::Identity()).norm(), 1e-12);
+}
+
+// Issue 3's targets for the full model: direction <= 0.05 deg, point <= 1 mm, gain <= 0.2 %.
+// Corner noise 0.1 px is what findChessboardCornersSB reaches on sharp images.
+TEST(MotorAxisCalibration, FullModelRecoversTheTrueAxes) {
+  const PanTiltKinematics truth = toCommandedZeroGauge(trueRig());
+  const Captures c = makeCaptures(trueRig(), 60.0, 0.1, 5);
+  ASSERT_GE(c.input.pan_sweep.size(), 10u);
+  ASSERT_GE(c.input.tilt_sweep.size(), 8u);
+  const MotorCalibrationResult r = calibrateMotorAxes(c.input);
+  const PanTiltKinematics& k = r.full.kinematics;
+  EXPECT_LT(angleDeg(k.pan.direction, truth.pan.direction), 0.05);
+  EXPECT_LT(angleDeg(k.tilt.direction, truth.tilt.direction), 0.05);
+  EXPECT_LT(lineDistanceMm(k.pan, truth.pan), 1.0);
+  EXPECT_LT(lineDistanceMm(k.tilt, truth.tilt), 1.0);
+  EXPECT_LT(std::abs(k.pan.gain / truth.pan.gain - 1.0), 0.002);
+  EXPECT_LT(std::abs(k.tilt.gain / truth.tilt.gain - 1.0), 0.002);
+  // The fit reaches the noise floor (0.1 px per coordinate = 0.14 px per corner).
+  EXPECT_LT(r.full.rms_px, 0.2);
+  // The paper's model cannot explain offset axes and gain errors: clearly worse, and said so.
+  EXPECT_GT(r.paper.rms_px, 3.0 * r.full.rms_px);
+  EXPECT_TRUE(r.full_model_supported) << r.verdict;
+  // Forcing the axes through the camera centre with gain 1 bends the directions away from the truth.
+  EXPECT_GT(angleDeg(r.paper.kinematics.pan.direction, truth.pan.direction),
+            3.0 * angleDeg(k.pan.direction, truth.pan.direction));
+}
+
+TEST(MotorAxisCalibration, PerfectRigIsExplainedByThePaperModel) {
+  PanTiltKinematics ideal;
+  ideal.pan = MotorAxis::pure(Eigen::Vector3d(0.0, -1.0, 0.0));
+  ideal.tilt = MotorAxis::pure(Eigen::Vector3d(1.0, 0.0, 0.0));
+  const Captures c = makeCaptures(ideal, 60.0, 0.1, 9);
+  const MotorCalibrationResult r = calibrateMotorAxes(c.input);
+  EXPECT_FALSE(r.full_model_supported) << r.verdict;
+  EXPECT_LT(r.paper.rms_px, 0.2);
+}
+
+TEST(MotorAxisCalibration, RefusesASweepTooSmall) {
+  Captures c = makeCaptures(trueRig(), 6.0, 0.1, 1);
+  try {
+    calibrateMotorAxes(c.input);
+    FAIL() << "a 6 degree pan sweep must be refused";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("pan sweep spans"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MotorAxisCalibration, RefusesTooFewCaptures) {
+  Captures c = makeCaptures(trueRig(), 60.0, 0.1, 1);
+  c.input.tilt_sweep.resize(2);
+  try {
+    calibrateMotorAxes(c.input);
+    FAIL() << "two tilt captures must be refused";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("tilt sweep has 2"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace air

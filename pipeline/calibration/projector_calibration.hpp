@@ -1,0 +1,56 @@
+#pragma once
+// Projector calibration after Kimura et al. (the paper's method): the projector shows chessboards
+// of several sizes on several planes; their corners are found in the front color image and lifted
+// to 3D with the depth camera (a plane fitted to the depth around each corner — never a single
+// depth pixel). With 3D points in the front frame and the pattern's own corner pixels, the
+// projector is an inverse camera: s x_proj = A_proj T_front->proj P_front (paper eq. 3).
+// Because the projector rides with the front camera, all views share one front_from_projector,
+// and turning the platform gives non-coplanar views of one flat wall.
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "geometry/pinhole_camera.hpp"
+#include "ports/frames.hpp"
+
+namespace air {
+
+/// One projected pattern seen once: corners in projector pixels with their 3D points (front frame).
+struct ProjectorView {
+  std::string label;
+  std::vector<cv::Point2f> projector_points;
+  std::vector<Eigen::Vector3d> front_points;
+};
+
+struct ProjectorCalibrationOptions {
+  bool estimate_k3 = false;
+  /// Views whose plane normals all lie within this angle of each other are coplanar: refused.
+  double min_normal_spread_deg = 5.0;
+  int min_views = 3;
+};
+
+struct ProjectorCalibrationResult {
+  PinholeCamera projector;
+  Eigen::Isometry3d front_from_projector = Eigen::Isometry3d::Identity();
+  double rms_px = 0.0;
+  std::vector<double> per_view_rms_px;
+  /// Per corner: projector pixel and its residual vector, for an error map.
+  std::vector<cv::Point2f> residual_at;
+  std::vector<cv::Point2f> residual;
+};
+
+/// Throws InvalidInput for too few views, or views that are all (nearly) coplanar.
+ProjectorCalibrationResult calibrateProjector(const std::vector<ProjectorView>& views,
+                                              cv::Size projector_size,
+                                              const ProjectorCalibrationOptions& options = {});
+
+/// The 3D point (front depth frame) of a corner found in the front color image: the depth pixels
+/// that land within `radius_px` of it in the color image get a plane fitted (with outliers
+/// dropped); the color ray through the corner meets that plane. False when too few valid depth
+/// pixels surround the corner or the fit is poor (residual RMS above `max_rms_m`).
+bool cornerPointFromDepth(const cv::Point2f& color_corner, const cv::Mat& depth,
+                          const RgbdIntrinsics& camera, Eigen::Vector3d* point_front,
+                          double radius_px = 12.0, double max_rms_m = 0.01);
+
+}  // namespace air

@@ -1,5 +1,6 @@
 #include "calibration/chessboard.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
@@ -47,6 +48,33 @@ void measure(const cv::Mat& gray, BoardDetection* d) {
   d->sharpness = stddev[0] * stddev[0];
 }
 
+// Mean grey level of a small disc at p, or -1 outside the image.
+double sampleGrey(const cv::Mat& gray, cv::Point2f p, float radius) {
+  const cv::Rect box(static_cast<int>(p.x - radius), static_cast<int>(p.y - radius),
+                     static_cast<int>(2 * radius + 1), static_cast<int>(2 * radius + 1));
+  const cv::Rect clipped = box & cv::Rect(0, 0, gray.cols, gray.rows);
+  if (clipped.area() < box.area() / 2) return -1.0;
+  return cv::mean(gray(clipped))[0];
+}
+
+// OpenCV may return the corners starting from either end. A board with one odd and one even
+// corner count is not symmetric under a half turn: its outer square diagonal to one end corner is
+// black, to the other white. AIR's convention (the virtual rig's boards, the projected patterns)
+// starts at the corner next to the black outer square, so reverse when the other end is darker.
+void canonicalOrder(const cv::Mat& gray, const BoardSpec& spec, std::vector<cv::Point2f>* c) {
+  if ((spec.cols + spec.rows) % 2 == 0 || c->size() < 4) return;
+  const std::vector<cv::Point2f>& k = *c;
+  const size_t n = k.size();
+  const size_t cols = static_cast<size_t>(spec.cols);
+  const cv::Point2f first = k[0] - 0.5f * (k[1] - k[0]) - 0.5f * (k[cols] - k[0]);
+  const cv::Point2f last =
+      k[n - 1] + 0.5f * (k[n - 1] - k[n - 2]) + 0.5f * (k[n - 1] - k[n - 1 - cols]);
+  const float r = 0.15f * static_cast<float>(cv::norm(k[1] - k[0]));
+  const double g_first = sampleGrey(gray, first, r);
+  const double g_last = sampleGrey(gray, last, r);
+  if (g_first >= 0 && g_last >= 0 && g_last < g_first) std::reverse(c->begin(), c->end());
+}
+
 }  // namespace
 
 BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec) {
@@ -80,6 +108,7 @@ BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec) {
                  " inner corners)";
       return d;
     }
+    canonicalOrder(gray, spec, &corners);
     d.found = true;
     d.corners = std::move(corners);
     d.ids.resize(d.corners.size());

@@ -34,7 +34,8 @@ struct BoardDetection {
 
 /// Finds the board in an 8-bit image (grey or BGR). Chessboards use OpenCV's sector-based
 /// detector (findChessboardCornersSB, subpixel by itself), falling back to findChessboardCorners +
-/// cornerSubPix.
+/// cornerSubPix. Corners come in a canonical order for boards with one odd and one even count:
+/// starting next to the black outer square (see chessboard.cpp).
 BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec);
 
 }  // namespace air

@@ -1,0 +1,529 @@
+#include "calibration/calibration_steps.hpp"
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+#include "geometry/errors.hpp"
+#include "geometry/pose.hpp"
+
+namespace air {
+
+namespace {
+
+__attribute__((format(printf, 1, 2))) std::string fmt(const char* f, ...) {
+  char buf[320];
+  va_list args;
+  va_start(args, f);
+  std::vsnprintf(buf, sizeof(buf), f, args);
+  va_end(args);
+  return buf;
+}
+
+std::string angles(const PanTilt& a) {
+  return fmt("pan %.1f deg, tilt %.1f deg", radToDeg(a.pan), radToDeg(a.tilt));
+}
+
+// Board detection with the capture checks shared by every step.
+bool detectChecked(const cv::Mat& color, const BoardSpec& board, const CaptureQuality& q,
+                   const char* camera, BoardDetection* d, CaptureVerdict* v) {
+  if (color.empty()) {
+    v->reason = std::string("no ") + camera + " color image";
+    return false;
+  }
+  *d = detectBoard(color, board);
+  if (!d->found) {
+    v->reason = std::string("board not found in the ") + camera + " image: " + d->reason;
+    return false;
+  }
+  v->overlay = d->corners;
+  if (d->sharpness < q.min_sharpness) {
+    v->reason = fmt("too blurred: sharpness %.0f, at least %.0f needed (hold still, focus)",
+                    d->sharpness, q.min_sharpness);
+    return false;
+  }
+  if (d->coverage < q.min_coverage) {
+    v->reason = fmt("too little image coverage: the board fills %.1f%% of the image, at least "
+                    "%.1f%% needed (bring it closer)",
+                    100.0 * d->coverage, 100.0 * q.min_coverage);
+    return false;
+  }
+  return true;
+}
+
+bool atPose(const MotorReading& m, const PanTilt& want, CaptureVerdict* v) {
+  if (m.moving) {
+    v->reason = "the platform is still moving: wait until it settles";
+    return false;
+  }
+  if (std::abs(m.pan - want.pan) > 1e-4 || std::abs(m.tilt - want.tilt) > 1e-4) {
+    v->reason = "the platform is not at the requested pose (" + angles(want) + "; it reads " +
+                angles({m.pan, m.tilt}) + ")";
+    return false;
+  }
+  return true;
+}
+
+// ------------------------------------------------------------------ intrinsics
+
+class IntrinsicsStep final : public WizardStep {
+ public:
+  IntrinsicsStep(WhichCamera cam, const BoardSpec& board, int needed, const CaptureQuality& q)
+      : cam_(cam), board_(board), needed_(needed), q_(q) {}
+
+  std::string id() const override {
+    return cam_ == WhichCamera::FrontColor ? "front_intrinsics" : "rear_intrinsics";
+  }
+  std::string title() const override {
+    return cam_ == WhichCamera::FrontColor ? "Front color camera intrinsics"
+                                           : "Rear color camera intrinsics";
+  }
+  std::string instructions() const override {
+    return "Hold the " + std::to_string(board_.cols) + "x" + std::to_string(board_.rows) +
+           " board in view of the " + cameraName() + " camera at a new position and tilt (" +
+           std::to_string(views_.size()) + " of " + std::to_string(needed_) +
+           " captures): cover the corners of the image too";
+  }
+  CaptureVerdict capture(const CaptureInput& in) override {
+    CaptureVerdict v;
+    const RgbdFrame* f = cam_ == WhichCamera::FrontColor ? in.front : in.rear;
+    if (!f) {
+      v.reason = "no " + cameraName() + " frame";
+      ++rejected_;
+      return v;
+    }
+    BoardDetection d;
+    if (!detectChecked(f->color, board_, q_, cameraName().c_str(), &d, &v)) {
+      ++rejected_;
+      return v;
+    }
+    const double diag = std::hypot(f->color.cols, f->color.rows);
+    for (size_t k = 0; k < views_.size(); ++k) {
+      double shift = 0.0;
+      for (size_t i = 0; i < d.corners.size(); ++i)
+        shift += cv::norm(d.corners[i] - views_[k].image_points[i]);
+      shift /= static_cast<double>(d.corners.size()) * diag;
+      if (shift < q_.min_pose_change) {
+        v.reason = "pose too close to capture " + std::to_string(k + 1) +
+                   ": move or tilt the board further";
+        ++rejected_;
+        return v;
+      }
+    }
+    size_ = f->color.size();
+    BoardView bv;
+    bv.name = "capture " + std::to_string(views_.size() + 1);
+    bv.image_points = d.corners;
+    bv.object_points = board_.objectPoints();
+    views_.push_back(bv);
+    v.accepted = true;
+    v.reason = "board found, " + std::to_string(d.corners.size()) + " corners";
+    return v;
+  }
+  StepProgress progress() const override {
+    return {static_cast<int>(views_.size()), needed_, rejected_};
+  }
+  StepReport solve(RigCalibration* rig) override {
+    const IntrinsicsResult r = calibrateIntrinsics(views_, size_, {});
+    PinholeCamera& target = cam_ == WhichCamera::FrontColor ? rig->front.color : rig->rear.color;
+    target = r.camera;
+    rig->residuals[id() + "_rms_px"] = r.rms;
+    StepReport rep;
+    rep.step = id();
+    rep.passed = r.rms < 1.0;
+    rep.verdict = title() + fmt(": reprojection RMS %.3f px over %zu views", r.rms, r.used.size()) +
+                  (r.rejected.empty() ? "" : fmt(", %zu rejected", r.rejected.size()));
+    rep.figures = {{"fx (px)", r.camera.fx}, {"fy (px)", r.camera.fy}, {"cx (px)", r.camera.cx},
+                   {"cy (px)", r.camera.cy}, {"RMS (px)", r.rms}};
+    for (size_t i = 0; i < r.used.size(); ++i) rep.per_capture_px.emplace_back(r.used[i], r.per_view_rms[i]);
+    return rep;
+  }
+  void reset() override {
+    views_.clear();
+    rejected_ = 0;
+  }
+
+ private:
+  std::string cameraName() const { return cam_ == WhichCamera::FrontColor ? "front" : "rear"; }
+  WhichCamera cam_;
+  BoardSpec board_;
+  int needed_;
+  CaptureQuality q_;
+  std::vector<BoardView> views_;
+  cv::Size size_;
+  int rejected_ = 0;
+};
+
+// ------------------------------------------------------------------ motor axes
+
+class MotorAxesStep final : public WizardStep {
+ public:
+  MotorAxesStep(const BoardSpec& board, const SweepPlan& plan, const CaptureQuality& q)
+      : board_(board), q_(q) {
+    // Angles on a 0.5 deg grid, so hobby-servo command quantization adds no error.
+    auto grid = [](double deg) { return degToRad(std::round(deg * 2.0) / 2.0); };
+    for (int i = 0; i < plan.steps; ++i) {
+      const double f = plan.steps > 1 ? double(i) / (plan.steps - 1) - 0.5 : 0.0;
+      plan_.push_back({Kind::Pan, {grid(f * plan.pan_span_deg), 0.0}});
+    }
+    for (int i = 0; i < plan.steps; ++i) {
+      const double f = plan.steps > 1 ? double(i) / (plan.steps - 1) - 0.5 : 0.0;
+      plan_.push_back({Kind::Tilt, {0.0, grid(f * plan.tilt_span_deg)}});
+    }
+    if (plan.extra_corners)
+      for (double sp : {-1.0, 1.0})
+        for (double st : {-1.0, 1.0})
+          plan_.push_back({Kind::Extra, {grid(sp * plan.pan_span_deg / 3), grid(st * plan.tilt_span_deg / 3)}});
+  }
+  std::string id() const override { return "motor_axes"; }
+  std::string title() const override { return "Motor axes"; }
+  std::string instructions() const override {
+    if (next_ >= plan_.size()) return "All sweep captures taken: solve";
+    return "Keep the board fixed where the front camera sees it; the platform turns to " +
+           angles(plan_[next_].pose) + " (" + std::to_string(next_ + 1) + " of " +
+           std::to_string(plan_.size()) + ")";
+  }
+  std::optional<PanTilt> requestedPose() const override {
+    if (next_ >= plan_.size()) return std::nullopt;
+    return plan_[next_].pose;
+  }
+  CaptureVerdict capture(const CaptureInput& in) override {
+    CaptureVerdict v;
+    if (next_ >= plan_.size()) {
+      v.reason = "the sweep is complete";
+      return v;
+    }
+    const Planned& p = plan_[next_];
+    BoardDetection d;
+    if (!in.front || !atPose(in.motors, p.pose, &v) ||
+        !detectChecked(in.front->color, board_, q_, "front", &d, &v)) {
+      if (!in.front) v.reason = "no front frame";
+      ++rejected_;
+      return v;
+    }
+    AxisSample s;
+    s.label = angles(p.pose);
+    s.commanded = p.pose;
+    s.image_points = d.corners;
+    s.object_points = board_.objectPoints();
+    (p.kind == Kind::Pan ? input_.pan_sweep : p.kind == Kind::Tilt ? input_.tilt_sweep : input_.extra)
+        .push_back(s);
+    ++next_;
+    v.accepted = true;
+    v.reason = "board found at " + s.label;
+    return v;
+  }
+  StepProgress progress() const override {
+    return {static_cast<int>(next_), static_cast<int>(plan_.size()), rejected_};
+  }
+  StepReport solve(RigCalibration* rig) override {
+    input_.camera = rig->front.color;
+    input_.color_from_front = rig->front.color_from_depth;
+    input_.order = rig->motors.order;
+    const MotorCalibrationResult r = calibrateMotorAxes(input_);
+    rig->motors = r.full.kinematics;
+    rig->residuals["motors_full_rms_px"] = r.full.rms_px;
+    rig->residuals["motors_paper_rms_px"] = r.paper.rms_px;
+    StepReport rep;
+    rep.step = id();
+    rep.passed = r.full.rms_px < 1.0;
+    rep.verdict = r.verdict;
+    const PanTiltKinematics& k = r.full.kinematics;
+    const PanTiltKinematics& pk = r.paper.kinematics;
+    rep.figures = {{"full model RMS (px)", r.full.rms_px},
+                   {"paper model RMS (px)", r.paper.rms_px},
+                   {"pan gain", k.pan.gain},
+                   {"tilt gain", k.tilt.gain},
+                   {"pan axis off vertical (deg)",
+                    radToDeg(std::acos(std::min(1.0, std::abs(k.pan.direction.y()))))},
+                   {"tilt axis off horizontal x (deg)",
+                    radToDeg(std::acos(std::min(1.0, std::abs(k.tilt.direction.x()))))},
+                   {"pan axis point distance (mm)", 1000.0 * k.pan.point.norm()},
+                   {"tilt axis point distance (mm)", 1000.0 * k.tilt.point.norm()},
+                   {"paper vs full pan direction (deg)",
+                    radToDeg(std::acos(std::min(1.0, pk.pan.direction.dot(k.pan.direction))))}};
+    for (const SampleResidual& s : r.full.samples) rep.per_capture_px.emplace_back(s.label, s.rms_px);
+    rep.series = {{"pan axis residual (deg)", r.pan_axis_residual_deg},
+                  {"tilt axis residual (deg)", r.tilt_axis_residual_deg}};
+    std::vector<double> paper_px;
+    for (const SampleResidual& s : r.paper.samples) paper_px.push_back(s.rms_px);
+    rep.series.emplace_back("paper model per-capture RMS (px)", paper_px);
+    return rep;
+  }
+  void reset() override {
+    input_ = {};
+    next_ = 0;
+    rejected_ = 0;
+  }
+
+ private:
+  enum class Kind { Pan, Tilt, Extra };
+  struct Planned {
+    Kind kind;
+    PanTilt pose;
+  };
+  BoardSpec board_;
+  CaptureQuality q_;
+  std::vector<Planned> plan_;
+  size_t next_ = 0;
+  int rejected_ = 0;
+  MotorCalibrationInput input_;
+};
+
+// ------------------------------------------------------------------ rear camera
+
+class RearCameraStep final : public WizardStep {
+ public:
+  RearCameraStep(const BoardSpec& board, std::vector<PanTilt> poses, const CaptureQuality& q)
+      : board_(board), poses_(std::move(poses)), q_(q) {}
+  std::string id() const override { return "rear_camera"; }
+  std::string title() const override { return "Rear camera"; }
+  std::string instructions() const override {
+    if (next_ >= poses_.size()) return "All captures taken: solve";
+    return "Place the board where both the rear camera and the turned front camera see it; the "
+           "platform turns to " + angles(poses_[next_]) + " (" + std::to_string(next_ + 1) +
+           " of " + std::to_string(poses_.size()) + ")";
+  }
+  std::optional<PanTilt> requestedPose() const override {
+    if (next_ >= poses_.size()) return std::nullopt;
+    return poses_[next_];
+  }
+  CaptureVerdict capture(const CaptureInput& in) override {
+    CaptureVerdict v;
+    if (next_ >= poses_.size()) {
+      v.reason = "all captures taken";
+      return v;
+    }
+    if (!in.front || !in.rear) {
+      v.reason = "needs a front and a rear frame";
+      ++rejected_;
+      return v;
+    }
+    BoardDetection df;
+    BoardDetection dr;
+    if (!atPose(in.motors, poses_[next_], &v) ||
+        !detectChecked(in.front->color, board_, q_, "front", &df, &v)) {
+      ++rejected_;
+      return v;
+    }
+    CaptureVerdict vr;
+    if (!detectChecked(in.rear->color, board_, q_, "rear", &dr, &vr)) {
+      v.reason = vr.reason;
+      ++rejected_;
+      return v;
+    }
+    v.overlay_rear = dr.corners;
+    SharedBoardView s;
+    s.label = angles(poses_[next_]);
+    s.commanded = poses_[next_];
+    s.object_points = board_.objectPoints();
+    s.front_points = df.corners;
+    s.rear_points = dr.corners;
+    views_.push_back(s);
+    ++next_;
+    v.accepted = true;
+    v.reason = "board seen by both cameras";
+    return v;
+  }
+  StepProgress progress() const override {
+    return {static_cast<int>(next_), static_cast<int>(poses_.size()), rejected_};
+  }
+  StepReport solve(RigCalibration* rig) override {
+    const RearCalibrationResult r = calibrateRearCamera(views_, rig->motors, rig->front, rig->rear);
+    rig->world_from_rear = r.world_from_rear;
+    rig->residuals["rear_front_rms_px"] = r.front_rms_px;
+    rig->residuals["rear_rear_rms_px"] = r.rear_rms_px;
+    StepReport rep;
+    rep.step = id();
+    rep.passed = r.rear_rms_px < 1.0 && r.front_rms_px < 1.0;
+    rep.verdict = fmt("rear camera placed in world: RMS %.3f px (rear), %.3f px (front)",
+                      r.rear_rms_px, r.front_rms_px);
+    const Eigen::Vector3d t = r.world_from_rear.translation();
+    rep.figures = {{"rear RMS (px)", r.rear_rms_px}, {"front RMS (px)", r.front_rms_px},
+                   {"rear x (m)", t.x()}, {"rear y (m)", t.y()}, {"rear z (m)", t.z()}};
+    for (size_t i = 0; i < views_.size(); ++i)
+      rep.per_capture_px.emplace_back(views_[i].label, r.per_view_rms_px[i]);
+    return rep;
+  }
+  void reset() override {
+    views_.clear();
+    next_ = 0;
+    rejected_ = 0;
+  }
+
+ private:
+  BoardSpec board_;
+  std::vector<PanTilt> poses_;
+  CaptureQuality q_;
+  std::vector<SharedBoardView> views_;
+  size_t next_ = 0;
+  int rejected_ = 0;
+};
+
+// ------------------------------------------------------------------ projector (Kimura)
+
+class ProjectorStep final : public WizardStep {
+ public:
+  ProjectorStep(cv::Size projector, std::vector<PanTilt> poses, const CaptureQuality& q)
+      : size_(projector), q_(q) {
+    // Two pattern sizes at every pose, as Kimura et al. project boards of several sizes.
+    for (const PanTilt& p : poses)
+      for (const cv::Size inner : {cv::Size(9, 6), cv::Size(13, 8)}) plan_.push_back({p, inner});
+  }
+  std::string id() const override { return "projector"; }
+  std::string title() const override { return "Projector (projected chessboards with depth)"; }
+  std::string instructions() const override {
+    if (next_ >= plan_.size()) return "All captures taken: solve";
+    return "Keep a flat surface in front of the rig and nothing else in the projection; the "
+           "projector shows a " + std::to_string(plan_[next_].inner.width) + "x" +
+           std::to_string(plan_[next_].inner.height) + " chessboard at " + angles(plan_[next_].pose) +
+           " (" + std::to_string(next_ + 1) + " of " + std::to_string(plan_.size()) + ")";
+  }
+  std::optional<PanTilt> requestedPose() const override {
+    if (next_ >= plan_.size()) return std::nullopt;
+    return plan_[next_].pose;
+  }
+  cv::Mat patternToShow() const override {
+    if (next_ >= plan_.size()) return {};
+    std::vector<cv::Point2f> corners;
+    return projectorChessboard(size_, plan_[next_].inner.width, plan_[next_].inner.height, &corners);
+  }
+  CaptureVerdict capture(const CaptureInput& in) override {
+    CaptureVerdict v;
+    if (next_ >= plan_.size()) {
+      v.reason = "all captures taken";
+      return v;
+    }
+    const Planned& p = plan_[next_];
+    if (!in.front || in.front->depth.empty() || !in.rig) {
+      v.reason = "needs a front color and depth frame and the rig so far";
+      ++rejected_;
+      return v;
+    }
+    if (!atPose(in.motors, p.pose, &v)) {
+      ++rejected_;
+      return v;
+    }
+    BoardSpec spec;
+    spec.cols = p.inner.width;
+    spec.rows = p.inner.height;
+    BoardDetection d;
+    if (!detectChecked(in.front->color, spec, q_, "front", &d, &v)) {
+      v.reason = "projected pattern: " + v.reason;
+      ++rejected_;
+      return v;
+    }
+    std::vector<cv::Point2f> proj_corners;
+    projectorChessboard(size_, spec.cols, spec.rows, &proj_corners);
+    ProjectorView view;
+    view.label = std::to_string(spec.cols) + "x" + std::to_string(spec.rows) + " at " + angles(p.pose);
+    for (size_t i = 0; i < d.corners.size(); ++i) {
+      Eigen::Vector3d pt;
+      if (cornerPointFromDepth(d.corners[i], in.front->depth, in.rig->front, &pt)) {
+        view.projector_points.push_back(proj_corners[i]);
+        view.front_points.push_back(pt);
+      }
+    }
+    if (view.front_points.size() < d.corners.size() * 8 / 10) {
+      v.reason = "only " + std::to_string(view.front_points.size()) + " of " +
+                 std::to_string(d.corners.size()) +
+                 " corners have valid depth around them (a slope the depth camera misses?)";
+      ++rejected_;
+      return v;
+    }
+    views_.push_back(view);
+    ++next_;
+    v.accepted = true;
+    v.reason = std::to_string(view.front_points.size()) + " projected corners lifted to 3D";
+    return v;
+  }
+  StepProgress progress() const override {
+    return {static_cast<int>(next_), static_cast<int>(plan_.size()), rejected_};
+  }
+  StepReport solve(RigCalibration* rig) override {
+    const ProjectorCalibrationResult r = calibrateProjector(views_, size_);
+    rig->projector = r.projector;
+    rig->front_from_projector = r.front_from_projector;
+    rig->residuals["projector_rms_px"] = r.rms_px;
+    StepReport rep;
+    rep.step = id();
+    rep.passed = r.rms_px < 1.0;
+    rep.verdict = fmt("projector calibrated from %.0f views: reprojection RMS %.3f px",
+                      static_cast<double>(views_.size()), r.rms_px);
+    const Eigen::Vector3d t = r.front_from_projector.translation();
+    rep.figures = {{"fx (px)", r.projector.fx}, {"fy (px)", r.projector.fy},
+                   {"cx (px)", r.projector.cx}, {"cy (px)", r.projector.cy},
+                   {"RMS (px)", r.rms_px},      {"projector x in front (m)", t.x()},
+                   {"projector y in front (m)", t.y()}, {"projector z in front (m)", t.z()}};
+    for (size_t i = 0; i < views_.size(); ++i)
+      rep.per_capture_px.emplace_back(views_[i].label, r.per_view_rms_px[i]);
+    rep.error_at = r.residual_at;
+    rep.error_vec = r.residual;
+    return rep;
+  }
+  void reset() override {
+    views_.clear();
+    next_ = 0;
+    rejected_ = 0;
+  }
+
+ private:
+  struct Planned {
+    PanTilt pose;
+    cv::Size inner;
+  };
+  cv::Size size_;
+  CaptureQuality q_;
+  std::vector<Planned> plan_;
+  std::vector<ProjectorView> views_;
+  size_t next_ = 0;
+  int rejected_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<WizardStep> makeIntrinsicsStep(WhichCamera camera, const BoardSpec& board,
+                                               int views_needed, const CaptureQuality& quality) {
+  return std::make_unique<IntrinsicsStep>(camera, board, views_needed, quality);
+}
+
+std::unique_ptr<WizardStep> makeMotorAxesStep(const BoardSpec& board, const SweepPlan& plan,
+                                              const CaptureQuality& quality) {
+  return std::make_unique<MotorAxesStep>(board, plan, quality);
+}
+
+std::unique_ptr<WizardStep> makeRearCameraStep(const BoardSpec& board, std::vector<PanTilt> poses,
+                                               const CaptureQuality& quality) {
+  return std::make_unique<RearCameraStep>(board, std::move(poses), quality);
+}
+
+std::unique_ptr<WizardStep> makeProjectorStep(cv::Size projector, std::vector<PanTilt> poses,
+                                              const CaptureQuality& quality) {
+  return std::make_unique<ProjectorStep>(projector, std::move(poses), quality);
+}
+
+cv::Mat projectorChessboard(cv::Size projector, int cols, int rows,
+                            std::vector<cv::Point2f>* corners) {
+  // (cols + 1) x (rows + 1) squares with a white border one square wide, as large as fits.
+  const int square = std::max(4, std::min(projector.width / (cols + 3), projector.height / (rows + 3)));
+  const int w = square * (cols + 1);
+  const int h = square * (rows + 1);
+  const int ox = (projector.width - w) / 2;
+  const int oy = (projector.height - h) / 2;
+  cv::Mat img(projector, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (int r = 0; r <= rows; ++r)
+    for (int c = 0; c <= cols; ++c)
+      if ((r + c) % 2 == 0)
+        cv::rectangle(img, cv::Rect(ox + c * square, oy + r * square, square, square),
+                      cv::Scalar(0, 0, 0), cv::FILLED);
+  corners->clear();
+  // A square edge at integer pixel x lies at x - 0.5 in pixel-centre coordinates.
+  for (int r = 1; r <= rows; ++r)
+    for (int c = 1; c <= cols; ++c)
+      corners->emplace_back(static_cast<float>(ox + c * square) - 0.5f,
+                            static_cast<float>(oy + r * square) - 0.5f);
+  return img;
+}
+
+}  // namespace air

@@ -1,0 +1,54 @@
+#pragma once
+// The wizard's steps for AIR's rig: intrinsics of a color camera, the motor axes, the rear camera
+// and the projector (Kimura et al., with depth). Each runs its quality checks on every capture.
+#include <memory>
+#include <vector>
+
+#include "calibration/chessboard.hpp"
+#include "calibration/intrinsics_calibration.hpp"
+#include "calibration/motor_axis_calibration.hpp"
+#include "calibration/projector_calibration.hpp"
+#include "calibration/rear_camera_calibration.hpp"
+#include "calibration/wizard.hpp"
+
+namespace air {
+
+struct CaptureQuality {
+  double min_sharpness = 30.0;     ///< variance of the Laplacian over the board
+  double min_coverage = 0.02;      ///< board bounding box over the image area
+  double min_pose_change = 0.04;   ///< mean corner shift over the image diagonal
+};
+
+enum class WhichCamera { FrontColor, RearColor };
+
+/// Intrinsics of a color camera from a hand-held (or, on the virtual rig, moved) board.
+std::unique_ptr<WizardStep> makeIntrinsicsStep(WhichCamera camera, const BoardSpec& board,
+                                               int views_needed = 12,
+                                               const CaptureQuality& quality = {});
+
+struct SweepPlan {
+  double pan_span_deg = 60.0;   ///< symmetric about 0
+  double tilt_span_deg = 40.0;
+  int steps = 9;                ///< captures per sweep
+  bool extra_corners = true;    ///< four combined pan/tilt captures
+};
+
+/// Motor axes: the platform turns through the plan while one board stays fixed in view.
+std::unique_ptr<WizardStep> makeMotorAxesStep(const BoardSpec& board, const SweepPlan& plan = {},
+                                              const CaptureQuality& quality = {});
+
+/// Rear camera: the platform turned to `poses` (commanded), a board seen by both cameras.
+std::unique_ptr<WizardStep> makeRearCameraStep(const BoardSpec& board, std::vector<PanTilt> poses,
+                                               const CaptureQuality& quality = {});
+
+/// Projector (Kimura): projected chessboards of several sizes on whatever surface is in front,
+/// at several platform poses (non-coplanar views of one wall).
+std::unique_ptr<WizardStep> makeProjectorStep(cv::Size projector, std::vector<PanTilt> poses,
+                                              const CaptureQuality& quality = {});
+
+/// A chessboard pattern for the projector: `cols` x `rows` inner corners, squares of integer size
+/// centred in the image; `corners` gets the inner corners in projector pixel coordinates.
+cv::Mat projectorChessboard(cv::Size projector, int cols, int rows,
+                            std::vector<cv::Point2f>* corners);
+
+}  // namespace air

@@ -1,0 +1,110 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "calibration/calibration_steps.hpp"
+#include "calibration/wizard.hpp"
+#include "geometry/errors.hpp"
+
+namespace air {
+namespace {
+
+// A step whose solve sets one residual, or refuses.
+class FakeStep final : public WizardStep {
+ public:
+  explicit FakeStep(bool refuse) : refuse_(refuse) {}
+  std::string id() const override { return "fake"; }
+  std::string title() const override { return "Fake"; }
+  std::string instructions() const override { return "do nothing"; }
+  CaptureVerdict capture(const CaptureInput& in) override {
+    CaptureVerdict v;
+    v.accepted = in.rig != nullptr;
+    ++captures_;
+    return v;
+  }
+  StepProgress progress() const override { return {captures_, 1, 0}; }
+  StepReport solve(RigCalibration* rig) override {
+    if (refuse_) throw InvalidInput("fake: refused");
+    rig->residuals["fake"] = 1.5;
+    StepReport r;
+    r.step = id();
+    r.passed = true;
+    return r;
+  }
+  void reset() override { captures_ = 0; }
+  int captures_ = 0;
+
+ private:
+  bool refuse_;
+};
+
+TEST(Wizard, AppliesAStepOnlyWhenAccepted) {
+  CalibrationWizard w{RigCalibration{}};
+  w.add(std::make_unique<FakeStep>(false));
+  EXPECT_THROW(w.accept(), InvalidInput);  // nothing solved yet
+  EXPECT_TRUE(w.capture({}).accepted);     // the wizard hands the step the rig so far
+  w.solve();
+  EXPECT_EQ(w.rig().residuals.count("fake"), 0u);  // solved, not yet accepted
+  w.accept();
+  EXPECT_DOUBLE_EQ(w.rig().residuals.at("fake"), 1.5);
+  EXPECT_TRUE(w.finished());
+  EXPECT_EQ(w.reports().size(), 1u);
+}
+
+TEST(Wizard, ARefusalLeavesTheRigUntouchedAndRedoClearsCaptures) {
+  CalibrationWizard w{RigCalibration{}};
+  auto step = std::make_unique<FakeStep>(true);
+  FakeStep* raw = step.get();
+  w.add(std::move(step));
+  w.capture({});
+  EXPECT_THROW(w.solve(), InvalidInput);
+  EXPECT_THROW(w.accept(), InvalidInput);
+  EXPECT_TRUE(w.rig().residuals.empty());
+  EXPECT_EQ(raw->captures_, 1);
+  w.redo();
+  EXPECT_EQ(raw->captures_, 0);
+  EXPECT_FALSE(w.finished());
+}
+
+// The projected pattern's stated corners are where OpenCV finds them on the pattern itself.
+TEST(Wizard, ProjectorChessboardCornersAreWhereTheyAreDrawn) {
+  std::vector<cv::Point2f> corners;
+  const cv::Mat img = projectorChessboard({1280, 800}, 9, 6, &corners);
+  ASSERT_EQ(corners.size(), 54u);
+  cv::Mat blurred;
+  cv::GaussianBlur(img, blurred, {0, 0}, 1.0);  // a little focus blur, as a camera sees it
+  BoardSpec spec;
+  spec.cols = 9;
+  spec.rows = 6;
+  const BoardDetection d = detectBoard(blurred, spec);
+  ASSERT_TRUE(d.found) << d.reason;
+  double worst = 0.0;
+  for (size_t i = 0; i < corners.size(); ++i) worst = std::max(worst, double(cv::norm(d.corners[i] - corners[i])));
+  EXPECT_LT(worst, 0.1);  // symmetric blur keeps the corner; detector subpixel accuracy ~0.05 px
+}
+
+TEST(Wizard, IntrinsicsStepRefusesWithReasons) {
+  auto step = makeIntrinsicsStep(WhichCamera::FrontColor, BoardSpec{}, 3);
+  RgbdFrame blank;
+  blank.color = cv::Mat(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
+  CaptureInput in;
+  in.front = &blank;
+  const CaptureVerdict v = step->capture(in);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("board not found"), std::string::npos) << v.reason;
+  EXPECT_EQ(step->progress().rejected, 1);
+  // A board image, accepted once, then refused as too close to the first capture.
+  std::vector<cv::Point2f> unused;
+  cv::Mat board = projectorChessboard({640, 480}, 9, 6, &unused);
+  cv::GaussianBlur(board, board, {0, 0}, 0.8);
+  RgbdFrame f;
+  f.color = board;
+  in.front = &f;
+  EXPECT_TRUE(step->capture(in).accepted);
+  const CaptureVerdict again = step->capture(in);
+  EXPECT_FALSE(again.accepted);
+  EXPECT_NE(again.reason.find("too close"), std::string::npos) << again.reason;
+}
+
+}  // namespace
+}  // namespace air

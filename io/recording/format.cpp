@@ -37,8 +37,8 @@ cv::Mat dequantizeDepth(const cv::Mat& units) {
 std::string formatTimestamp(Timestamp t) {
   // Work on the magnitude as unsigned so that INT64_MIN does not overflow.
   const bool negative = t < 0;
-  const auto magnitude =
-      negative ? static_cast<unsigned long long>(-(t + 1)) + 1ULL : static_cast<unsigned long long>(t);
+  const auto magnitude = negative ? static_cast<unsigned long long>(-(t + 1)) + 1ULL
+                                  : static_cast<unsigned long long>(t);
   char buf[40];
   std::snprintf(buf, sizeof buf, "%s%llu.%09llu", negative ? "-" : "", magnitude / 1000000000ULL,
                 magnitude % 1000000000ULL);

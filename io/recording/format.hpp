@@ -1,8 +1,8 @@
 #pragma once
 // The on-disk conventions of a recording (design.md §7), shared by Recorder and Player:
 // depth quantization (TUM RGB-D: 16-bit PNG, 5000 per metre) and exact timestamp text.
-#include <optional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 
 #include "ports/clock.hpp"

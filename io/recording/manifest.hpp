@@ -15,9 +15,9 @@ struct CameraEntry {
   std::string name;    ///< also the camera's folder, relative to the recording
   std::string source;  ///< RgbdSource::name() of the device that was recorded
   RgbdIntrinsics intrinsics;
-  std::size_t frames = 0;        ///< lines of frames.txt
-  std::size_t depth_frames = 0;  ///< lines of depth.txt (frames with a depth image)
-  std::size_t color_frames = 0;  ///< lines of rgb.txt (frames with a color image)
+  std::size_t frames = 0;            ///< lines of frames.txt
+  std::size_t depth_frames = 0;      ///< lines of depth.txt (frames with a depth image)
+  std::size_t color_frames = 0;      ///< lines of rgb.txt (frames with a color image)
   double depth_scale = kDepthScale;  ///< PNG units per metre; only 5000 is written or read
 };
 

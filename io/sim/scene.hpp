@@ -24,12 +24,15 @@ struct Material {
 };
 
 /// Time-varying deformation of a Sheet: a travelling wave along the sheet's x, displacing it
-/// along its normal: z = amplitude * sin(2 pi (x / wavelength - frequency * t)) * envelope.
+/// along its normal: z = amplitude * sin(2 pi (x / wavelength - frequency * t)) * envelope, where
+/// envelope = 1, or, when pinned_top, (y + height / 2) / height (0 at the top edge, y is down),
+/// like a curtain hanging from a rod. See sheetDisplacement().
 struct SheetMotion {
   double amplitude = 0.05;   ///< metres
   double wavelength = 1.0;   ///< metres
   double frequency = 0.2;    ///< Hz
   int resolution = 64;       ///< grid vertices along each side
+  bool pinned_top = false;   ///< envelope grows from 0 at the top edge to 1 at the bottom
 };
 
 struct Shape {
@@ -68,6 +71,12 @@ struct Board {
   double margin = 0.03;  ///< white border around the squares, metres
   std::vector<Eigen::Isometry3d> poses;  ///< world_from_board, one per placement
   int active_pose = 0;   ///< -1 hides the board
+  double thickness = 0.005;  ///< plate thickness behind the printed face (board +z), metres
+  Eigen::Vector3f white{0.85f, 0.85f, 0.85f};  ///< printed white (squares and margin), linear RGB
+  Eigen::Vector3f black{0.04f, 0.04f, 0.04f};  ///< printed black, linear RGB
+
+  /// Board points of the inner corners, row by row (x fastest), as OpenCV lists them.
+  std::vector<Eigen::Vector3d> cornerPoints() const;
 };
 
 enum class DepthModel { KinectV2, Kinect360, Ideal };
@@ -118,6 +127,15 @@ struct SceneDescription {
 
   const Material* findMaterial(const std::string& name) const;
 };
+
+/// Where a person stands at time `t` (seconds): a floor point (world) moving at `speed` along the
+/// path and back again, starting at path[0] at t = 0.
+Eigen::Vector3d personFloorPosition(const Person& person, double t);
+/// Centre of the person's head at time `t`: the floor point raised by height - head_radius along
+/// `world_up`. The body is a capped cylinder from the floor up to height - 2 * head_radius.
+Eigen::Vector3d personHeadCentre(const Person& person, double t, const Eigen::Vector3d& world_up);
+/// Displacement of a Sheet along its object z at object point (x, y) and time t (SheetMotion).
+double sheetDisplacement(const Shape& sheet, double x, double y, double t);
 
 /// Loads a scene file. `name_or_path` is a path to a .yaml file or the name of a scene shipped in
 /// resources/scenes (e.g. "living_room"). Throws air::FileError naming the file and the field.

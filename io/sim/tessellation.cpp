@@ -1,0 +1,214 @@
+#include "sim/tessellation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "geometry/pose.hpp"  // kPi
+
+namespace air::sim {
+
+namespace {
+
+using Index = std::uint32_t;
+
+Index addVertex(TriangleMesh& m, const Eigen::Vector3d& p, const Eigen::Vector2d& uv) {
+  m.vertices.push_back(p.cast<float>());
+  m.uvs.push_back(uv.cast<float>());
+  return static_cast<Index>(m.vertices.size() - 1);
+}
+
+void addQuad(TriangleMesh& m, Index a, Index b, Index c, Index d) {
+  m.triangles.push_back({a, b, c});
+  m.triangles.push_back({a, c, d});
+}
+
+/// A rectangle spanned from `corner` by `du` (along u) and `dv` (along v), uv from (0, 0).
+void addRectangle(TriangleMesh& m, const Eigen::Vector3d& corner, const Eigen::Vector3d& du,
+                  const Eigen::Vector3d& dv, const Eigen::Vector2d& uv0 = {0, 0}) {
+  const double lu = du.norm();
+  const double lv = dv.norm();
+  const Index a = addVertex(m, corner, uv0);
+  const Index b = addVertex(m, corner + du, uv0 + Eigen::Vector2d(lu, 0));
+  const Index c = addVertex(m, corner + du + dv, uv0 + Eigen::Vector2d(lu, lv));
+  const Index d = addVertex(m, corner + dv, uv0 + Eigen::Vector2d(0, lv));
+  addQuad(m, a, b, c, d);
+}
+
+/// Box between `lo` and `hi`, optionally without its z = lo.z face (a board's printed face).
+void addBox(TriangleMesh& m, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+            bool skip_front) {
+  const Eigen::Vector3d s = hi - lo;
+  const Eigen::Vector3d ex(s.x(), 0, 0), ey(0, s.y(), 0), ez(0, 0, s.z());
+  if (!skip_front) addRectangle(m, lo, ex, ey);  // z = lo (front, -z)
+  addRectangle(m, lo + ez, ex, ey);              // z = hi (back)
+  addRectangle(m, lo, ez, ey);                   // x = lo
+  addRectangle(m, lo + ex, ez, ey);              // x = hi
+  addRectangle(m, lo, ex, ez);                   // y = lo
+  addRectangle(m, lo + ey, ex, ez);              // y = hi
+}
+
+}  // namespace
+
+void TriangleMesh::append(const TriangleMesh& other) {
+  const auto base = static_cast<Index>(vertices.size());
+  vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
+  uvs.insert(uvs.end(), other.uvs.begin(), other.uvs.end());
+  for (const auto& t : other.triangles)
+    triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+}
+
+void TriangleMesh::transform(const Eigen::Isometry3d& a_from_b) {
+  const Eigen::Isometry3f t = a_from_b.cast<float>();
+  for (auto& v : vertices) v = t * v;
+}
+
+int circleSegments(double r, double tolerance) {
+  // Sagitta of a chord spanning 2 pi / n: r (1 - cos(pi / n)) <= tolerance.
+  if (tolerance >= r) return 8;
+  const double half_angle = std::acos(1.0 - tolerance / r);
+  return std::clamp(static_cast<int>(std::ceil(kPi / half_angle)), 8, 4096);
+}
+
+TriangleMesh tessellatePlane(double width, double height) {
+  TriangleMesh m;
+  addRectangle(m, Eigen::Vector3d(-0.5 * width, -0.5 * height, 0), Eigen::Vector3d(width, 0, 0),
+               Eigen::Vector3d(0, height, 0));
+  return m;
+}
+
+TriangleMesh tessellateBox(const Eigen::Vector3d& size) {
+  TriangleMesh m;
+  addBox(m, -0.5 * size, 0.5 * size, false);
+  return m;
+}
+
+TriangleMesh tessellateCylinder(double radius, double height, double tolerance) {
+  TriangleMesh m;
+  const int n = circleSegments(radius, tolerance);
+  const double y0 = -0.5 * height, y1 = 0.5 * height;
+  // Side: a seam column of duplicated vertices so uv runs 0 .. 2 pi r without wrapping.
+  for (int i = 0; i <= n; ++i) {
+    const double phi = 2.0 * kPi * i / n;
+    const double x = radius * std::cos(phi), z = radius * std::sin(phi);
+    addVertex(m, {x, y0, z}, {radius * phi, 0.0});
+    addVertex(m, {x, y1, z}, {radius * phi, height});
+  }
+  for (int i = 0; i < n; ++i) {
+    const auto a = static_cast<Index>(2 * i);
+    addQuad(m, a, a + 2, a + 3, a + 1);
+  }
+  // Caps: fans around their centres.
+  for (const double y : {y0, y1}) {
+    const Index c = addVertex(m, {0, y, 0}, {radius, radius});
+    const auto first = static_cast<Index>(m.vertices.size());
+    for (int i = 0; i < n; ++i) {
+      const double phi = 2.0 * kPi * i / n;
+      const double x = radius * std::cos(phi), z = radius * std::sin(phi);
+      addVertex(m, {x, y, z}, {x + radius, z + radius});
+    }
+    for (int i = 0; i < n; ++i)
+      m.triangles.push_back(
+          {c, first + static_cast<Index>(i), first + static_cast<Index>((i + 1) % n)});
+  }
+  return m;
+}
+
+TriangleMesh tessellateSphere(double radius, double tolerance) {
+  TriangleMesh m;
+  // A right triangle with legs r*d has its centre about r d^2 / 4 inside the sphere.
+  const double step = 2.0 * std::sqrt(std::min(tolerance, radius) / radius);
+  const int n_lon = std::clamp(static_cast<int>(std::ceil(2.0 * kPi / step)), 12, 4096);
+  const int n_lat = std::clamp(static_cast<int>(std::ceil(kPi / step)), 6, 2048);
+  for (int j = 0; j <= n_lat; ++j) {
+    const double theta = kPi * j / n_lat;  // colatitude from -y (top, "up" in camera frames)
+    for (int i = 0; i <= n_lon; ++i) {
+      const double phi = 2.0 * kPi * i / n_lon;
+      const Eigen::Vector3d p(radius * std::sin(theta) * std::cos(phi), -radius * std::cos(theta),
+                              radius * std::sin(theta) * std::sin(phi));
+      addVertex(m, p, {radius * phi, radius * theta});
+    }
+  }
+  const auto row = static_cast<Index>(n_lon + 1);
+  for (int j = 0; j < n_lat; ++j)
+    for (int i = 0; i < n_lon; ++i) {
+      const Index a = static_cast<Index>(j) * row + static_cast<Index>(i);
+      const Index b = a + 1, c = a + row + 1, d = a + row;
+      if (j != 0) m.triangles.push_back({a, b, c});  // no degenerate cap triangles
+      if (j != n_lat - 1) m.triangles.push_back({a, c, d});
+    }
+  return m;
+}
+
+void sheetVertices(const Shape& sheet, double t, std::vector<Eigen::Vector3f>& out) {
+  const int n = sheet.sheet.resolution;
+  const double w = sheet.size.x(), h = sheet.size.y();
+  out.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double x = -0.5 * w + w * i / (n - 1);
+      const double y = -0.5 * h + h * j / (n - 1);
+      out[static_cast<std::size_t>(j * n + i)] =
+          Eigen::Vector3d(x, y, sheetDisplacement(sheet, x, y, t)).cast<float>();
+    }
+}
+
+TriangleMesh tessellateSheet(const Shape& sheet, double t) {
+  TriangleMesh m;
+  const int n = sheet.sheet.resolution;
+  sheetVertices(sheet, t, m.vertices);
+  m.uvs.reserve(m.vertices.size());
+  for (const auto& v : m.vertices)
+    m.uvs.emplace_back(v.x() + 0.5f * static_cast<float>(sheet.size.x()),
+                       v.y() + 0.5f * static_cast<float>(sheet.size.y()));
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const auto a = static_cast<Index>(j * n + i);
+      addQuad(m, a, a + 1, a + 1 + static_cast<Index>(n), a + static_cast<Index>(n));
+    }
+  return m;
+}
+
+TriangleMesh tessellatePerson(const Person& person, const Eigen::Vector3d& world_up) {
+  // Local frame: y along -up (the shapes' axis), so the floor point is the origin.
+  Eigen::Isometry3d world_from_local = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d y = -world_up.normalized();
+  const Eigen::Vector3d x = y.unitOrthogonal();
+  world_from_local.linear().col(0) = x;
+  world_from_local.linear().col(1) = y;
+  world_from_local.linear().col(2) = x.cross(y);
+  const double body = person.height - 2.0 * person.head_radius;
+  TriangleMesh m = tessellateCylinder(person.body_radius, body);
+  m.transform(Eigen::Isometry3d(Eigen::Translation3d(0, -0.5 * body, 0)));
+  TriangleMesh head = tessellateSphere(person.head_radius);
+  head.transform(
+      Eigen::Isometry3d(Eigen::Translation3d(0, -(person.height - person.head_radius), 0)));
+  m.append(head);
+  m.transform(world_from_local);
+  return m;
+}
+
+namespace {
+void boardExtent(const Board& b, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
+  lo = Eigen::Vector3d(-b.square - b.margin, -b.square - b.margin, 0.0);
+  hi = Eigen::Vector3d(b.cols * b.square + b.margin, b.rows * b.square + b.margin, b.thickness);
+}
+}  // namespace
+
+TriangleMesh tessellateBoardFace(const Board& board) {
+  Eigen::Vector3d lo, hi;
+  boardExtent(board, lo, hi);
+  TriangleMesh m;
+  addRectangle(m, lo, Eigen::Vector3d(hi.x() - lo.x(), 0, 0),
+               Eigen::Vector3d(0, hi.y() - lo.y(), 0), lo.head<2>());
+  return m;
+}
+
+TriangleMesh tessellateBoardPlate(const Board& board) {
+  Eigen::Vector3d lo, hi;
+  boardExtent(board, lo, hi);
+  TriangleMesh m;
+  addBox(m, lo, hi, true);
+  return m;
+}
+
+}  // namespace air::sim

@@ -1,0 +1,106 @@
+# calibration: the scene the calibration wizards run in. A wall 2.6 m ahead and the floor, plus
+# three printed chessboards (cols x rows = inner corners):
+#   axis_board       7x5, 35 mm squares, fixed at 2.0 m straight ahead: seen by the front depth and
+#                    color cameras over pan -30..30 deg and tilt -20..20 deg (motor-axis sweeps);
+#   intrinsics_board 9x6, 50 mm squares, 12 poses 0.8-1.3 m ahead tilted up to 35 deg (intrinsics);
+#                    hidden at start (active_pose -1), select a pose with setBoardPose;
+#   rear_board       9x6, 40 mm squares, 8 poses 1.3-2.0 m BEHIND the rig facing it: seen by the rear
+#                    camera and by the front camera with the platform turned ~180 deg (rear extrinsics).
+name: calibration
+description: Calibration room with a fixed axis board, an intrinsics board and a rear board
+ambient: 0.35
+color_noise: 1.5
+materials:
+  - {name: wall, albedo: [0.70, 0.70, 0.68]}
+  - {name: floor, albedo: [0.40, 0.36, 0.32]}
+
+shapes:
+  - name: wall
+    type: plane
+    size: [5.0, 2.6]
+    position: [0.0, -0.3, 2.6]
+    material: wall
+  - name: floor
+    type: plane
+    size: [5.0, 6.0]
+    position: [0.0, 1.0, 0.0]
+    rotation_deg: [-90.0, 0.0, 0.0]
+    material: floor
+
+boards:
+  - name: axis_board
+    cols: 7
+    rows: 5
+    square: 0.035             # metres
+    margin: 0.02              # white border, metres
+    poses:
+      - {center: [0.0, 0.0, 2.0], rotation_deg: [0, 0, 0]}
+  - name: intrinsics_board
+    cols: 9
+    rows: 6
+    square: 0.05
+    margin: 0.03
+    active_pose: -1
+    poses:
+      - {center: [0.0, 0.0, 1.0], rotation_deg: [0, 0, 0]}
+      - {center: [-0.25, -0.15, 1.1], rotation_deg: [20, -25, 5]}
+      - {center: [0.25, -0.15, 1.1], rotation_deg: [20, 25, -5]}
+      - {center: [-0.25, 0.15, 1.0], rotation_deg: [-20, -25, 0]}
+      - {center: [0.25, 0.15, 1.0], rotation_deg: [-20, 25, 0]}
+      - {center: [0.0, 0.0, 0.8], rotation_deg: [30, 0, 10]}
+      - {center: [0.0, 0.0, 1.3], rotation_deg: [-30, 0, -10]}
+      - {center: [-0.3, 0.0, 1.2], rotation_deg: [0, -35, 0]}
+      - {center: [0.3, 0.0, 1.2], rotation_deg: [0, 35, 0]}
+      - {center: [0.0, -0.2, 1.2], rotation_deg: [35, 0, 0]}
+      - {center: [0.0, 0.2, 1.2], rotation_deg: [-35, 0, 0]}
+      - {center: [0.1, 0.05, 0.9], rotation_deg: [15, 15, 30]}
+  - name: rear_board
+    cols: 9
+    rows: 6
+    square: 0.04
+    margin: 0.03
+    poses:
+      - {center: [0.0, 0.05, -1.5], rotation_deg: [0, 180, 0]}
+      - {center: [-0.3, 0.0, -1.6], rotation_deg: [10, 160, 0]}
+      - {center: [0.3, 0.0, -1.6], rotation_deg: [-10, 200, 0]}
+      - {center: [0.0, -0.2, -1.4], rotation_deg: [20, 180, 5]}
+      - {center: [0.0, 0.25, -1.7], rotation_deg: [-20, 180, -5]}
+      - {center: [-0.2, 0.1, -1.3], rotation_deg: [0, 165, 15]}
+      - {center: [0.2, -0.1, -1.8], rotation_deg: [15, 195, -10]}
+      - {center: [0.0, 0.0, -2.0], rotation_deg: [0, 180, 0]}
+
+front_sensor: {model: kinect_v2, noise_scale: 1.0, rate_hz: 30}
+rear_sensor: {model: kinect_360, noise_scale: 1.0, rate_hz: 30}
+projector_light: {brightness: 1.0, blur_px: 0.6, gamma: 2.2}
+servos: {quantization_deg: 0.1, max_speed_deg_s: 300, settle_time_s: 0.15}
+observer: {eye: [0.3, -0.6, -1.8], target: [0.0, -0.2, 2.6], width: 1280, height: 720, fov_deg: 60}
+
+# The TRUE rig, deliberately imperfect (what a perfect calibration would find).
+rig:
+  front:
+    model: kinect_v2
+  rear:
+    model: kinect_360
+  pan:                                  # ~1.1 deg off vertical, axis a few cm behind the camera
+    direction: [0.0175, -0.9998, 0.0087]
+    point: [0.010, 0.030, -0.025]
+    gain: 1.03
+    offset_deg: 1.5
+  tilt:                                 # ~1.3 deg off horizontal, axis below the camera
+    direction: [0.9997, 0.0157, -0.0175]
+    point: [0.000, 0.045, -0.015]
+    gain: 0.97
+    offset_deg: -1.2
+  chain_order: pan_outer
+  projector:
+    width: 1280
+    height: 800
+    throw_ratio: 1.5
+    cy: 790                            # lens shift: principal point near the bottom edge
+  front_from_projector:
+    position: [0.012, -0.070, 0.005]
+    rotation_deg: [-1.0, 0.6, 0.3]
+  world_from_rear:                      # on the base, looking backwards, tilted up a little
+    position: [0.000, 0.160, -0.060]
+    rotation_deg: [12.0, 178.5, 0.5]
+  world_up: [0.0, -1.0, 0.0]

@@ -1,0 +1,63 @@
+# eval_sheet: the flat wall plus a deforming sheet (a curtain hanging from a rod) 1.6 m from the
+# rig. A wave travels along it (SheetMotion); projected content must follow it over time.
+name: eval_sheet
+description: Wall at 2.0 m and a waving curtain-like sheet at 1.6 m (scene 6)
+ambient: 0.3
+color_noise: 2.0
+materials:
+  - {name: wall, albedo: [0.78, 0.76, 0.72]}
+  - {name: cloth, albedo: [0.80, 0.79, 0.76]}
+
+shapes:
+  - name: wall
+    type: plane
+    size: [4.0, 3.0]
+    position: [0.0, -0.3, 2.0]
+    material: wall
+  - name: curtain
+    type: sheet
+    size: [1.6, 1.4]          # metres, width x height
+    position: [0.0, -0.1, 1.6]
+    material: cloth
+    motion:
+      amplitude: 0.06         # metres, along the sheet's normal
+      wavelength: 0.8         # metres
+      frequency: 0.25         # Hz
+      resolution: 96          # grid vertices per side
+      pinned_top: true        # fixed at its top edge like a curtain
+
+front_sensor: {model: kinect_v2, noise_scale: 1.0, rate_hz: 30}
+rear_sensor: {model: kinect_360, noise_scale: 1.0, rate_hz: 30}
+projector_light: {brightness: 1.0, blur_px: 0.6, gamma: 2.2}
+servos: {quantization_deg: 0.1, max_speed_deg_s: 300, settle_time_s: 0.15}
+observer: {eye: [0.35, -0.25, -1.4], target: [0.0, -0.1, 1.6], width: 1280, height: 720, fov_deg: 60}
+
+# The TRUE rig, deliberately imperfect (what a perfect calibration would find).
+rig:
+  front:
+    model: kinect_v2
+  rear:
+    model: kinect_360
+  pan:                                  # ~1.1 deg off vertical, axis a few cm behind the camera
+    direction: [0.0200, -0.9997, -0.0110]
+    point: [0.015, 0.035, -0.020]
+    gain: 1.04
+    offset_deg: 1.1
+  tilt:                                 # ~1.3 deg off horizontal, axis below the camera
+    direction: [0.9996, 0.0200, -0.0180]
+    point: [-0.005, 0.040, -0.020]
+    gain: 0.965
+    offset_deg: -1.6
+  chain_order: pan_outer
+  projector:
+    width: 1280
+    height: 800
+    throw_ratio: 1.5
+    cy: 760                            # lens shift: principal point near the bottom edge
+  front_from_projector:
+    position: [0.008, -0.075, 0.000]
+    rotation_deg: [-0.8, 0.9, -0.4]
+  world_from_rear:                      # on the base, looking backwards, tilted up a little
+    position: [-0.005, 0.165, -0.055]
+    rotation_deg: [11.0, 179.0, 1.0]
+  world_up: [0.0, -1.0, 0.0]

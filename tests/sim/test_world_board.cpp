@@ -1,0 +1,209 @@
+// A chessboard ray cast at one sample per pixel, with the pixel footprint filtering, is detected
+// by OpenCV with its corners where the ideal camera projects them: proof that the analytically
+// filtered print is unbiased. And the analytic filter equals a brute-force integral.
+#include <gtest/gtest.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "geometry/pinhole_camera.hpp"
+#include "geometry/pose.hpp"
+#include "sim/scene.hpp"
+#include "sim/world.hpp"
+
+using namespace air::sim;
+
+namespace {
+
+SceneDescription boardScene(const Eigen::Vector3d& center, const Eigen::Vector3d& rotation_deg) {
+  SceneDescription s;
+  s.name = "board";
+  Material wall;
+  wall.name = "wall";
+  wall.albedo = Eigen::Vector3f::Constant(0.45f);
+  s.materials.push_back(wall);
+  Shape w;
+  w.kind = Shape::Kind::Plane;
+  w.size = Eigen::Vector3d(6, 6, 0);
+  w.world_from_object.translation() = Eigen::Vector3d(0, 0, 2.5);
+  w.material = "wall";
+  s.shapes.push_back(w);
+  Board b;
+  b.name = "board";
+  b.cols = 9;
+  b.rows = 6;
+  b.square = 0.04;
+  b.margin = 0.03;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = air::rotationFromEulerDegrees(rotation_deg);
+  pose.translation() = center - pose.linear() * Eigen::Vector3d(0.5 * (b.cols - 1) * b.square,
+                                                                0.5 * (b.rows - 1) * b.square, 0);
+  b.poses.push_back(pose);
+  s.boards.push_back(b);
+  return s;
+}
+
+/// Renders the world's albedo through an ideal camera at the origin (8-bit grey, linear).
+cv::Mat render(const World& world, const air::PinholeCamera& cam, bool filter) {
+  std::vector<Ray> rays(static_cast<std::size_t>(cam.width * cam.height));
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) {
+      Ray& r = rays[static_cast<std::size_t>(v * cam.width + u)];
+      r.direction = Eigen::Vector3f(static_cast<float>((u - cam.cx) / cam.fx),
+                                    static_cast<float>((v - cam.cy) / cam.fy), 1.0f);
+      // Angular pixel size along the ray: 1 / fx at the centre, shrinking by cos^2 off-axis.
+      r.spread = filter ? static_cast<float>(1.0 / cam.fx) / r.direction.squaredNorm() : 0.0f;
+    }
+  std::vector<Hit> hits(rays.size());
+  world.intersect(rays.data(), hits.data(), rays.size());
+  cv::Mat img(cam.height, cam.width, CV_8UC1);
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) {
+      const Hit& h = hits[static_cast<std::size_t>(v * cam.width + u)];
+      img.at<unsigned char>(v, u) = cv::saturate_cast<unsigned char>(255.0f * h.albedo.x());
+    }
+  return img;
+}
+
+struct CornerError {
+  double worst = -1.0;             ///< largest distance (px), -1 when the board is not found
+  Eigen::Vector2d mean{1e9, 1e9};  ///< mean error vector (px): the bias
+};
+
+/// Detected corners against the true projections.
+CornerError cornerError(const SceneDescription& scene, const air::PinholeCamera& cam, bool filter) {
+  const World world(scene);
+  const cv::Mat img = render(world, cam, filter);
+  const Board& b = scene.boards[0];
+  std::vector<cv::Point2f> corners;
+  if (!cv::findChessboardCorners(img, cv::Size(b.cols, b.rows), corners,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
+    return {};
+  cv::cornerSubPix(img, corners, cv::Size(5, 5), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+  std::vector<Eigen::Vector2d> truth;
+  for (const auto& c : b.cornerPoints()) truth.push_back(cam.project(b.poses[0] * c));
+  if (corners.size() != truth.size()) return {};
+  CornerError e;
+  e.worst = 0.0;
+  e.mean.setZero();
+  for (const auto& d : corners) {
+    const Eigen::Vector2d found(static_cast<double>(d.x), static_cast<double>(d.y));
+    Eigen::Vector2d nearest = truth[0];
+    for (const auto& t : truth)
+      if ((t - found).norm() < (nearest - found).norm()) nearest = t;
+    e.worst = std::max(e.worst, (found - nearest).norm());
+    e.mean += (found - nearest) / static_cast<double>(corners.size());
+  }
+  return e;
+}
+
+air::PinholeCamera idealCamera() {
+  air::PinholeCamera cam;
+  cam.width = 800;
+  cam.height = 600;
+  cam.fx = cam.fy = 600.0;
+  cam.cx = 399.5;
+  cam.cy = 299.5;
+  return cam;
+}
+
+}  // namespace
+
+TEST(WorldBoard, RenderedCornersAreWhereTheCameraProjectsThem) {
+  // Tolerance 0.1 px per corner (the brief): filtering over the pixel footprint makes the rendered
+  // X-junctions point-symmetric about the true corners. What is left is cornerSubPix's own
+  // phase-dependent error on sharp images: a brute-force 16x16 supersampled (exact box) render
+  // gives 0.14 / 0.10 / 0.09 px worst here, the tent filter 0.093 / 0.065 / 0.072 px. The mean
+  // error (the bias) must be far smaller: 0.02 px (measured <= 0.01).
+  const air::PinholeCamera cam = idealCamera();
+  for (const auto& [center, rot] : std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>{
+           {{0.0, 0.0, 0.9}, {0, 0, 0}},
+           {{0.05, -0.02, 0.9}, {15, -20, 5}},
+           {{-0.1, 0.08, 1.2}, {-25, 30, -10}}}) {
+    SCOPED_TRACE("board at " + std::to_string(center.z()) + " m, rotated " +
+                 std::to_string(rot.x()) + " " + std::to_string(rot.y()));
+    const CornerError err = cornerError(boardScene(center, rot), cam, true);
+    ASSERT_GE(err.worst, 0.0) << "board not found";
+    EXPECT_LT(err.worst, 0.1);
+    EXPECT_LT(err.mean.norm(), 0.02);
+    // Without filtering (point samples) the same corners are off by up to ~0.5 px.
+    const CornerError raw = cornerError(boardScene(center, rot), cam, false);
+    EXPECT_GT(raw.worst, err.worst);
+  }
+}
+
+TEST(WorldBoard, BoardFaceCarriesTheChessboardInTheOpenCvFrame) {
+  // Board frame: origin at the first inner corner, x along columns, z into the board. The square
+  // diagonally outside the first corner (x, y < 0) is black; the margin is white.
+  const SceneDescription s = boardScene({0, 0, 1.0}, {0, 0, 0});
+  const World w(s);
+  const Board& b = s.boards[0];
+  const auto albedoAt = [&](double x, double y) {
+    Ray r;
+    r.direction = (b.poses[0] * Eigen::Vector3d(x, y, 0)).normalized().cast<float>();
+    Hit h;
+    w.intersect(&r, &h, 1);
+    EXPECT_TRUE(h.valid);
+    EXPECT_EQ(w.objectNames()[h.object], "board");
+    return h.albedo.x();
+  };
+  EXPECT_FLOAT_EQ(albedoAt(-0.02, -0.02), b.black.x());
+  EXPECT_FLOAT_EQ(albedoAt(0.02, -0.02), b.white.x());
+  EXPECT_FLOAT_EQ(albedoAt(0.02, 0.02), b.black.x());
+  EXPECT_FLOAT_EQ(albedoAt(-0.05, -0.05), b.white.x());  // margin (beyond the squares)
+  EXPECT_FLOAT_EQ(albedoAt(b.cols * b.square + 0.01, 0.02), b.white.x());
+  // The printed face is at board z = 0: a ray to the first corner hits at that distance.
+  Ray r;
+  r.direction = b.poses[0].translation().cast<float>();
+  Hit h;
+  w.intersect(&r, &h, 1);
+  EXPECT_NEAR(h.t, 1.0f, 1e-6f);
+  EXPECT_NEAR(h.normal.z(), -1.0f, 1e-6f);
+}
+
+TEST(WorldBoard, FilteredAlbedoEqualsANumericTentIntegral) {
+  // A ray perpendicular to the board at distance d with spread a has a footprint w = d a; the
+  // analytic filter is a tent of half-width w. Compare with 801 x 801 point samples, tent-weighted.
+  const SceneDescription s = boardScene({0, 0, 1.0}, {0, 0, 0});
+  const World w(s);
+  const Board& b = s.boards[0];
+  const Eigen::Isometry3d& pose = b.poses[0];
+  const auto sample = [&](double x, double y, float spread) {
+    Ray r;
+    r.origin = (pose * Eigen::Vector3d(x, y, -0.5)).cast<float>();
+    r.direction = pose.linear().col(2).cast<float>();
+    r.spread = spread;
+    Hit h;
+    w.intersect(&r, &h, 1);
+    return static_cast<double>(h.albedo.x());
+  };
+  const float spread = 0.012f;  // footprint 6 mm at 0.5 m
+  const double fw = 0.5 * static_cast<double>(spread);
+  // At a corner, on an edge, inside a square, across the margin border, in the margin.
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{
+           {0.04, 0.04}, {0.041, 0.0615}, {0.062, 0.058}, {-0.04 + 0.002, 0.05}, {-0.055, 0.1}}) {
+    const int n = 400;
+    std::vector<Ray> rays;
+    std::vector<double> weight;
+    for (int i = -n; i <= n; ++i)
+      for (int j = -n; j <= n; ++j) {
+        const double a = fw * i / n, c = fw * j / n;
+        Ray r;
+        r.origin = (pose * Eigen::Vector3d(x + a, y + c, -0.5)).cast<float>();
+        r.direction = pose.linear().col(2).cast<float>();
+        rays.push_back(r);
+        weight.push_back((1.0 - std::abs(a) / fw) * (1.0 - std::abs(c) / fw));
+      }
+    std::vector<Hit> hits(rays.size());
+    w.intersect(rays.data(), hits.data(), rays.size());
+    double sum = 0.0, weights = 0.0;
+    for (std::size_t k = 0; k < hits.size(); ++k) {
+      sum += weight[k] * static_cast<double>(hits[k].albedo.x());
+      weights += weight[k];
+    }
+    // Tolerance: a Riemann sum over a step edge errs by up to about contrast (0.81) / (2 n),
+    // 1e-3 here.
+    EXPECT_NEAR(sample(x, y, spread), sum / weights, 1.5e-3) << x << " " << y;
+  }
+}

@@ -7,6 +7,16 @@
 // that camera's next frame time if the clock is behind it (never backwards), moves the world
 // (people, sheets, servos) to that time, renders, and stamps the frame with it. advance() moves
 // the clock by hand. Servos move towards their last command at their speed limit, then settle.
+//
+// Sensors (sim/depth_sensor_model.hpp, sim/color_renderer.hpp): the front camera uses
+// scene.front_sensor's model at the true servo pose, the rear one scene.rear_sensor's at
+// truth().world_from_rear; colour images see albedo x (ambient + projector light, with shadows)
+// plus scene.color_noise grey levels (times the sensor's noise_scale). Random numbers are a
+// function of (seed, sensor, frame sequence, pixel): frames do not depend on thread count.
+// Pan/tilt: limits +-170 deg pan, +-60 deg tilt (commands beyond are clamped), quantized to
+// scene.servos.quantization; read() reports where the servos are now in commanded units and
+// `moving` until settle_time after arrival. The ports may be used from several threads (one lock
+// serialises them); world() is not guarded.
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
@@ -42,8 +52,8 @@ class VirtualRig {
   ProjectorSink& projector();
 
   /// True servo angles now, in the commanded units (what the commanded angle has physically
-  /// reached, after quantization and speed limit); truth().worldFromFront(trueCommand()) is the
-  /// front camera's true pose.
+  /// reached, after quantization and speed limit); truth().motors.worldFromFront(servoPosition())
+  /// is the front camera's true pose.
   PanTilt servoPosition() const;
   Eigen::Isometry3d trueWorldFromFront() const;
   /// What the projector currently shows (BGR, projector resolution); black at start.

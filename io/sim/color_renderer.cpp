@@ -1,0 +1,151 @@
+#include "sim/color_renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "sim/projector_light.hpp"
+#include "sim/world.hpp"
+
+namespace air::sim {
+
+namespace {
+
+constexpr int kBandRows = 4;  // one chunk of work: 4 image rows, cast in 4 x 4 pixel blocks
+constexpr int kLutSize = 4096;
+
+// Gamma encoding indexed by sqrt(radiance): smooth enough there that 4096 entries keep the
+// darkest step well below one grey level, and a sqrt is cheaper than a pow.
+std::vector<float> encodingLut(double gamma) {
+  std::vector<float> lut(kLutSize + 1);
+  for (int i = 0; i <= kLutSize; ++i) {
+    const double s = static_cast<double>(i) / kLutSize;
+    lut[static_cast<std::size_t>(i)] = static_cast<float>(255.0 * std::pow(s * s, 1.0 / gamma));
+  }
+  return lut;
+}
+
+// Per-thread scratch buffers, reused from chunk to chunk: a fresh 200 kB allocation per chunk
+// goes to mmap and page faults, which cost more than the shading.
+struct Scratch {
+  std::vector<std::uint32_t> pixels;
+  std::vector<Ray> rays;
+  std::vector<Hit> hits;
+  std::vector<Eigen::Vector3f> irradiance;
+  std::vector<Ray> shadow_rays;
+  std::vector<std::uint32_t> shadow_of;
+  std::vector<Eigen::Vector3f> projected;
+  std::vector<std::uint8_t> blocked;
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+}  // namespace
+
+ColorRenderer::ColorRenderer(const PinholeCamera& camera) : rays_(camera) {}
+
+cv::Mat ColorRenderer::render(const World& world, const Eigen::Isometry3d& world_from_camera,
+                              const ProjectorLight* light, const ColorRenderOptions& options,
+                              const NoiseStream* noise) const {
+  const PinholeCamera& cam = rays_.camera();
+  const int width = cam.width;
+  cv::Mat image(cam.height, width, CV_8UC3, cv::Scalar::all(0));
+  cv::Vec3b* out = image.ptr<cv::Vec3b>();
+
+  const std::vector<float> lut = encodingLut(options.camera_gamma);
+  const Eigen::Matrix3f rotation = world_from_camera.rotation().cast<float>();
+  const Eigen::Vector3f centre = world_from_camera.translation().cast<float>();
+  const float spread = rays_.pixelSpread();
+  const float ambient = static_cast<float>(options.ambient);
+  const bool lit = light != nullptr && !light->dark();
+  const bool noisy = options.noise_sigma > 0.0 && noise != nullptr;
+  const float sigma = static_cast<float>(options.noise_sigma);
+
+  const int height = cam.height;
+  const std::size_t bands = static_cast<std::size_t>((height + kBandRows - 1) / kBandRows);
+  parallelChunks(bands, 1, [&](std::size_t band, std::size_t /*end*/) {
+    Scratch& sc = scratch();
+    const int row_begin = static_cast<int>(band) * kBandRows;
+    blockOrder(width, row_begin, std::min(height, row_begin + kBandRows), sc.pixels);
+    const std::size_t count = sc.pixels.size();
+    sc.rays.resize(count);
+    sc.hits.resize(count);
+    std::vector<Ray>& rays = sc.rays;
+    std::vector<Hit>& hits = sc.hits;
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::size_t i = sc.pixels[k];
+      const int u = static_cast<int>(i % static_cast<std::size_t>(width));
+      const int v = static_cast<int>(i / static_cast<std::size_t>(width));
+      Ray& r = rays[k];
+      r.origin = centre;
+      r.direction = rotation * rays_.direction(u, v);
+      r.tnear = 0.01f;
+      r.spread = spread;
+    }
+    world.intersect(rays.data(), hits.data(), count);
+
+    // Irradiance per pixel: ambient everywhere, plus the projector where it reaches unoccluded.
+    std::vector<Eigen::Vector3f>& irradiance = sc.irradiance;
+    irradiance.assign(count, Eigen::Vector3f::Constant(ambient));
+    if (lit) {
+      std::vector<Ray>& shadow_rays = sc.shadow_rays;
+      std::vector<std::uint32_t>& shadow_of = sc.shadow_of;
+      std::vector<Eigen::Vector3f>& projected = sc.projected;
+      shadow_rays.clear();
+      shadow_of.clear();
+      projected.clear();
+      for (std::size_t k = 0; k < count; ++k) {
+        const Hit& h = hits[k];
+        if (!h.valid) continue;
+        Eigen::Vector3f e;
+        if (!light->irradiance(h.point, h.normal, e)) continue;
+        if (!options.shadows) {
+          irradiance[k] += e;
+          continue;
+        }
+        Ray s;
+        s.origin = h.point + h.normal * 2e-4f;
+        s.direction = light->centre() - s.origin;
+        s.tnear = 0.0f;
+        s.tfar = 0.999f;
+        shadow_rays.push_back(s);
+        shadow_of.push_back(static_cast<std::uint32_t>(k));
+        projected.push_back(e);
+      }
+      if (!shadow_rays.empty()) {
+        std::vector<std::uint8_t>& blocked = sc.blocked;
+        blocked.assign(shadow_rays.size(), 0);
+        world.occluded(shadow_rays.data(), blocked.data(), shadow_rays.size());
+        for (std::size_t s = 0; s < shadow_rays.size(); ++s)
+          if (!blocked[s]) irradiance[shadow_of[s]] += projected[s];
+      }
+    }
+
+    for (std::size_t k = 0; k < count; ++k) {
+      const Hit& h = hits[k];
+      const std::size_t i = sc.pixels[k];
+      float value[3] = {0.0f, 0.0f, 0.0f};  // RGB, encoded grey levels
+      if (h.valid) {
+        const Eigen::Vector3f radiance = h.albedo.cwiseProduct(irradiance[k]);
+        for (int c = 0; c < 3; ++c) {
+          const float r = std::clamp(radiance[c], 0.0f, 1.0f);
+          value[c] = lut[static_cast<std::size_t>(std::sqrt(r) * kLutSize + 0.5f)];
+        }
+      }
+      if (noisy) {
+        float g[4];
+        noise->gaussian4(i, 0, g);
+        for (int c = 0; c < 3; ++c) value[c] += sigma * g[c];
+      }
+      cv::Vec3b& px = out[i];
+      for (int c = 0; c < 3; ++c)
+        px[2 - c] = static_cast<std::uint8_t>(std::clamp(value[c], 0.0f, 255.0f) + 0.5f);
+    }
+  });
+  return image;
+}
+
+}  // namespace air::sim

@@ -1,0 +1,48 @@
+#pragma once
+// Renders a depth sensor's frame by casting one ray per pixel through the World, then applying
+// the sensor model (sim/depth_sensor_model.hpp): lateral jitter, the emitter's shadow, flying
+// pixels at edges, axial noise, quantization, dropouts and range limits.
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "sim/depth_sensor_model.hpp"
+#include "sim/noise_hash.hpp"
+#include "sim/sensor_rays.hpp"
+
+namespace air::sim {
+
+class World;
+
+class DepthRenderer {
+ public:
+  /// `noise_scale` multiplies the random figures (axial and lateral noise, random dropouts,
+  /// flying pixels); the geometric ones (grazing dropouts, shadow, quantization, range) stay.
+  DepthRenderer(const DepthSensorModel& model, const PinholeCamera& camera,
+                double noise_scale = 1.0);
+
+  /// Depth image (CV_32FC1, z in metres, 0 = invalid) at the camera's size, seen from
+  /// `world_from_camera`. Deterministic for a NoiseStream.
+  cv::Mat render(const World& world, const Eigen::Isometry3d& world_from_camera,
+                 const NoiseStream& noise) const;
+
+  const DepthSensorModel& model() const { return model_; }
+  /// The model with its random figures multiplied by the noise scale: what render() applies.
+  const DepthSensorModel& scaledModel() const { return scaled_; }
+  const PinholeCamera& camera() const { return rays_.camera(); }
+
+ private:
+  // The model's angular terms tabulated against cos(incidence) (kCosBins + 1 entries, linear
+  // interpolation): the per-pixel acos, cos, sqrt and exp otherwise cost more than the ray.
+  static constexpr int kCosBins = 4096;
+  float angular(const std::vector<float>& table, float cosine) const;
+
+  DepthSensorModel model_;
+  DepthSensorModel scaled_;
+  SensorRays rays_;
+  std::vector<float> cos_factor_;      // g(θ) of axialSigma
+  std::vector<float> grazing_ratio2_;  // (θ / (π/2 − θ))² of axialSigma
+  std::vector<float> angle_dropout_;   // dropoutProbability(θ)
+};
+
+}  // namespace air::sim

@@ -1,0 +1,342 @@
+#include "sim/virtual_rig.hpp"
+
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "geometry/errors.hpp"
+#include "geometry/pose.hpp"
+#include "sim/color_renderer.hpp"
+#include "sim/depth_renderer.hpp"
+#include "sim/noise_hash.hpp"
+#include "sim/projector_light.hpp"
+#include "sim/virtual_servo.hpp"
+#include "sim/world.hpp"
+
+namespace air::sim {
+
+namespace {
+
+// NoiseStream ids: each sensor draws its own random numbers.
+constexpr std::uint64_t kFrontDepthStream = 1;
+constexpr std::uint64_t kFrontColorStream = 2;
+constexpr std::uint64_t kRearDepthStream = 3;
+constexpr std::uint64_t kRearColorStream = 4;
+
+// Hobby pan/tilt brackets: a pan servo turns about +-170 deg before its stops, a tilt bracket
+// about +-60 deg before the platform hits its base.
+constexpr double kPanLimit = degToRad(170.0);
+constexpr double kTiltLimit = degToRad(60.0);
+
+std::string sizeText(const PinholeCamera& c) {
+  return std::to_string(c.width) + "x" + std::to_string(c.height);
+}
+
+}  // namespace
+
+struct VirtualRig::Impl {
+  class Camera;
+  class Drive;
+  class Projector;
+
+  Impl(SceneDescription s, std::uint64_t seed);
+
+  /// Moves world, servos and projector image to time t. Caller holds `mutex`.
+  void moveTo(Timestamp t);
+  void applyShows(Timestamp t);
+  PanTilt servoAt(Timestamp t) const { return {pan.position(t), tilt.position(t)}; }
+  std::string sceneTag() const { return "(scene " + scene.name + ")"; }
+
+  SceneDescription scene;
+  std::uint64_t seed;
+  World world;
+  ManualClock clock;
+  mutable std::mutex mutex;
+
+  PanTiltLimits limits;
+  VirtualServo pan;
+  VirtualServo tilt;
+
+  ProjectorLight light;
+  cv::Mat shown;                                       // what the projector shows now (BGR)
+  std::vector<std::pair<Timestamp, cv::Mat>> pending;  // shows from a later time, sorted
+
+  Eigen::Isometry3d world_from_observer = Eigen::Isometry3d::Identity();
+  std::unique_ptr<ColorRenderer> observer;
+
+  std::unique_ptr<Camera> front;
+  std::unique_ptr<Camera> rear;
+  std::unique_ptr<Drive> drive;
+  std::unique_ptr<Projector> projector;
+};
+
+class VirtualRig::Impl::Camera final : public RgbdSource {
+ public:
+  Camera(Impl& rig, bool is_front, const SensorConfig& config, const RgbdIntrinsics& intrinsics,
+         std::uint64_t depth_stream, std::uint64_t color_stream)
+      : rig_(rig),
+        is_front_(is_front),
+        config_(config),
+        intrinsics_(intrinsics),
+        model_(DepthSensorModel::forModel(config.model)),
+        depth_(model_, intrinsics.depth, config.noise_scale),
+        depth_stream_(depth_stream),
+        color_stream_(color_stream) {
+    if (intrinsics.color.width > 0) color_ = std::make_unique<ColorRenderer>(intrinsics.color);
+    period_ = config.rate_hz > 0.0 ? fromSeconds(1.0 / config.rate_hz) : fromSeconds(1.0 / 30.0);
+  }
+
+  std::string name() const override {
+    return std::string("virtual ") + (is_front_ ? "front " : "rear ") + model_.displayName() + " " +
+           rig_.sceneTag();
+  }
+  RgbdIntrinsics intrinsics() const override { return intrinsics_; }
+
+  std::optional<RgbdFrame> grab() override {
+    std::lock_guard<std::mutex> lock(rig_.mutex);
+    // The next frame slot of this camera at or after now (frames are never stamped in the past).
+    const Timestamp now = rig_.clock.now();
+    std::int64_t slot = sequence_ == 0 ? 0 : last_slot_ + 1;
+    if (slot * period_ < now) slot = (now + period_ - 1) / period_;
+    const Timestamp t = slot * period_;
+    if (rig_.clock.now() < t) rig_.clock.set(t);
+    rig_.moveTo(t);
+
+    const Eigen::Isometry3d world_from_depth =
+        is_front_ ? rig_.scene.truth.motors.worldFromFront(rig_.servoAt(t))
+                  : rig_.scene.truth.world_from_rear;
+    RgbdFrame frame;
+    frame.sequence = sequence_;
+    frame.depth_time = t;
+    frame.color_time = t;
+    frame.depth = depth_.render(rig_.world, world_from_depth,
+                                NoiseStream(rig_.seed, depth_stream_, sequence_));
+    if (color_) {
+      const NoiseStream noise(rig_.seed, color_stream_, sequence_);
+      ColorRenderOptions options;
+      options.ambient = rig_.scene.ambient;
+      options.noise_sigma = rig_.scene.color_noise * std::max(0.0, config_.noise_scale);
+      frame.color =
+          color_->render(rig_.world, world_from_depth * intrinsics_.color_from_depth.inverse(),
+                         &rig_.light, options, &noise);
+    }
+    last_slot_ = slot;
+    ++sequence_;
+    return frame;
+  }
+
+ private:
+  Impl& rig_;
+  bool is_front_;
+  SensorConfig config_;
+  RgbdIntrinsics intrinsics_;
+  DepthSensorModel model_;
+  DepthRenderer depth_;
+  std::unique_ptr<ColorRenderer> color_;
+  std::uint64_t depth_stream_;
+  std::uint64_t color_stream_;
+  Timestamp period_ = 0;
+  std::uint64_t sequence_ = 0;
+  std::int64_t last_slot_ = -1;
+};
+
+class VirtualRig::Impl::Drive final : public PanTiltDrive {
+ public:
+  explicit Drive(Impl& rig) : rig_(rig) {}
+  std::string name() const override { return "virtual pan/tilt servos " + rig_.sceneTag(); }
+  PanTiltLimits limits() const override { return rig_.limits; }
+  void command(double pan, double tilt) override {
+    std::lock_guard<std::mutex> lock(rig_.mutex);
+    const Timestamp now = rig_.clock.now();
+    rig_.pan.command(pan, now);
+    rig_.tilt.command(tilt, now);
+  }
+  /// Where the servos are now, in commanded units: what a driver that ramps its commands at the
+  /// servos' speed knows (hobby servos report nothing back).
+  MotorReading read() override {
+    std::lock_guard<std::mutex> lock(rig_.mutex);
+    MotorReading r;
+    r.time = rig_.clock.now();
+    r.pan = rig_.pan.position(r.time);
+    r.tilt = rig_.tilt.position(r.time);
+    r.moving = rig_.pan.moving(r.time) || rig_.tilt.moving(r.time);
+    return r;
+  }
+
+ private:
+  Impl& rig_;
+};
+
+class VirtualRig::Impl::Projector final : public ProjectorSink {
+ public:
+  explicit Projector(Impl& rig) : rig_(rig) {}
+  std::string name() const override {
+    return "virtual projector " + sizeText(rig_.scene.truth.projector) + " " + rig_.sceneTag();
+  }
+  cv::Size resolution() const override { return rig_.scene.truth.projector.size(); }
+  void show(const cv::Mat& image, Timestamp when) override {
+    const cv::Size size = resolution();
+    if (image.size() != size || image.depth() != CV_8U ||
+        (image.channels() != 3 && image.channels() != 1))
+      throw InvalidInput("virtual projector: show() needs an 8-bit BGR image of " +
+                         std::to_string(size.width) + "x" + std::to_string(size.height) + ", got " +
+                         std::to_string(image.cols) + "x" + std::to_string(image.rows) + " with " +
+                         std::to_string(image.channels()) + " channels");
+    cv::Mat bgr;
+    if (image.channels() == 1)
+      cv::merge(std::vector<cv::Mat>{image, image, image}, bgr);
+    else
+      bgr = image.clone();
+    std::lock_guard<std::mutex> lock(rig_.mutex);
+    // A show replaces whatever was queued for the same time or later.
+    while (!rig_.pending.empty() && rig_.pending.back().first >= when) rig_.pending.pop_back();
+    rig_.pending.emplace_back(when, bgr);
+    rig_.applyShows(rig_.clock.now());
+  }
+
+ private:
+  Impl& rig_;
+};
+
+VirtualRig::Impl::Impl(SceneDescription s, std::uint64_t seed_value)
+    : scene(std::move(s)),
+      seed(seed_value),
+      world(scene),
+      clock(0),
+      pan(scene.servos, -kPanLimit, kPanLimit, scene.initial_pan),
+      tilt(scene.servos, -kTiltLimit, kTiltLimit, scene.initial_tilt),
+      light(scene.truth.projector, scene.projector) {
+  const std::string tag = "virtual rig " + sceneTag() + ": ";
+  for (const auto& [field, camera] : std::vector<std::pair<const char*, const PinholeCamera*>>{
+           {"truth.front.depth", &scene.truth.front.depth},
+           {"truth.rear.depth", &scene.truth.rear.depth},
+           {"truth.projector", &scene.truth.projector}}) {
+    const std::string reason = camera->invalidReason();
+    if (!reason.empty()) throw InvalidInput(tag + field + ": " + reason);
+  }
+  limits.pan_min = -kPanLimit;
+  limits.pan_max = kPanLimit;
+  limits.tilt_min = -kTiltLimit;
+  limits.tilt_max = kTiltLimit;
+  limits.max_speed = scene.servos.max_speed;
+
+  shown = cv::Mat(scene.truth.projector.height, scene.truth.projector.width, CV_8UC3,
+                  cv::Scalar::all(0));
+  world_from_observer = lookAt(scene.observer.eye, scene.observer.target);
+  observer = std::make_unique<ColorRenderer>(scene.observer.camera);
+
+  front = std::make_unique<Camera>(*this, true, scene.front_sensor, scene.truth.front,
+                                   kFrontDepthStream, kFrontColorStream);
+  rear = std::make_unique<Camera>(*this, false, scene.rear_sensor, scene.truth.rear,
+                                  kRearDepthStream, kRearColorStream);
+  drive = std::make_unique<Drive>(*this);
+  projector = std::make_unique<Projector>(*this);
+  moveTo(0);
+}
+
+void VirtualRig::Impl::applyShows(Timestamp t) {
+  bool changed = false;
+  std::size_t used = 0;
+  while (used < pending.size() && pending[used].first <= t) {
+    shown = pending[used].second;
+    ++used;
+    changed = true;
+  }
+  pending.erase(pending.begin(), pending.begin() + static_cast<std::ptrdiff_t>(used));
+  if (changed) light.setImage(shown);  // linearise and blur once per image shown
+}
+
+void VirtualRig::Impl::moveTo(Timestamp t) {
+  if (world.time() != toSeconds(t)) world.setTime(toSeconds(t));
+  applyShows(t);
+  light.setPose(scene.truth.motors.worldFromFront(servoAt(t)) * scene.truth.front_from_projector);
+}
+
+VirtualRig::VirtualRig(SceneDescription scene, std::uint64_t seed)
+    : impl_(std::make_unique<Impl>(std::move(scene), seed)) {}
+
+VirtualRig::~VirtualRig() = default;
+
+const SceneDescription& VirtualRig::scene() const {
+  return impl_->scene;
+}
+const RigCalibration& VirtualRig::truth() const {
+  return impl_->scene.truth;
+}
+const Clock& VirtualRig::clock() const {
+  return impl_->clock;
+}
+Timestamp VirtualRig::now() const {
+  return impl_->clock.now();
+}
+
+void VirtualRig::advance(double seconds) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (seconds > 0.0) impl_->clock.advance(fromSeconds(seconds));
+  impl_->moveTo(impl_->clock.now());
+}
+
+RgbdSource& VirtualRig::front() {
+  return *impl_->front;
+}
+RgbdSource& VirtualRig::rear() {
+  return *impl_->rear;
+}
+PanTiltDrive& VirtualRig::motors() {
+  return *impl_->drive;
+}
+ProjectorSink& VirtualRig::projector() {
+  return *impl_->projector;
+}
+
+PanTilt VirtualRig::servoPosition() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->servoAt(impl_->clock.now());
+}
+
+Eigen::Isometry3d VirtualRig::trueWorldFromFront() const {
+  return truth().motors.worldFromFront(servoPosition());
+}
+
+const cv::Mat& VirtualRig::projectedImage() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->applyShows(impl_->clock.now());
+  return impl_->shown;
+}
+
+cv::Mat VirtualRig::renderObserver() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->moveTo(impl_->clock.now());
+  ColorRenderOptions options;
+  options.ambient = impl_->scene.ambient;
+  options.noise_sigma = 0.0;  // the observer is an ideal camera
+  return impl_->observer->render(impl_->world, impl_->world_from_observer, &impl_->light, options,
+                                 nullptr);
+}
+
+void VirtualRig::setObserver(const Eigen::Isometry3d& world_from_eye, const PinholeCamera& camera) {
+  const std::string reason = camera.invalidReason();
+  if (!reason.empty()) throw InvalidInput("virtual rig: observer camera: " + reason);
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->world_from_observer = world_from_eye;
+  impl_->observer = std::make_unique<ColorRenderer>(camera);
+}
+
+Eigen::Isometry3d VirtualRig::worldFromObserver() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->world_from_observer;
+}
+
+void VirtualRig::setBoardPose(int board, int pose) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->world.setBoardPose(board, pose);
+}
+
+World& VirtualRig::world() {
+  return impl_->world;
+}
+
+}  // namespace air::sim

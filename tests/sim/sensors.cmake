@@ -1,0 +1,20 @@
+# Tests of air::sim: sensor models, light transport, servos and the VirtualRig, each against
+# the figures of /work/shared/sensors.md or the scene's ground truth.
+if(NOT TARGET air_sim)
+  return()
+endif()
+air_add_test(test_sim_sensors LABEL unit
+  SOURCES
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_sensor_depth_noise.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_sensor_dropouts.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_sensor_rays.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_light_projector.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_servo_motion.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_virtual_rig_frames.cpp
+  LIBS air::sim opencv_imgproc)
+
+# The Kinect 360 model against the real Kinect frames in AIR_SHARED_DATA_DIR (PCL reads them).
+air_add_test(test_sim_real_data LABEL integration
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_real_data_kinect.cpp
+  LIBS air::sim opencv_imgproc ${PCL_LIBRARIES})
+target_include_directories(test_sim_real_data SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -19,17 +19,16 @@ namespace {
 bool isImageExtension(std::string ext) {
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  static const char* const kKnown[] = {".png", ".jpg", ".jpeg", ".bmp",
-                                       ".tif", ".tiff", ".pgm", ".ppm"};
+  static const char* const kKnown[] = {".png", ".jpg",  ".jpeg", ".bmp",
+                                       ".tif", ".tiff", ".pgm",  ".ppm"};
   for (const char* k : kKnown)
     if (ext == k) return true;
   return false;
 }
 
 bool allDigits(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
-           return std::isdigit(c) != 0;
-         });
+  return !s.empty() &&
+         std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
 }
 
 std::string sizeText(cv::Size s) {
@@ -70,10 +69,9 @@ GrayCodeCaptureFolder::Pose scanPose(const fs::path& folder, const GrayCodeLayou
     ext = p.extension().string();
   }
   const int expected = layout.total_images;
-  const std::string why_count = std::to_string(expected) + " expected for a " +
-                                sizeText(layout.projector) + " projector (" +
-                                std::to_string(layout.pattern_images) +
-                                " Gray-code patterns, then white, then black)";
+  const std::string why_count =
+      std::to_string(expected) + " expected for a " + sizeText(layout.projector) + " projector (" +
+      std::to_string(layout.pattern_images) + " Gray-code patterns, then white, then black)";
   // Name the first missing file; else the first one beyond the sequence.
   for (int i = 0; i < expected; ++i)
     if (!by_index.count(i))

@@ -11,8 +11,8 @@ namespace air {
 
 /// The camera images of one board pose, in projection order (8-bit grey).
 struct GrayCodePose {
-  std::string name;              ///< the pose folder's name, or a label; used in reports
-  std::vector<cv::Mat> images;   ///< GrayCodeLayout::total_images CV_8UC1 images, one size
+  std::string name;             ///< the pose folder's name, or a label; used in reports
+  std::vector<cv::Mat> images;  ///< GrayCodeLayout::total_images CV_8UC1 images, one size
 };
 
 struct GrayCodeCaptureFolder {

@@ -6,8 +6,8 @@ set(AIR_APP_LIBS air::recording air::rig CLI11::CLI11 nlohmann_json::nlohmann_js
   opencv_imgproc opencv_imgcodecs)
 # The virtual-rig subcommands need air::sim (io/sim).
 if(TARGET air_sim)
-  list(APPEND AIR_APP_SOURCES cmd_sim_render.cpp cmd_record.cpp)
-  list(APPEND AIR_APP_LIBS air::sim air::sim_world)
+  list(APPEND AIR_APP_SOURCES cmd_sim_render.cpp cmd_record.cpp cmd_calibrate.cpp)
+  list(APPEND AIR_APP_LIBS air::sim air::sim_world air::sim_calibration air::report)
   set(AIR_APP_HAVE_SIM ON)
 else()
   message(WARNING "air: air::sim is not available; building without `air sim` and `air record`")

@@ -13,6 +13,7 @@ namespace air::app {
 #ifdef AIR_HAVE_SIM
 Command simCommand();
 Command recordCommand();
+Command calibrateCommand();
 #endif
 Command playCommand();
 Command infoCommand();
@@ -22,6 +23,7 @@ const std::vector<Command>& commands() {
 #ifdef AIR_HAVE_SIM
       simCommand(),
       recordCommand(),
+      calibrateCommand(),
 #endif
       playCommand(),
       infoCommand(),

@@ -2,7 +2,7 @@ air_add_library(air_calibration
   INCLUDE "${CMAKE_CURRENT_SOURCE_DIR}/.."
   SOURCES chessboard.cpp intrinsics_calibration.cpp motor_axis_calibration.cpp
     rear_camera_calibration.cpp projector_calibration.cpp
-    wizard.cpp calibration_steps.cpp
+    wizard.cpp calibration_steps.cpp rig_comparison.cpp
   PUBLIC air::rig opencv_core
   PRIVATE opencv_imgproc opencv_calib3d opencv_aruco Ceres::ceres)
 # Parts written separately add their sources here.

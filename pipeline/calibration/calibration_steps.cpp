@@ -223,6 +223,7 @@ class MotorAxesStep final : public WizardStep {
     input_.order = rig->motors.order;
     const MotorCalibrationResult r = calibrateMotorAxes(input_);
     rig->motors = r.full.kinematics;
+    rig->front.color = r.full.camera;  // refined with the axes (see MotorCalibrationOptions)
     rig->residuals["motors_full_rms_px"] = r.full.rms_px;
     rig->residuals["motors_paper_rms_px"] = r.paper.rms_px;
     StepReport rep;
@@ -482,6 +483,12 @@ class ProjectorStep final : public WizardStep {
 };
 
 }  // namespace
+
+CaptureQuality fixedBoardQuality() {
+  CaptureQuality q;
+  q.min_coverage = 0.002;
+  return q;
+}
 
 std::unique_ptr<WizardStep> makeIntrinsicsStep(WhichCamera camera, const BoardSpec& board,
                                                int views_needed, const CaptureQuality& quality) {

@@ -15,8 +15,8 @@ namespace air {
 
 struct CaptureQuality {
   double min_sharpness = 30.0;     ///< variance of the Laplacian over the board
-  double min_coverage = 0.02;      ///< board bounding box over the image area
-  double min_pose_change = 0.04;   ///< mean corner shift over the image diagonal
+  double min_coverage = 0.01;      ///< board bounding box over the image area
+  double min_pose_change = 0.02;   ///< mean corner shift over the image diagonal
 };
 
 enum class WhichCamera { FrontColor, RearColor };
@@ -33,18 +33,22 @@ struct SweepPlan {
   bool extra_corners = true;    ///< four combined pan/tilt captures
 };
 
+/// A fixed board a couple of metres away fills little of the image: the coverage check that
+/// suits hand-held intrinsics captures is relaxed for the steps with fixed boards.
+CaptureQuality fixedBoardQuality();
+
 /// Motor axes: the platform turns through the plan while one board stays fixed in view.
 std::unique_ptr<WizardStep> makeMotorAxesStep(const BoardSpec& board, const SweepPlan& plan = {},
-                                              const CaptureQuality& quality = {});
+                                              const CaptureQuality& quality = fixedBoardQuality());
 
 /// Rear camera: the platform turned to `poses` (commanded), a board seen by both cameras.
 std::unique_ptr<WizardStep> makeRearCameraStep(const BoardSpec& board, std::vector<PanTilt> poses,
-                                               const CaptureQuality& quality = {});
+                                               const CaptureQuality& quality = fixedBoardQuality());
 
 /// Projector (Kimura): projected chessboards of several sizes on whatever surface is in front,
 /// at several platform poses (non-coplanar views of one wall).
 std::unique_ptr<WizardStep> makeProjectorStep(cv::Size projector, std::vector<PanTilt> poses,
-                                              const CaptureQuality& quality = {});
+                                              const CaptureQuality& quality = fixedBoardQuality());
 
 /// A chessboard pattern for the projector: `cols` x `rows` inner corners, squares of integer size
 /// centred in the image; `corners` gets the inner corners in projector pixel coordinates.

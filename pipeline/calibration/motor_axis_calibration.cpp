@@ -37,7 +37,8 @@ struct CornerCost {
 
   template <typename T>
   bool operator()(const T* pan_dir, const T* pan_pt, const T* pan_gain, const T* tilt_dir,
-                  const T* tilt_pt, const T* tilt_gain, const T* board, T* res) const {
+                  const T* tilt_pt, const T* tilt_gain, const T* board, const T* intr,
+                  const T* dist, T* res) const {
     const T xb[3] = {T(obj[0]), T(obj[1]), T(obj[2])};
     T xw[3];
     ceres::AngleAxisRotatePoint(board, xb, xw);
@@ -58,9 +59,8 @@ struct CornerCost {
     const Eigen::Vector3d& t = color_from_front->translation();
     T xc[3];
     for (int i = 0; i < 3; ++i) xc[i] = r(i, 0) * xf[0] + r(i, 1) * xf[1] + r(i, 2) * xf[2] + t(i);
-    const double k[4] = {camera->fx, camera->fy, camera->cx, camera->cy};
     T uv[2];
-    projectWithDistortion(k, camera->dist, xc, uv);
+    projectWithDistortionParams(intr, dist, xc, uv);
     res[0] = uv[0] - u;
     res[1] = uv[1] - v;
     return true;
@@ -84,11 +84,18 @@ struct AxisPointGauge {
 };
 
 struct Params {
+  double intr[4], dist[5];
   double pan_dir[3], pan_pt[3], pan_gain[1];
   double tilt_dir[3], tilt_pt[3], tilt_gain[1];
   double board[6];
 
-  void from(const PanTiltKinematics& k, const Eigen::Isometry3d& world_from_board) {
+  void from(const PanTiltKinematics& k, const Eigen::Isometry3d& world_from_board,
+            const PinholeCamera& cam) {
+    intr[0] = cam.fx;
+    intr[1] = cam.fy;
+    intr[2] = cam.cx;
+    intr[3] = cam.cy;
+    for (int i = 0; i < 5; ++i) dist[i] = i < static_cast<int>(cam.dist.size()) ? cam.dist[static_cast<size_t>(i)] : 0.0;
     for (int i = 0; i < 3; ++i) {
       pan_dir[i] = k.pan.direction(i);
       pan_pt[i] = k.pan.point(i);
@@ -131,19 +138,28 @@ std::vector<const AxisSample*> allSamples(const MotorCalibrationInput& in) {
 // Fits the model to every corner. `paper_model` keeps both axes through the camera centre with
 // gain 1, refining only their directions and the board pose.
 MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& start,
-                  const Eigen::Isometry3d& board_start, bool paper_model, int max_iterations) {
+                  const Eigen::Isometry3d& board_start, const PinholeCamera& camera_start,
+                  bool paper_model, bool refine_intrinsics, int max_iterations) {
   Params p{};
-  p.from(start, board_start);
+  p.from(start, board_start, camera_start);
   ceres::Problem problem;
   const auto samples = allSamples(in);
   for (const AxisSample* s : samples) {
     for (size_t j = 0; j < s->image_points.size(); ++j) {
-      auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6>(
+      auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6, 4, 5>(
           new CornerCost(s->image_points[j], s->object_points[j], s->commanded, &in.camera,
                          &in.color_from_front, in.order));
       problem.AddResidualBlock(cost, new ceres::HuberLoss(2.0), p.pan_dir, p.pan_pt, p.pan_gain,
-                               p.tilt_dir, p.tilt_pt, p.tilt_gain, p.board);
+                               p.tilt_dir, p.tilt_pt, p.tilt_gain, p.board, p.intr, p.dist);
     }
+  }
+  if (!refine_intrinsics) {
+    problem.SetParameterBlockConstant(p.intr);
+    problem.SetParameterBlockConstant(p.dist);
+  } else {
+    // Focal lengths and distortion only: the principal point trades off against the axes'
+    // directions and the board pose over sweeps, so it stays where the intrinsics step put it.
+    problem.SetManifold(p.intr, new ceres::SubsetManifold(4, {2, 3}));
   }
   problem.SetManifold(p.pan_dir, new ceres::SphereManifold<3>());
   problem.SetManifold(p.tilt_dir, new ceres::SphereManifold<3>());
@@ -170,6 +186,12 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
 
   MotorModelFit out;
   out.kinematics = p.kinematics(in.order);
+  out.camera = camera_start;
+  out.camera.fx = p.intr[0];
+  out.camera.fy = p.intr[1];
+  out.camera.cx = p.intr[2];
+  out.camera.cy = p.intr[3];
+  out.camera.dist.assign(p.dist, p.dist + 5);
   out.world_from_board = p.worldFromBoard();
   double sum = 0.0;
   size_t n = 0;
@@ -179,8 +201,8 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
     double ss = 0.0;
     for (size_t j = 0; j < s->image_points.size(); ++j) {
       const cv::Point3f& o = s->object_points[j];
-      const Eigen::Vector2d uv =
-          in.camera.project(color_from_world * out.world_from_board * Eigen::Vector3d(o.x, o.y, o.z));
+      const Eigen::Vector2d uv = out.camera.project(color_from_world * out.world_from_board *
+                                                    Eigen::Vector3d(o.x, o.y, o.z));
       ss += (uv - Eigen::Vector2d(s->image_points[j].x, s->image_points[j].y)).squaredNorm();
     }
     sum += ss;
@@ -309,9 +331,12 @@ MotorCalibrationResult calibrateMotorAxes(const MotorCalibrationInput& in,
       nearest = s;
   const Eigen::Isometry3d board0 = paper.worldFromFront(nearest->commanded) * frontFromBoard(in, *nearest);
 
-  result.paper = fit(in, paper, board0, true, options.max_iterations);
-  result.full = fit(in, result.paper.kinematics, result.paper.world_from_board, false,
-                    options.max_iterations);
+  result.paper = fit(in, paper, board0, in.camera, true, false, options.max_iterations);
+  result.full = fit(in, result.paper.kinematics, result.paper.world_from_board, in.camera, false,
+                    false, options.max_iterations);
+  if (options.refine_intrinsics)
+    result.full = fit(in, result.full.kinematics, result.full.world_from_board, in.camera, false,
+                      true, options.max_iterations);
 
   const double gain = result.paper.rms_px / std::max(result.full.rms_px, 1e-9);
   result.full_model_supported = gain > 1.2 && result.paper.rms_px - result.full.rms_px > 0.05;

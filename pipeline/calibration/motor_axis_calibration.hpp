@@ -44,6 +44,10 @@ struct MotorCalibrationOptions {
   double min_sweep_deg = 10.0;  ///< a sweep spanning less is refused
   int min_samples = 3;          ///< per sweep
   int max_iterations = 200;
+  /// Refine the front color camera's focal lengths and distortion with the full model: a board
+  /// swept across the whole image by known rigid motions pins the lens down better than a few
+  /// hand-held views (especially towards the image edges, where the sweeps put the board).
+  bool refine_intrinsics = true;
 };
 
 struct SampleResidual {
@@ -57,6 +61,7 @@ struct MotorModelFit {
   double rms_px = 0.0;                  ///< corner reprojection RMS over all samples
   std::vector<SampleResidual> samples;
   Eigen::Isometry3d world_from_board = Eigen::Isometry3d::Identity();
+  PinholeCamera camera;  ///< the front color camera used (refined when asked)
 };
 
 struct MotorCalibrationResult {

@@ -1,6 +1,6 @@
 # calibration: the scene the calibration wizards run in. A wall 2.6 m ahead and the floor, plus
 # three printed chessboards (cols x rows = inner corners):
-#   axis_board       7x5, 35 mm squares, fixed at 2.0 m straight ahead: seen by the front depth and
+#   axis_board       9x6, 55 mm squares, fixed at 2.0 m straight ahead: seen by the front depth and
 #                    color cameras over pan -30..30 deg and tilt -20..20 deg (motor-axis sweeps);
 #   intrinsics_board 9x6, 50 mm squares, 12 poses 0.8-1.3 m ahead tilted up to 35 deg (intrinsics);
 #                    hidden at start (active_pose -1), select a pose with setBoardPose;
@@ -29,9 +29,9 @@ shapes:
 
 boards:
   - name: axis_board
-    cols: 7
-    rows: 5
-    square: 0.035             # metres
+    cols: 9
+    rows: 6
+    square: 0.055             # metres
     margin: 0.02              # white border, metres
     poses:
       - {center: [0.0, 0.0, 2.0], rotation_deg: [0, 0, 0]}

@@ -93,7 +93,9 @@ TEST(MotorAxisCalibration, FullModelRecoversTheTrueAxes) {
   const Captures c = makeCaptures(trueRig(), 60.0, 0.1, 5);
   ASSERT_GE(c.input.pan_sweep.size(), 10u);
   ASSERT_GE(c.input.tilt_sweep.size(), 8u);
-  const MotorCalibrationResult r = calibrateMotorAxes(c.input);
+  MotorCalibrationOptions exact_lens;
+  exact_lens.refine_intrinsics = false;  // the intrinsics are exact here
+  const MotorCalibrationResult r = calibrateMotorAxes(c.input, exact_lens);
   const PanTiltKinematics& k = r.full.kinematics;
   EXPECT_LT(angleDeg(k.pan.direction, truth.pan.direction), 0.05);
   EXPECT_LT(angleDeg(k.tilt.direction, truth.tilt.direction), 0.05);
@@ -109,6 +111,27 @@ TEST(MotorAxisCalibration, FullModelRecoversTheTrueAxes) {
   // Forcing the axes through the camera centre with gain 1 bends the directions away from the truth.
   EXPECT_GT(angleDeg(r.paper.kinematics.pan.direction, truth.pan.direction),
             3.0 * angleDeg(k.pan.direction, truth.pan.direction));
+}
+
+// A lens model from a few hand-held views is off at the image edges, where the sweeps put the
+// board; refining it with the axes recovers the gain that the wrong lens model would bias.
+TEST(MotorAxisCalibration, RefiningTheLensRemovesItsBiasFromTheAxes) {
+  const PanTiltKinematics truth = toCommandedZeroGauge(trueRig());
+  Captures c = makeCaptures(trueRig(), 60.0, 0.1, 6);
+  c.input.camera.fx *= 1.002;  // 0.2 % focal error and a distortion error, typical of a quick
+  c.input.camera.fy *= 1.002;  // intrinsics calibration that missed the image corners
+  c.input.camera.dist[0] += 0.01;
+  MotorCalibrationOptions fixed_lens;
+  fixed_lens.refine_intrinsics = false;
+  const MotorCalibrationResult biased = calibrateMotorAxes(c.input, fixed_lens);
+  const MotorCalibrationResult refined = calibrateMotorAxes(c.input);
+  const double biased_gain = std::abs(biased.full.kinematics.pan.gain / truth.pan.gain - 1.0);
+  const double refined_gain = std::abs(refined.full.kinematics.pan.gain / truth.pan.gain - 1.0);
+  EXPECT_GT(biased_gain, 0.002);        // the wrong lens shows as a gain error over the target
+  EXPECT_LT(refined_gain, 0.002);       // refined: within issue 3's 0.2 %
+  // Started 0.2 % off: refined to within 0.1 % (the focal length trades a little with the gains).
+  EXPECT_LT(std::abs(refined.full.camera.fx / testing::kinectV2Color().fx - 1.0), 0.001);
+  EXPECT_LT(refined.full.rms_px, 0.2);  // back at the noise floor
 }
 
 TEST(MotorAxisCalibration, PerfectRigIsExplainedByThePaperModel) {

@@ -1,0 +1,233 @@
+// air calibrate: the calibration steps of paper §3.2 headless. `all --sim` runs every step on the
+// virtual rig with its boards, motors and projector moved automatically; `intrinsics` calibrates
+// one color camera from board images.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+
+#include "calibration/intrinsics_calibration.hpp"
+#include "command.hpp"
+#include "geometry/errors.hpp"
+#include "geometry/pose.hpp"
+#include "report/calibration_report.hpp"
+#include "sim/scene.hpp"
+#include "sim/sim_calibration.hpp"
+#include "sim/virtual_rig.hpp"
+
+namespace air::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json cameraJson(const PinholeCamera& c) {
+  return {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"dist", c.dist},
+          {"image_width", c.width}, {"image_height", c.height}};
+}
+
+// ------------------------------------------------------------------ all --sim
+
+struct AllOptions {
+  bool sim = false;
+  std::string scene = "calibration";
+  std::string out;
+  std::string report;
+  std::string json;
+  std::uint64_t seed = 1;
+  bool quiet = false;
+  bool factory_intrinsics = false;
+};
+
+int runAll(const AllOptions& o) {
+  if (!o.sim)
+    throw InvalidInput("calibrate all drives the virtual rig's boards and motors: pass --sim "
+                       "(on a real rig use the console's wizards)");
+  const auto t0 = std::chrono::steady_clock::now();
+  sim::VirtualRig rig(sim::loadScene(o.scene), o.seed);
+  sim::SimCalibrationOptions opt = sim::defaultSimCalibrationOptions();
+  opt.intrinsics = !o.factory_intrinsics;
+  std::string last_step;
+  opt.on_capture = [&](const WizardStep& step, const CaptureVerdict& v) {
+    if (o.quiet) return;
+    const StepProgress p = step.progress();
+    if (step.id() != last_step) {
+      std::cout << "== " << step.title() << "\n";
+      last_step = step.id();
+    }
+    std::cout << "  [" << p.accepted << "/" << p.needed << "] "
+              << (v.accepted ? "accepted: " : "refused: ") << v.reason << "\n"
+              << std::flush;
+  };
+  opt.on_step = [&](const StepReport& r) {
+    if (!o.quiet) std::cout << "  -> " << r.verdict << "\n" << std::flush;
+  };
+  // Everything below throws before anything is written: a failed run leaves rig.yaml alone.
+  const sim::SimCalibrationResult r = sim::calibrateVirtualRig(rig, opt);
+  r.rig.save(o.out);
+  std::vector<std::string> files;
+  if (!o.report.empty())
+    files = report::writeCalibrationReport(o.report, r.reports, r.errors,
+                                           rig.projector().resolution(),
+                                           "Calibration of the virtual rig (scene " +
+                                               rig.scene().name + ")");
+  nlohmann::json j;
+  j["command"] = "calibrate all";
+  j["scene"] = rig.scene().name;
+  j["seed"] = o.seed;
+  j["rig"] = o.out;
+  j["report"] = o.report;
+  j["captures"] = r.captures;
+  j["captures_refused"] = r.rejected;
+  j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double solve_total = 0.0;
+  for (const auto& [step, s] : r.solve_seconds) {
+    j["solve_seconds"][step] = s;
+    solve_total += s;
+  }
+  j["solve_seconds"]["total"] = solve_total;
+  for (const StepReport& s : r.reports) {
+    nlohmann::json step = {{"passed", s.passed}, {"verdict", s.verdict}};
+    for (const auto& [name, value] : s.figures) step["figures"][name] = value;
+    j["steps"][s.step] = step;
+  }
+  nlohmann::json err;
+  for (const auto& [key, value] : r.errors.table()) err[key] = value;
+  j["errors_vs_truth"] = err;
+  int missed = 0;
+  for (const report::Target& t : report::calibrationTargets())
+    if (err.contains(t.key) && err[t.key].get<double>() > t.limit) {
+      j["targets_missed"].push_back(t.key);
+      ++missed;
+    }
+  j["front_color"] = cameraJson(r.rig.front.color);
+  j["projector"] = cameraJson(r.rig.projector);
+  writeJson(o.json, j);
+  std::printf("wrote %s (%d captures, %d refused); %s\n", o.out.c_str(), r.captures, r.rejected,
+              missed == 0 ? "every accuracy target met against the true rig"
+                          : (std::to_string(missed) + " accuracy targets missed").c_str());
+  if (!o.report.empty()) std::printf("report: %s/report.md and %zu plots\n", o.report.c_str(), files.size() - 1);
+  return 0;
+}
+
+// ------------------------------------------------------------------ intrinsics
+
+struct IntrinsicsCliOptions {
+  std::string images;
+  std::string board = "9x6";
+  double square = 0.025;
+  bool fix_aspect = false;
+  bool charuco = false;
+  std::string out;
+  std::string json;
+};
+
+int runIntrinsics(const IntrinsicsCliOptions& o) {
+  BoardSpec spec;
+  if (!BoardSpec::parseSize(o.board, &spec.cols, &spec.rows))
+    throw InvalidInput("--board must be COLSxROWS (inner corners), e.g. 9x6; got '" + o.board + "'");
+  if (!(o.square > 0)) throw InvalidInput("--square must be positive (metres)");
+  spec.square = o.square;
+  if (o.charuco) {
+    spec.kind = BoardSpec::Kind::Charuco;
+    spec.marker = 0.75 * o.square;
+  }
+  std::vector<cv::String> files;
+  cv::glob(o.images, files, false);
+  if (files.empty()) throw InvalidInput("no images match '" + o.images + "'");
+  std::sort(files.begin(), files.end());
+  std::vector<BoardView> views;
+  std::vector<RejectedView> rejected;
+  cv::Size size;
+  for (const cv::String& f : files) {
+    const cv::Mat img = cv::imread(f, cv::IMREAD_GRAYSCALE);
+    const std::string name = fs::path(f).filename().string();
+    if (img.empty()) {
+      rejected.push_back({name, "cannot be read as an image"});
+      continue;
+    }
+    if (size.area() == 0) size = img.size();
+    if (img.size() != size) {
+      rejected.push_back({name, "image size differs from the first image"});
+      continue;
+    }
+    const BoardDetection d = detectBoard(img, spec);
+    if (!d.found) {
+      rejected.push_back({name, d.reason});
+      continue;
+    }
+    BoardView v;
+    v.name = name;
+    v.image_points = d.corners;
+    const auto all = spec.objectPoints();
+    for (int id : d.ids) v.object_points.push_back(all[static_cast<size_t>(id)]);
+    views.push_back(v);
+    std::cout << "  " << name << ": " << d.corners.size() << " corners\n";
+  }
+  for (const RejectedView& r : rejected) std::cout << "  " << r.name << ": refused: " << r.reason << "\n";
+  IntrinsicsOptions io;
+  io.fix_aspect_ratio = o.fix_aspect;
+  const IntrinsicsResult r = calibrateIntrinsics(views, size, io, rejected);
+  saveOpenCvIntrinsics(o.out, r, spec, io);
+  nlohmann::json j = {{"image_width", r.camera.width}, {"image_height", r.camera.height},
+                      {"fx", r.camera.fx},   {"fy", r.camera.fy},
+                      {"cx", r.camera.cx},   {"cy", r.camera.cy},
+                      {"dist", r.camera.dist}, {"rms", r.rms},
+                      {"views_used", r.used.size()}};
+  j["views_rejected"] = nlohmann::json::array();
+  for (const RejectedView& v : r.rejected) j["views_rejected"].push_back(v.name);
+  for (const RejectedView& v : r.rejected) j["views_rejected_reasons"][v.name] = v.reason;
+  writeJson(o.json, j);
+  std::printf("wrote %s: fx %.2f fy %.2f cx %.2f cy %.2f, RMS %.3f px over %zu views (%zu refused)\n",
+              o.out.c_str(), r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy, r.rms,
+              r.used.size(), r.rejected.size());
+  return 0;
+}
+
+void attach(CLI::App& sub, Action& chosen) {
+  sub.require_subcommand(1);
+  {
+    auto o = std::make_shared<AllOptions>();
+    CLI::App* all = sub.add_subcommand("all", "Every calibration step in turn (--sim: hands-free "
+                                              "on the virtual rig)");
+    all->add_flag("--sim", o->sim, "Run on the virtual rig, moving its boards and motors");
+    all->add_option("--scene", o->scene, "Calibration scene (name or .yaml)")->capture_default_str();
+    all->add_option("--out", o->out, "rig.yaml to write (kept as .bak when it exists; never "
+                                     "touched when the calibration fails)")
+        ->required()
+        ->type_name("FILE");
+    all->add_option("--report", o->report, "Folder for report.md and plots")->type_name("DIR");
+    all->add_option("--seed", o->seed, "Noise seed of the virtual rig")->capture_default_str();
+    all->add_flag("--quiet", o->quiet, "Print only the result");
+    all->add_flag("--factory-intrinsics", o->factory_intrinsics,
+                  "Keep the cameras' factory intrinsics (skip the intrinsics step)");
+    addJsonOption(*all, o->json);
+    all->callback([o, &chosen] { chosen = [o] { return runAll(*o); }; });
+  }
+  {
+    auto o = std::make_shared<IntrinsicsCliOptions>();
+    CLI::App* in = sub.add_subcommand("intrinsics", "Color camera intrinsics from board images");
+    in->add_option("--images", o->images, "Glob of board images, e.g. 'captures/*.png'")
+        ->required()
+        ->type_name("GLOB");
+    in->add_option("--board", o->board, "Inner corners COLSxROWS")->capture_default_str();
+    in->add_option("--square", o->square, "Square size in metres")->capture_default_str();
+    in->add_flag("--fix-aspect-ratio", o->fix_aspect, "Keep fx/fy fixed (square pixels)");
+    in->add_flag("--charuco", o->charuco, "The board is a ChArUco board (DICT_4X4_50, COLSxROWS squares)");
+    in->add_option("--out", o->out, "Camera YAML (OpenCV calibration-sample layout)")
+        ->required()
+        ->type_name("FILE");
+    addJsonOption(*in, o->json);
+    in->callback([o, &chosen] { chosen = [o] { return runIntrinsics(*o); }; });
+  }
+}
+
+}  // namespace
+
+Command calibrateCommand() {
+  return {"calibrate", "Calibrate the rig: intrinsics, motor axes, rear camera, projector", attach};
+}
+
+}  // namespace air::app

@@ -1,0 +1,114 @@
+#include "calibration/rig_comparison.hpp"
+
+#include <cmath>
+
+#include "calibration/motor_axis_calibration.hpp"
+#include "geometry/pose.hpp"
+
+namespace air {
+
+namespace {
+
+double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return radToDeg(std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)));
+}
+
+Eigen::Vector3d closestToOrigin(const MotorAxis& a) {
+  return a.point - a.direction * a.direction.dot(a.point);
+}
+
+}  // namespace
+
+RigCalibration inCommandedZeroGauge(const RigCalibration& truth) {
+  RigCalibration g = truth;
+  Eigen::Isometry3d world_from_new = Eigen::Isometry3d::Identity();
+  g.motors = toCommandedZeroGauge(truth.motors, &world_from_new);
+  g.world_from_rear = world_from_new.inverse() * truth.world_from_rear;
+  g.world_up = world_from_new.linear().transpose() * truth.world_up;
+  return g;
+}
+
+RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_original,
+                      const WorkingRange& range) {
+  const RigCalibration truth = inCommandedZeroGauge(truth_original);
+  RigErrors e;
+  e.pan_direction_deg = angleDeg(est.motors.pan.direction, truth.motors.pan.direction);
+  e.tilt_direction_deg = angleDeg(est.motors.tilt.direction, truth.motors.tilt.direction);
+  e.pan_point_mm = 1000.0 * (closestToOrigin(est.motors.pan) - closestToOrigin(truth.motors.pan)).norm();
+  e.tilt_point_mm =
+      1000.0 * (closestToOrigin(est.motors.tilt) - closestToOrigin(truth.motors.tilt)).norm();
+  e.pan_gain_pct = 100.0 * std::abs(est.motors.pan.gain / truth.motors.pan.gain - 1.0);
+  e.tilt_gain_pct = 100.0 * std::abs(est.motors.tilt.gain / truth.motors.tilt.gain - 1.0);
+  e.pan_offset_deg = radToDeg(std::abs(est.motors.pan.offset - truth.motors.pan.offset));
+  e.tilt_offset_deg = radToDeg(std::abs(est.motors.tilt.offset - truth.motors.tilt.offset));
+  e.rear_rotation_deg =
+      radToDeg(rotationAngleBetween(est.world_from_rear.linear(), truth.world_from_rear.linear()));
+  e.rear_translation_mm =
+      1000.0 * (est.world_from_rear.translation() - truth.world_from_rear.translation()).norm();
+  e.projector_fx_pct = 100.0 * std::abs(est.projector.fx / truth.projector.fx - 1.0);
+  e.projector_fy_pct = 100.0 * std::abs(est.projector.fy / truth.projector.fy - 1.0);
+  e.projector_cx_px = std::abs(est.projector.cx - truth.projector.cx);
+  e.projector_cy_px = std::abs(est.projector.cy - truth.projector.cy);
+  e.projector_rotation_deg = radToDeg(rotationAngleBetween(est.front_from_projector.linear(),
+                                                           truth.front_from_projector.linear()));
+  e.projector_translation_mm = 1000.0 * (est.front_from_projector.translation() -
+                                         truth.front_from_projector.translation())
+                                            .norm();
+  e.front_fx_pct = 100.0 * std::abs(est.front.color.fx / truth.front.color.fx - 1.0);
+  e.front_fy_pct = 100.0 * std::abs(est.front.color.fy / truth.front.color.fy - 1.0);
+  e.front_cx_px = std::abs(est.front.color.cx - truth.front.color.cx);
+  e.front_cy_px = std::abs(est.front.color.cy - truth.front.color.cy);
+
+  // End to end: for each platform pose, a grid of projector pixels of the TRUE rig hits a wall
+  // `wall_distance` ahead of (and facing) the projector; the calibrated rig maps those points back.
+  double ss = 0.0;
+  for (double pan = range.pan_min_deg; pan <= range.pan_max_deg + 1e-9; pan += range.step_deg) {
+    for (double tilt = range.tilt_min_deg; tilt <= range.tilt_max_deg + 1e-9; tilt += range.step_deg) {
+      const Eigen::Isometry3d world_from_proj_true =
+          truth.worldFromProjector(degToRad(pan), degToRad(tilt));
+      const Eigen::Isometry3d proj_from_world_est =
+          est.worldFromProjector(degToRad(pan), degToRad(tilt)).inverse();
+      for (double v = 0.05; v < 1.0; v += 0.15) {
+        for (double u = 0.05; u < 1.0; u += 0.15) {
+          const Eigen::Vector2d pix(u * (truth.projector.width - 1), v * (truth.projector.height - 1));
+          const Eigen::Vector3d p_proj = truth.projector.rayThrough(pix) * range.wall_distance;
+          const Eigen::Vector3d p_world = world_from_proj_true * p_proj;
+          const Eigen::Vector2d back = est.projector.project(proj_from_world_est * p_world);
+          const double d = (back - pix).norm();
+          e.end_to_end_max_px = std::max(e.end_to_end_max_px, d);
+          ss += d * d;
+          ++e.end_to_end_samples;
+        }
+      }
+    }
+  }
+  if (e.end_to_end_samples > 0) e.end_to_end_rms_px = std::sqrt(ss / e.end_to_end_samples);
+  return e;
+}
+
+std::vector<std::pair<std::string, double>> RigErrors::table() const {
+  return {{"pan_direction_deg", pan_direction_deg},
+          {"tilt_direction_deg", tilt_direction_deg},
+          {"pan_point_mm", pan_point_mm},
+          {"tilt_point_mm", tilt_point_mm},
+          {"pan_gain_pct", pan_gain_pct},
+          {"tilt_gain_pct", tilt_gain_pct},
+          {"pan_offset_deg", pan_offset_deg},
+          {"tilt_offset_deg", tilt_offset_deg},
+          {"rear_rotation_deg", rear_rotation_deg},
+          {"rear_translation_mm", rear_translation_mm},
+          {"projector_fx_pct", projector_fx_pct},
+          {"projector_fy_pct", projector_fy_pct},
+          {"projector_cx_px", projector_cx_px},
+          {"projector_cy_px", projector_cy_px},
+          {"projector_rotation_deg", projector_rotation_deg},
+          {"projector_translation_mm", projector_translation_mm},
+          {"front_color_fx_pct", front_fx_pct},
+          {"front_color_fy_pct", front_fy_pct},
+          {"front_color_cx_px", front_cx_px},
+          {"front_color_cy_px", front_cy_px},
+          {"end_to_end_max_px", end_to_end_max_px},
+          {"end_to_end_rms_px", end_to_end_rms_px}};
+}
+
+}  // namespace air

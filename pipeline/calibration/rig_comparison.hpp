@@ -1,0 +1,52 @@
+#pragma once
+// How far a calibrated rig is from a known true one (the virtual rig's scene), in the figures
+// issue targets are stated in. The truth is first re-expressed in the calibration's gauge (world
+// = front frame at commanded 0, see motor_axis_calibration.hpp), so only observable differences
+// count.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "rig/rig_calibration.hpp"
+
+namespace air {
+
+struct RigErrors {
+  // motors
+  double pan_direction_deg = 0, tilt_direction_deg = 0;
+  double pan_point_mm = 0, tilt_point_mm = 0;
+  double pan_gain_pct = 0, tilt_gain_pct = 0;
+  /// Servo offsets: true offsets relative to the gauge (always 0 in it); kept for reports.
+  double pan_offset_deg = 0, tilt_offset_deg = 0;
+  // rear camera
+  double rear_rotation_deg = 0, rear_translation_mm = 0;
+  // projector
+  double projector_fx_pct = 0, projector_fy_pct = 0;
+  double projector_cx_px = 0, projector_cy_px = 0;
+  double projector_rotation_deg = 0, projector_translation_mm = 0;
+  // front color camera
+  double front_fx_pct = 0, front_fy_pct = 0, front_cx_px = 0, front_cy_px = 0;
+  /// End to end: points on a wall `wall_distance` m ahead of the projector, at pan/tilt over the
+  /// working range, mapped into the projector image by both rigs: max and RMS pixel distance.
+  double end_to_end_max_px = 0, end_to_end_rms_px = 0;
+  int end_to_end_samples = 0;
+
+  /// Name (with unit) -> value, in a fixed order, for tables and JSON.
+  std::vector<std::pair<std::string, double>> table() const;
+};
+
+/// The platform poses the rig is calibrated for: the motor sweeps' range (extrapolating a gain
+/// error beyond the sweep grows linearly with the angle).
+struct WorkingRange {
+  double pan_min_deg = -30, pan_max_deg = 30, tilt_min_deg = -20, tilt_max_deg = 20;
+  double step_deg = 5;
+  double wall_distance = 2.0;
+};
+
+/// The truth in the commanded-zero gauge (world re-defined, offsets folded into the axes).
+RigCalibration inCommandedZeroGauge(const RigCalibration& truth);
+
+RigErrors compareRigs(const RigCalibration& estimate, const RigCalibration& truth,
+                      const WorkingRange& range = {});
+
+}  // namespace air

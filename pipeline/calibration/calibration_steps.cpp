@@ -172,9 +172,11 @@ class MotorAxesStep final : public WizardStep {
       plan_.push_back({Kind::Tilt, {0.0, grid(f * plan.tilt_span_deg)}});
     }
     if (plan.extra_corners)
-      for (double sp : {-1.0, 1.0})
-        for (double st : {-1.0, 1.0})
-          plan_.push_back({Kind::Extra, {grid(sp * plan.pan_span_deg / 3), grid(st * plan.tilt_span_deg / 3)}});
+      for (double f : {1.0 / 3.0, 2.0 / 3.0})
+        for (double sp : {-1.0, 1.0})
+          for (double st : {-1.0, 1.0})
+            plan_.push_back({Kind::Extra, {grid(sp * f * plan.pan_span_deg / 2),
+                                           grid(st * f * plan.tilt_span_deg / 2)}});
   }
   std::string id() const override { return "motor_axes"; }
   std::string title() const override { return "Motor axes"; }

@@ -29,8 +29,8 @@ std::unique_ptr<WizardStep> makeIntrinsicsStep(WhichCamera camera, const BoardSp
 struct SweepPlan {
   double pan_span_deg = 60.0;   ///< symmetric about 0
   double tilt_span_deg = 40.0;
-  int steps = 9;                ///< captures per sweep
-  bool extra_corners = true;    ///< four combined pan/tilt captures
+  int steps = 13;               ///< captures per sweep
+  bool extra_corners = true;    ///< eight combined pan/tilt captures (at 1/3 and 2/3 of the spans)
 };
 
 /// A fixed board a couple of metres away fills little of the image: the coverage check that

@@ -44,10 +44,11 @@ struct MotorCalibrationOptions {
   double min_sweep_deg = 10.0;  ///< a sweep spanning less is refused
   int min_samples = 3;          ///< per sweep
   int max_iterations = 200;
-  /// Refine the front color camera's focal lengths and distortion with the full model: a board
-  /// swept across the whole image by known rigid motions pins the lens down better than a few
-  /// hand-held views (especially towards the image edges, where the sweeps put the board).
-  bool refine_intrinsics = true;
+  /// Also refine the front color camera's focal lengths and distortion with the full model. It
+  /// rescues a lens model from a few hand-held views that missed the image edges (where the
+  /// sweeps put the board); with a good intrinsics step it adds variance (the focal length trades
+  /// against the gains), so it is off by default.
+  bool refine_intrinsics = false;
 };
 
 struct SampleResidual {

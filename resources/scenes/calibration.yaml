@@ -2,7 +2,7 @@
 # three printed chessboards (cols x rows = inner corners):
 #   axis_board       9x6, 55 mm squares, fixed at 2.0 m straight ahead: seen by the front depth and
 #                    color cameras over pan -30..30 deg and tilt -20..20 deg (motor-axis sweeps);
-#   intrinsics_board 9x6, 50 mm squares, 12 poses 0.8-1.3 m ahead tilted up to 35 deg (intrinsics);
+#   intrinsics_board 9x6, 50 mm squares, 22 poses 0.8-1.3 m ahead tilted up to 35 deg (intrinsics);
 #                    hidden at start (active_pose -1), select a pose with setBoardPose;
 #   rear_board       9x6, 40 mm squares, 8 poses 1.3-2.0 m BEHIND the rig facing it: seen by the rear
 #                    camera and by the front camera with the platform turned ~180 deg (rear extrinsics).
@@ -54,6 +54,17 @@ boards:
       - {center: [0.0, -0.2, 1.2], rotation_deg: [35, 0, 0]}
       - {center: [0.0, 0.2, 1.2], rotation_deg: [-35, 0, 0]}
       - {center: [0.1, 0.05, 0.9], rotation_deg: [15, 15, 30]}
+      # towards the image corners and edges, where the lens distortion shows most
+      - {center: [-0.55, -0.28, 1.2], rotation_deg: [15, -20, 0]}
+      - {center: [0.55, -0.28, 1.2], rotation_deg: [15, 20, 0]}
+      - {center: [-0.55, 0.28, 1.2], rotation_deg: [-15, -20, 0]}
+      - {center: [0.55, 0.28, 1.2], rotation_deg: [-15, 20, 0]}
+      - {center: [-0.6, 0.0, 1.3], rotation_deg: [0, -30, 10]}
+      - {center: [0.6, 0.0, 1.3], rotation_deg: [0, 30, -10]}
+      - {center: [0.0, -0.32, 1.3], rotation_deg: [30, 0, -15]}
+      - {center: [0.0, 0.32, 1.3], rotation_deg: [-30, 0, 15]}
+      - {center: [-0.3, 0.15, 0.85], rotation_deg: [-25, -30, 20]}
+      - {center: [0.3, -0.15, 0.85], rotation_deg: [25, 30, -20]}
   - name: rear_board
     cols: 9
     rows: 6

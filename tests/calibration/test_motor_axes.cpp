@@ -93,9 +93,7 @@ TEST(MotorAxisCalibration, FullModelRecoversTheTrueAxes) {
   const Captures c = makeCaptures(trueRig(), 60.0, 0.1, 5);
   ASSERT_GE(c.input.pan_sweep.size(), 10u);
   ASSERT_GE(c.input.tilt_sweep.size(), 8u);
-  MotorCalibrationOptions exact_lens;
-  exact_lens.refine_intrinsics = false;  // the intrinsics are exact here
-  const MotorCalibrationResult r = calibrateMotorAxes(c.input, exact_lens);
+  const MotorCalibrationResult r = calibrateMotorAxes(c.input);  // the intrinsics are exact here
   const PanTiltKinematics& k = r.full.kinematics;
   EXPECT_LT(angleDeg(k.pan.direction, truth.pan.direction), 0.05);
   EXPECT_LT(angleDeg(k.tilt.direction, truth.tilt.direction), 0.05);
@@ -124,7 +122,9 @@ TEST(MotorAxisCalibration, RefiningTheLensRemovesItsBiasFromTheAxes) {
   MotorCalibrationOptions fixed_lens;
   fixed_lens.refine_intrinsics = false;
   const MotorCalibrationResult biased = calibrateMotorAxes(c.input, fixed_lens);
-  const MotorCalibrationResult refined = calibrateMotorAxes(c.input);
+  MotorCalibrationOptions refine_lens;
+  refine_lens.refine_intrinsics = true;
+  const MotorCalibrationResult refined = calibrateMotorAxes(c.input, refine_lens);
   const double biased_gain = std::abs(biased.full.kinematics.pan.gain / truth.pan.gain - 1.0);
   const double refined_gain = std::abs(refined.full.kinematics.pan.gain / truth.pan.gain - 1.0);
   EXPECT_GT(biased_gain, 0.002);        // the wrong lens shows as a gain error over the target

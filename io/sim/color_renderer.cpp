@@ -85,7 +85,7 @@ cv::Mat ColorRenderer::render(const World& world, const Eigen::Isometry3d& world
       r.tnear = 0.01f;
       r.spread = spread;
     }
-    world.intersect(rays.data(), hits.data(), count);
+    world.intersect(rays.data(), hits.data(), count, 1);  // bands run in parallel already
 
     // Irradiance per pixel: ambient everywhere, plus the projector where it reaches unoccluded.
     std::vector<Eigen::Vector3f>& irradiance = sc.irradiance;
@@ -118,7 +118,7 @@ cv::Mat ColorRenderer::render(const World& world, const Eigen::Isometry3d& world
       if (!shadow_rays.empty()) {
         std::vector<std::uint8_t>& blocked = sc.blocked;
         blocked.assign(shadow_rays.size(), 0);
-        world.occluded(shadow_rays.data(), blocked.data(), shadow_rays.size());
+        world.occluded(shadow_rays.data(), blocked.data(), shadow_rays.size(), 1);
         for (std::size_t s = 0; s < shadow_rays.size(); ++s)
           if (!blocked[s]) irradiance[shadow_of[s]] += projected[s];
       }

@@ -120,7 +120,7 @@ cv::Mat DepthRenderer::render(const World& world, const Eigen::Isometry3d& world
       r.tnear = 0.01f;
       r.tfar = tfar;
     }
-    world.intersect(rays.data(), hits.data(), count);
+    world.intersectGeometry(rays.data(), hits.data(), count, 1);  // depth needs no materials
 
     std::vector<Ray>& shadow_rays = sc.shadow_rays;
     std::vector<std::uint32_t>& shadow_of = sc.shadow_of;
@@ -150,7 +150,7 @@ cv::Mat DepthRenderer::render(const World& world, const Eigen::Isometry3d& world
     if (!shadow_rays.empty()) {
       std::vector<std::uint8_t>& blocked = sc.blocked;
       blocked.assign(shadow_rays.size(), 0);
-      world.occluded(shadow_rays.data(), blocked.data(), shadow_rays.size());
+      world.occluded(shadow_rays.data(), blocked.data(), shadow_rays.size(), 1);
       for (std::size_t s = 0; s < shadow_rays.size(); ++s)
         if (blocked[s]) z_clean[shadow_of[s]] = 0.0f;
     }

@@ -246,9 +246,9 @@ class FlushDenormals {
 /// kMaxThreads threads. Packet boundaries are fixed by the ray index alone, so results do not
 /// depend on the number of threads.
 template <class Fn>
-void forPackets(std::size_t n, Fn fn) {
+void forPackets(std::size_t n, unsigned max_threads, Fn fn) {
   const std::size_t packets = (n + kPacket - 1) / kPacket;
-  unsigned threads = std::max(1u, std::min(kMaxThreads, std::thread::hardware_concurrency()));
+  unsigned threads = std::max(1u, std::min({kMaxThreads, max_threads, std::thread::hardware_concurrency()}));
   threads = static_cast<unsigned>(
       std::min<std::size_t>(threads, std::max<std::size_t>(1, n / kMinRaysPerThread)));
   if (threads <= 1) {
@@ -556,7 +556,7 @@ struct World::Impl {
   }
 
   void intersectPackets(const Ray* rays, Hit* hits, std::size_t n, std::size_t first,
-                        std::size_t end) const {
+                        std::size_t end, bool with_albedo) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     alignas(64) RTCRayHit16 rh;
@@ -605,7 +605,8 @@ struct World::Impl {
         if (ng.dot(r.direction) > 0.0f) ng = -ng;
         h.normal = ng;
         h.object = g.object;
-        h.albedo = albedoAt(g, rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], r, h.t, ng);
+        h.albedo = with_albedo ? albedoAt(g, rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], r, h.t, ng)
+                               : Eigen::Vector3f::Zero();
       }
     }
   }
@@ -666,18 +667,28 @@ void World::setBoardPose(int board, int pose) {
   impl_->setBoardPose(board, pose);
 }
 
-void World::intersect(const Ray* rays, Hit* hits, std::size_t n) const {
+void World::intersect(const Ray* rays, Hit* hits, std::size_t n, unsigned max_threads) const {
   if (n == 0) return;
   const Impl& im = *impl_;
-  forPackets(n, [&](std::size_t first, std::size_t end) {
-    im.intersectPackets(rays, hits, n, first, end);
+  forPackets(n, max_threads, [&](std::size_t first, std::size_t end) {
+    im.intersectPackets(rays, hits, n, first, end, true);
   });
 }
 
-void World::occluded(const Ray* rays, std::uint8_t* blocked, std::size_t n) const {
+void World::intersectGeometry(const Ray* rays, Hit* hits, std::size_t n,
+                              unsigned max_threads) const {
   if (n == 0) return;
   const Impl& im = *impl_;
-  forPackets(n, [&](std::size_t first, std::size_t end) {
+  forPackets(n, max_threads, [&](std::size_t first, std::size_t end) {
+    im.intersectPackets(rays, hits, n, first, end, false);
+  });
+}
+
+void World::occluded(const Ray* rays, std::uint8_t* blocked, std::size_t n,
+                     unsigned max_threads) const {
+  if (n == 0) return;
+  const Impl& im = *impl_;
+  forPackets(n, max_threads, [&](std::size_t first, std::size_t end) {
     im.occludedPackets(rays, blocked, n, first, end);
   });
 }

@@ -41,10 +41,15 @@ class World {
   /// Places board `board` at its pose `pose` (-1 hides it).
   void setBoardPose(int board, int pose);
 
-  /// Closest hits of `n` rays; runs on all cores, deterministic.
-  void intersect(const Ray* rays, Hit* hits, std::size_t n) const;
+  /// Closest hits of `n` rays on up to `max_threads` threads (callers that already run in
+  /// parallel pass 1); deterministic whatever the thread count.
+  void intersect(const Ray* rays, Hit* hits, std::size_t n, unsigned max_threads = 2) const;
+  /// The same without evaluating materials (Hit::albedo stays zero): what a depth sensor needs.
+  void intersectGeometry(const Ray* rays, Hit* hits, std::size_t n,
+                         unsigned max_threads = 2) const;
   /// For each ray, whether anything lies between tnear and tfar.
-  void occluded(const Ray* rays, std::uint8_t* blocked, std::size_t n) const;
+  void occluded(const Ray* rays, std::uint8_t* blocked, std::size_t n,
+                unsigned max_threads = 2) const;
 
   const SceneDescription& scene() const;
   const std::vector<std::string>& objectNames() const;

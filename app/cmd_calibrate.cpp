@@ -24,8 +24,13 @@ namespace {
 namespace fs = std::filesystem;
 
 nlohmann::json cameraJson(const PinholeCamera& c) {
-  return {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"dist", c.dist},
-          {"image_width", c.width}, {"image_height", c.height}};
+  return {{"fx", c.fx},
+          {"fy", c.fy},
+          {"cx", c.cx},
+          {"cy", c.cy},
+          {"dist", c.dist},
+          {"image_width", c.width},
+          {"image_height", c.height}};
 }
 
 // ------------------------------------------------------------------ all --sim
@@ -43,8 +48,9 @@ struct AllOptions {
 
 int runAll(const AllOptions& o) {
   if (!o.sim)
-    throw InvalidInput("calibrate all drives the virtual rig's boards and motors: pass --sim "
-                       "(on a real rig use the console's wizards)");
+    throw InvalidInput(
+        "calibrate all drives the virtual rig's boards and motors: pass --sim "
+        "(on a real rig use the console's wizards)");
   const auto t0 = std::chrono::steady_clock::now();
   sim::VirtualRig rig(sim::loadScene(o.scene), o.seed);
   sim::SimCalibrationOptions opt = sim::defaultSimCalibrationOptions();
@@ -69,10 +75,9 @@ int runAll(const AllOptions& o) {
   r.rig.save(o.out);
   std::vector<std::string> files;
   if (!o.report.empty())
-    files = report::writeCalibrationReport(o.report, r.reports, r.errors,
-                                           rig.projector().resolution(),
-                                           "Calibration of the virtual rig (scene " +
-                                               rig.scene().name + ")");
+    files = report::writeCalibrationReport(
+        o.report, r.reports, r.errors, rig.projector().resolution(),
+        "Calibration of the virtual rig (scene " + rig.scene().name + ")");
   nlohmann::json j;
   j["command"] = "calibrate all";
   j["scene"] = rig.scene().name;
@@ -108,7 +113,8 @@ int runAll(const AllOptions& o) {
   std::printf("wrote %s (%d captures, %d refused); %s\n", o.out.c_str(), r.captures, r.rejected,
               missed == 0 ? "every accuracy target met against the true rig"
                           : (std::to_string(missed) + " accuracy targets missed").c_str());
-  if (!o.report.empty()) std::printf("report: %s/report.md and %zu plots\n", o.report.c_str(), files.size() - 1);
+  if (!o.report.empty())
+    std::printf("report: %s/report.md and %zu plots\n", o.report.c_str(), files.size() - 1);
   return 0;
 }
 
@@ -127,7 +133,8 @@ struct IntrinsicsCliOptions {
 int runIntrinsics(const IntrinsicsCliOptions& o) {
   BoardSpec spec;
   if (!BoardSpec::parseSize(o.board, &spec.cols, &spec.rows))
-    throw InvalidInput("--board must be COLSxROWS (inner corners), e.g. 9x6; got '" + o.board + "'");
+    throw InvalidInput("--board must be COLSxROWS (inner corners), e.g. 9x6; got '" + o.board +
+                       "'");
   if (!(o.square > 0)) throw InvalidInput("--square must be positive (metres)");
   spec.square = o.square;
   if (o.charuco) {
@@ -166,23 +173,29 @@ int runIntrinsics(const IntrinsicsCliOptions& o) {
     views.push_back(v);
     std::cout << "  " << name << ": " << d.corners.size() << " corners\n";
   }
-  for (const RejectedView& r : rejected) std::cout << "  " << r.name << ": refused: " << r.reason << "\n";
+  for (const RejectedView& r : rejected)
+    std::cout << "  " << r.name << ": refused: " << r.reason << "\n";
   IntrinsicsOptions io;
   io.fix_aspect_ratio = o.fix_aspect;
   const IntrinsicsResult r = calibrateIntrinsics(views, size, io, rejected);
   saveOpenCvIntrinsics(o.out, r, spec, io);
-  nlohmann::json j = {{"image_width", r.camera.width}, {"image_height", r.camera.height},
-                      {"fx", r.camera.fx},   {"fy", r.camera.fy},
-                      {"cx", r.camera.cx},   {"cy", r.camera.cy},
-                      {"dist", r.camera.dist}, {"rms", r.rms},
+  nlohmann::json j = {{"image_width", r.camera.width},
+                      {"image_height", r.camera.height},
+                      {"fx", r.camera.fx},
+                      {"fy", r.camera.fy},
+                      {"cx", r.camera.cx},
+                      {"cy", r.camera.cy},
+                      {"dist", r.camera.dist},
+                      {"rms", r.rms},
                       {"views_used", r.used.size()}};
   j["views_rejected"] = nlohmann::json::array();
   for (const RejectedView& v : r.rejected) j["views_rejected"].push_back(v.name);
   for (const RejectedView& v : r.rejected) j["views_rejected_reasons"][v.name] = v.reason;
   writeJson(o.json, j);
-  std::printf("wrote %s: fx %.2f fy %.2f cx %.2f cy %.2f, RMS %.3f px over %zu views (%zu refused)\n",
-              o.out.c_str(), r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy, r.rms,
-              r.used.size(), r.rejected.size());
+  std::printf(
+      "wrote %s: fx %.2f fy %.2f cx %.2f cy %.2f, RMS %.3f px over %zu views (%zu refused)\n",
+      o.out.c_str(), r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy, r.rms, r.used.size(),
+      r.rejected.size());
   return 0;
 }
 
@@ -190,12 +203,15 @@ void attach(CLI::App& sub, Action& chosen) {
   sub.require_subcommand(1);
   {
     auto o = std::make_shared<AllOptions>();
-    CLI::App* all = sub.add_subcommand("all", "Every calibration step in turn (--sim: hands-free "
-                                              "on the virtual rig)");
+    CLI::App* all = sub.add_subcommand("all",
+                                       "Every calibration step in turn (--sim: hands-free "
+                                       "on the virtual rig)");
     all->add_flag("--sim", o->sim, "Run on the virtual rig, moving its boards and motors");
-    all->add_option("--scene", o->scene, "Calibration scene (name or .yaml)")->capture_default_str();
-    all->add_option("--out", o->out, "rig.yaml to write (kept as .bak when it exists; never "
-                                     "touched when the calibration fails)")
+    all->add_option("--scene", o->scene, "Calibration scene (name or .yaml)")
+        ->capture_default_str();
+    all->add_option("--out", o->out,
+                    "rig.yaml to write (kept as .bak when it exists; never "
+                    "touched when the calibration fails)")
         ->required()
         ->type_name("FILE");
     all->add_option("--report", o->report, "Folder for report.md and plots")->type_name("DIR");
@@ -215,7 +231,8 @@ void attach(CLI::App& sub, Action& chosen) {
     in->add_option("--board", o->board, "Inner corners COLSxROWS")->capture_default_str();
     in->add_option("--square", o->square, "Square size in metres")->capture_default_str();
     in->add_flag("--fix-aspect-ratio", o->fix_aspect, "Keep fx/fy fixed (square pixels)");
-    in->add_flag("--charuco", o->charuco, "The board is a ChArUco board (DICT_4X4_50, COLSxROWS squares)");
+    in->add_flag("--charuco", o->charuco,
+                 "The board is a ChArUco board (DICT_4X4_50, COLSxROWS squares)");
     in->add_option("--out", o->out, "Camera YAML (OpenCV calibration-sample layout)")
         ->required()
         ->type_name("FILE");

@@ -21,12 +21,9 @@ Command infoCommand();
 const std::vector<Command>& commands() {
   static const std::vector<Command> all = {
 #ifdef AIR_HAVE_SIM
-      simCommand(),
-      recordCommand(),
-      calibrateCommand(),
+      simCommand(),  recordCommand(), calibrateCommand(),
 #endif
-      playCommand(),
-      infoCommand(),
+      playCommand(), infoCommand(),
   };
   return all;
 }

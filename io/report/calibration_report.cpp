@@ -13,15 +13,24 @@ namespace fs = std::filesystem;
 
 std::vector<Target> calibrationTargets() {
   const std::string gauge = "offsets are a gauge: the world frame is defined at commanded 0";
-  return {{"pan_direction_deg", 0.05, ""},       {"tilt_direction_deg", 0.05, ""},
-          {"pan_point_mm", 1.0, ""},             {"tilt_point_mm", 1.0, ""},
-          {"pan_gain_pct", 0.2, ""},             {"tilt_gain_pct", 0.2, ""},
-          {"pan_offset_deg", 0.05, gauge},       {"tilt_offset_deg", 0.05, gauge},
-          {"rear_rotation_deg", 0.1, ""},        {"rear_translation_mm", 3.0, ""},
-          {"projector_fx_pct", 0.5, ""},         {"projector_fy_pct", 0.5, ""},
-          {"projector_cx_px", 2.0, ""},          {"projector_cy_px", 2.0, ""},
-          {"projector_rotation_deg", 0.1, ""},   {"projector_translation_mm", 2.0, ""},
-          {"end_to_end_max_px", 1.0, "a wall 2 m ahead, over the sweeps: pan -30..30 deg, tilt -20..20 deg"}};
+  return {{"pan_direction_deg", 0.05, ""},
+          {"tilt_direction_deg", 0.05, ""},
+          {"pan_point_mm", 1.0, ""},
+          {"tilt_point_mm", 1.0, ""},
+          {"pan_gain_pct", 0.2, ""},
+          {"tilt_gain_pct", 0.2, ""},
+          {"pan_offset_deg", 0.05, gauge},
+          {"tilt_offset_deg", 0.05, gauge},
+          {"rear_rotation_deg", 0.1, ""},
+          {"rear_translation_mm", 3.0, ""},
+          {"projector_fx_pct", 0.5, ""},
+          {"projector_fy_pct", 0.5, ""},
+          {"projector_cx_px", 2.0, ""},
+          {"projector_cy_px", 2.0, ""},
+          {"projector_rotation_deg", 0.1, ""},
+          {"projector_translation_mm", 2.0, ""},
+          {"end_to_end_max_px", 1.0,
+           "a wall 2 m ahead, over the sweeps: pan -30..30 deg, tilt -20..20 deg"}};
 }
 
 namespace {
@@ -42,8 +51,7 @@ std::string num(double v, int decimals = -1, int digits = 4) {
 std::vector<std::string> writeCalibrationReport(const std::string& dir,
                                                 const std::vector<StepReport>& steps,
                                                 const std::optional<RigErrors>& errors,
-                                                cv::Size projector_size,
-                                                const std::string& title) {
+                                                cv::Size projector_size, const std::string& title) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw FileError(dir, "", "cannot create the report folder: " + ec.message());
@@ -72,14 +80,17 @@ std::vector<std::string> writeCalibrationReport(const std::string& dir,
       written.push_back(png);
       md += "![per-capture reprojection error](" + png + ")\n\n";
       md += "| capture | RMS (px) |\n| --- | --- |\n";
-      for (const auto& [label, v] : s.per_capture_px) md += "| " + label + " | " + num(v, 3) + " |\n";
+      for (const auto& [label, v] : s.per_capture_px)
+        md += "| " + label + " | " + num(v, 3) + " |\n";
       md += "\n";
     }
     for (const auto& [name, values] : s.series) {
       if (name.find("axis residual") == std::string::npos || values.empty()) continue;
       std::vector<std::string> labels;
-      for (size_t i = 0; i < values.size(); ++i) labels.push_back("capture " + std::to_string(i + 1));
-      const std::string png = s.step + "_" + (name.find("pan") == 0 ? "pan" : "tilt") + "_axis_fit.png";
+      for (size_t i = 0; i < values.size(); ++i)
+        labels.push_back("capture " + std::to_string(i + 1));
+      const std::string png =
+          s.step + "_" + (name.find("pan") == 0 ? "pan" : "tilt") + "_axis_fit.png";
       savePng((fs::path(dir) / png).string(),
               barChart(name + ": angle between each capture's rotation axis and the fit", "deg",
                        labels, {{name, values, cv::Scalar(40, 150, 60)}}));
@@ -89,16 +100,17 @@ std::vector<std::string> writeCalibrationReport(const std::string& dir,
     if (!s.error_at.empty()) {
       const std::string png = s.step + "_error_map.png";
       savePng((fs::path(dir) / png).string(),
-              vectorMap(s.step + ": reprojection residuals over the projector image", projector_size,
-                        s.error_at, s.error_vec, 100.0));
+              vectorMap(s.step + ": reprojection residuals over the projector image",
+                        projector_size, s.error_at, s.error_vec, 100.0));
       written.push_back(png);
       md += "![projector error map](" + png + ")\n\n";
     }
   }
 
   if (errors) {
-    md += "## Against the true rig\n\nThe scene's true rig, re-expressed in the calibration's "
-          "gauge (world = front camera at commanded pan = tilt = 0).\n\n";
+    md +=
+        "## Against the true rig\n\nThe scene's true rig, re-expressed in the calibration's "
+        "gauge (world = front camera at commanded pan = tilt = 0).\n\n";
     md += "| quantity | error | target | |\n| --- | --- | --- | --- |\n";
     const auto table = errors->table();
     int failed = 0;
@@ -111,7 +123,10 @@ std::vector<std::string> writeCalibrationReport(const std::string& dir,
               (ok ? "ok" : "**over**") + (t.note.empty() ? "" : " (" + t.note + ")") + " |\n";
       }
     }
-    md += "\n" + std::string(failed == 0 ? "Every target met." : std::to_string(failed) + " targets missed.") + "\n";
+    md += "\n" +
+          std::string(failed == 0 ? "Every target met."
+                                  : std::to_string(failed) + " targets missed.") +
+          "\n";
   }
   const std::string path = (fs::path(dir) / "report.md").string();
   std::ofstream out(path);

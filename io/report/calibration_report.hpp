@@ -12,9 +12,9 @@
 namespace air::report {
 
 struct Target {
-  std::string key;    ///< RigErrors::table() name
-  double limit;       ///< pass when the error is at most this
-  std::string note;   ///< e.g. "gauge: not observable from images"
+  std::string key;   ///< RigErrors::table() name
+  double limit;      ///< pass when the error is at most this
+  std::string note;  ///< e.g. "gauge: not observable from images"
 };
 
 /// The accuracy targets the virtual rig's calibration is held to.
@@ -24,7 +24,6 @@ std::vector<Target> calibrationTargets();
 std::vector<std::string> writeCalibrationReport(const std::string& dir,
                                                 const std::vector<StepReport>& steps,
                                                 const std::optional<RigErrors>& errors,
-                                                cv::Size projector_size,
-                                                const std::string& title);
+                                                cv::Size projector_size, const std::string& title);
 
 }  // namespace air::report

@@ -34,7 +34,8 @@ cv::Mat barChart(const std::string& title, const std::string& y_label,
                  const std::vector<std::string>& labels, const std::vector<Series>& series,
                  double threshold, const std::string& threshold_label) {
   const int n = static_cast<int>(labels.size());
-  const int width = std::max(640, 90 + n * 26 * std::max<int>(1, static_cast<int>(series.size())) + 40);
+  const int width =
+      std::max(640, 90 + n * 26 * std::max<int>(1, static_cast<int>(series.size())) + 40);
   const int height = 420;
   const cv::Rect plot(70, 50, width - 110, height - 170);
   cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -72,14 +73,17 @@ cv::Mat barChart(const std::string& title, const std::string& y_label,
       cv::Mat rotated;
       cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
       const int x = plot.x + static_cast<int>(g * gw + gw / 2) - 9;
-      const cv::Rect dst(x, plot.y + plot.height + 4, rotated.cols, std::min(rotated.rows, height - plot.y - plot.height - 6));
-      if ((dst & cv::Rect(0, 0, width, height)) == dst) rotated(cv::Rect(0, 0, dst.width, dst.height)).copyTo(img(dst));
+      const cv::Rect dst(x, plot.y + plot.height + 4, rotated.cols,
+                         std::min(rotated.rows, height - plot.y - plot.height - 6));
+      if ((dst & cv::Rect(0, 0, width, height)) == dst)
+        rotated(cv::Rect(0, 0, dst.width, dst.height)).copyTo(img(dst));
     }
   }
   cv::rectangle(img, plot, kInk, 1);
   if (threshold > 0) {
     const int y = plot.y + plot.height - static_cast<int>(threshold / top * plot.height);
-    for (int x = plot.x; x < plot.x + plot.width; x += 12) cv::line(img, {x, y}, {x + 6, y}, {0, 0, 200}, 1);
+    for (int x = plot.x; x < plot.x + plot.width; x += 12)
+      cv::line(img, {x, y}, {x + 6, y}, {0, 0, 200}, 1);
     text(img, threshold_label, {plot.x + plot.width - 180, y - 5}, 0.4, {0, 0, 200});
   }
   int lx = plot.x;
@@ -99,7 +103,8 @@ cv::Mat vectorMap(const std::string& title, cv::Size size, const std::vector<cv:
   cv::Mat img(h + 60, w + 20, CV_8UC3, cv::Scalar(255, 255, 255));
   text(img, title, {10, 22}, 0.55);
   char legend[96];
-  std::snprintf(legend, sizeof(legend), "arrows x%.0f (a 1 px error is %.0f px long)", gain, gain * scale);
+  std::snprintf(legend, sizeof(legend), "arrows x%.0f (a 1 px error is %.0f px long)", gain,
+                gain * scale);
   text(img, legend, {10, 44}, 0.42);
   const cv::Point origin(10, 50);
   cv::rectangle(img, origin, origin + cv::Point(w, h), kInk, 1);
@@ -107,7 +112,9 @@ cv::Mat vectorMap(const std::string& title, cv::Size size, const std::vector<cv:
     const cv::Point2f p = at[i] * static_cast<float>(scale) + cv::Point2f(origin);
     const cv::Point2f q = p + vec[i] * static_cast<float>(gain * scale);
     const double len = cv::norm(vec[i]);
-    const cv::Scalar color = len < 0.3 ? cv::Scalar(60, 160, 60) : len < 1.0 ? cv::Scalar(0, 140, 230) : cv::Scalar(0, 0, 210);
+    const cv::Scalar color = len < 0.3   ? cv::Scalar(60, 160, 60)
+                             : len < 1.0 ? cv::Scalar(0, 140, 230)
+                                         : cv::Scalar(0, 0, 210);
     cv::circle(img, p, 2, color, cv::FILLED, cv::LINE_AA);
     cv::arrowedLine(img, p, q, color, 1, cv::LINE_AA, 0, 0.2);
   }

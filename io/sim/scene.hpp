@@ -15,11 +15,11 @@ struct Material {
   std::string name;
   enum class Pattern { Uniform, Checker, Image };
   Pattern pattern = Pattern::Uniform;
-  Eigen::Vector3f albedo{0.7f, 0.7f, 0.7f};   ///< linear RGB in [0, 1]
+  Eigen::Vector3f albedo{0.7f, 0.7f, 0.7f};      ///< linear RGB in [0, 1]
   Eigen::Vector3f albedo2{0.05f, 0.05f, 0.05f};  ///< second checker colour
-  float square = 0.1f;          ///< checker square size, metres (surface uv is in metres)
-  std::string image_path;       ///< Image: file, resolved relative to the scene file
-  cv::Mat image;                ///< Image: CV_32FC3 linear RGB, loaded by loadScene
+  float square = 0.1f;     ///< checker square size, metres (surface uv is in metres)
+  std::string image_path;  ///< Image: file, resolved relative to the scene file
+  cv::Mat image;           ///< Image: CV_32FC3 linear RGB, loaded by loadScene
   Eigen::Vector2f image_size{1.0f, 1.0f};  ///< Image: metres covered by the whole image
 };
 
@@ -28,11 +28,11 @@ struct Material {
 /// envelope = 1, or, when pinned_top, (y + height / 2) / height (0 at the top edge, y is down),
 /// like a curtain hanging from a rod. See sheetDisplacement().
 struct SheetMotion {
-  double amplitude = 0.05;   ///< metres
-  double wavelength = 1.0;   ///< metres
-  double frequency = 0.2;    ///< Hz
-  int resolution = 64;       ///< grid vertices along each side
-  bool pinned_top = false;   ///< envelope grows from 0 at the top edge to 1 at the bottom
+  double amplitude = 0.05;  ///< metres
+  double wavelength = 1.0;  ///< metres
+  double frequency = 0.2;   ///< Hz
+  int resolution = 64;      ///< grid vertices along each side
+  bool pinned_top = false;  ///< envelope grows from 0 at the top edge to 1 at the bottom
 };
 
 struct Shape {
@@ -47,7 +47,7 @@ struct Shape {
   std::string mesh_path;  ///< Mesh: OBJ/STL/PLY, resolved relative to the scene file
   double mesh_scale = 1.0;
   SheetMotion sheet;
-  std::string material;   ///< name of a Material
+  std::string material;  ///< name of a Material
 };
 
 /// A person walking along a polyline on the floor, at constant speed, back and forth.
@@ -65,12 +65,12 @@ struct Person {
 /// corner, x along the columns, y along the rows, z into the board (its printed face looks -z).
 struct Board {
   std::string name;
-  int cols = 9;          ///< inner corners along x
-  int rows = 6;          ///< inner corners along y
-  double square = 0.04;  ///< metres
-  double margin = 0.03;  ///< white border around the squares, metres
+  int cols = 9;                          ///< inner corners along x
+  int rows = 6;                          ///< inner corners along y
+  double square = 0.04;                  ///< metres
+  double margin = 0.03;                  ///< white border around the squares, metres
   std::vector<Eigen::Isometry3d> poses;  ///< world_from_board, one per placement
-  int active_pose = 0;   ///< -1 hides the board
+  int active_pose = 0;                   ///< -1 hides the board
   double thickness = 0.005;  ///< plate thickness behind the printed face (board +z), metres
   Eigen::Vector3f white{0.85f, 0.85f, 0.85f};  ///< printed white (squares and margin), linear RGB
   Eigen::Vector3f black{0.04f, 0.04f, 0.04f};  ///< printed black, linear RGB
@@ -108,21 +108,21 @@ struct ObserverConfig {
 
 struct SceneDescription {
   std::string name;
-  std::string file;         ///< path it was loaded from
+  std::string file;  ///< path it was loaded from
   std::string description;
-  double ambient = 0.3;     ///< ambient irradiance (white projector pixel adds `brightness`)
-  double color_noise = 2.0; ///< color camera noise, sigma in grey levels
+  double ambient = 0.3;      ///< ambient irradiance (white projector pixel adds `brightness`)
+  double color_noise = 2.0;  ///< color camera noise, sigma in grey levels
   std::vector<Material> materials;
   std::vector<Shape> shapes;
   std::vector<Person> people;
   std::vector<Board> boards;
-  RigCalibration truth;     ///< the true rig, deliberately imperfect
+  RigCalibration truth;  ///< the true rig, deliberately imperfect
   SensorConfig front_sensor;
   SensorConfig rear_sensor{DepthModel::Kinect360, 1.0, 30.0};
   ProjectorConfig projector;
   ServoConfig servos;
   ObserverConfig observer;
-  double initial_pan = 0.0;   ///< commanded, radians
+  double initial_pan = 0.0;  ///< commanded, radians
   double initial_tilt = 0.0;
 
   const Material* findMaterial(const std::string& name) const;

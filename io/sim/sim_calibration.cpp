@@ -24,14 +24,17 @@ BoardSpec specOf(const Board& b) {
   return s;
 }
 
-PanTilt deg(double pan, double tilt) { return {degToRad(pan), degToRad(tilt)}; }
+PanTilt deg(double pan, double tilt) {
+  return {degToRad(pan), degToRad(tilt)};
+}
 
 class Driver {
  public:
   Driver(VirtualRig& rig, const SimCalibrationOptions& o) : rig_(rig), o_(o) {}
 
   void hideBoards() {
-    for (size_t i = 0; i < rig_.scene().boards.size(); ++i) rig_.setBoardPose(static_cast<int>(i), -1);
+    for (size_t i = 0; i < rig_.scene().boards.size(); ++i)
+      rig_.setBoardPose(static_cast<int>(i), -1);
   }
 
   void moveTo(const PanTilt& a) {
@@ -109,8 +112,8 @@ class Driver {
 SimCalibrationOptions defaultSimCalibrationOptions() {
   SimCalibrationOptions o;
   // Turned round to face the rear boards: within the servo's +-170 deg, on its 0.5 deg grid.
-  o.rear_poses = {deg(168, 0), deg(166, 0), deg(168, 0), deg(168, 5), deg(168, -5),
-                  deg(164, 0), deg(168, 3), deg(168, 0)};
+  o.rear_poses = {deg(168, 0),  deg(166, 0), deg(168, 0), deg(168, 5),
+                  deg(168, -5), deg(164, 0), deg(168, 3), deg(168, 0)};
   o.projector_poses = {deg(0, 0), deg(-20, 0), deg(20, 0), deg(0, 12), deg(0, -12), deg(15, 8)};
   return o;
 }
@@ -140,7 +143,8 @@ SimCalibrationResult calibrateVirtualRig(VirtualRig& rig, const SimCalibrationOp
     // Before calibrating, only a nominal model of the color lens.
     start_rig.front.color = PinholeCamera::fromFov(
         rig.truth().front.color.width, rig.truth().front.color.height,
-        radToDeg(2.0 * std::atan(0.5 * rig.truth().front.color.width / rig.truth().front.color.fx)));
+        radToDeg(2.0 *
+                 std::atan(0.5 * rig.truth().front.color.width / rig.truth().front.color.fx)));
   }
   CalibrationWizard w(start_rig);
   const cv::Size projector_size = rig.projector().resolution();
@@ -157,17 +161,21 @@ SimCalibrationResult calibrateVirtualRig(VirtualRig& rig, const SimCalibrationOp
     d.hideBoards();
     d.moveTo({0.0, 0.0});
     const int poses = static_cast<int>(intr_board.poses.size());
-    d.run(w, true, false, [&](int k) { rig.setBoardPose(intr, k % poses); }, poses, &out);
+    d.run(
+        w, true, false, [&](int k) { rig.setBoardPose(intr, k % poses); }, poses, &out);
   }
   d.hideBoards();
   rig.setBoardPose(axis, 0);
-  d.run(w, true, false, [](int) {}, 60, &out);
+  d.run(
+      w, true, false, [](int) {}, 60, &out);
   d.hideBoards();
   const int rear_poses = static_cast<int>(scene.boards[static_cast<size_t>(rear)].poses.size());
-  d.run(w, true, true, [&](int k) { rig.setBoardPose(rear, k % rear_poses); },
-        static_cast<int>(o.rear_poses.size()) + 4, &out);
+  d.run(
+      w, true, true, [&](int k) { rig.setBoardPose(rear, k % rear_poses); },
+      static_cast<int>(o.rear_poses.size()) + 4, &out);
   d.hideBoards();
-  d.run(w, true, false, [](int) {}, static_cast<int>(2 * o.projector_poses.size()) + 4, &out);
+  d.run(
+      w, true, false, [](int) {}, static_cast<int>(2 * o.projector_poses.size()) + 4, &out);
   d.dark();
   d.moveTo({0.0, 0.0});
 

@@ -30,12 +30,12 @@ struct SimCalibrationOptions {
 };
 
 struct SimCalibrationResult {
-  RigCalibration rig;                  ///< the calibrated rig (commanded-zero gauge)
+  RigCalibration rig;  ///< the calibrated rig (commanded-zero gauge)
   std::vector<StepReport> reports;
-  RigErrors errors;                    ///< against the scene's true rig
+  RigErrors errors;  ///< against the scene's true rig
   int captures = 0;
   int rejected = 0;
-  double seconds = 0.0;                ///< wall time
+  double seconds = 0.0;                                       ///< wall time
   std::vector<std::pair<std::string, double>> solve_seconds;  ///< per step
 };
 

@@ -248,7 +248,8 @@ class FlushDenormals {
 template <class Fn>
 void forPackets(std::size_t n, unsigned max_threads, Fn fn) {
   const std::size_t packets = (n + kPacket - 1) / kPacket;
-  unsigned threads = std::max(1u, std::min({kMaxThreads, max_threads, std::thread::hardware_concurrency()}));
+  unsigned threads =
+      std::max(1u, std::min({kMaxThreads, max_threads, std::thread::hardware_concurrency()}));
   threads = static_cast<unsigned>(
       std::min<std::size_t>(threads, std::max<std::size_t>(1, n / kMinRaysPerThread)));
   if (threads <= 1) {

@@ -21,11 +21,11 @@ struct Ray {
 
 struct Hit {
   bool valid = false;
-  float t = 0.0f;                       ///< distance in units of |direction|
+  float t = 0.0f;  ///< distance in units of |direction|
   Eigen::Vector3f point = Eigen::Vector3f::Zero();
   Eigen::Vector3f normal = Eigen::Vector3f::Zero();  ///< unit, geometric, facing the ray origin
   Eigen::Vector3f albedo = Eigen::Vector3f::Zero();  ///< linear RGB, filtered over the footprint
-  std::uint32_t object = 0;             ///< index into World::objectNames()
+  std::uint32_t object = 0;                          ///< index into World::objectNames()
 };
 
 class World {
@@ -45,8 +45,7 @@ class World {
   /// parallel pass 1); deterministic whatever the thread count.
   void intersect(const Ray* rays, Hit* hits, std::size_t n, unsigned max_threads = 2) const;
   /// The same without evaluating materials (Hit::albedo stays zero): what a depth sensor needs.
-  void intersectGeometry(const Ray* rays, Hit* hits, std::size_t n,
-                         unsigned max_threads = 2) const;
+  void intersectGeometry(const Ray* rays, Hit* hits, std::size_t n, unsigned max_threads = 2) const;
   /// For each ray, whether anything lies between tnear and tfar.
   void occluded(const Ray* rays, std::uint8_t* blocked, std::size_t n,
                 unsigned max_threads = 2) const;

@@ -44,9 +44,10 @@ bool detectChecked(const cv::Mat& color, const BoardSpec& board, const CaptureQu
     return false;
   }
   if (d->coverage < q.min_coverage) {
-    v->reason = fmt("too little image coverage: the board fills %.1f%% of the image, at least "
-                    "%.1f%% needed (bring it closer)",
-                    100.0 * d->coverage, 100.0 * q.min_coverage);
+    v->reason =
+        fmt("too little image coverage: the board fills %.1f%% of the image, at least "
+            "%.1f%% needed (bring it closer)",
+            100.0 * d->coverage, 100.0 * q.min_coverage);
     return false;
   }
   return true;
@@ -134,9 +135,13 @@ class IntrinsicsStep final : public WizardStep {
     rep.passed = r.rms < 1.0;
     rep.verdict = title() + fmt(": reprojection RMS %.3f px over %zu views", r.rms, r.used.size()) +
                   (r.rejected.empty() ? "" : fmt(", %zu rejected", r.rejected.size()));
-    rep.figures = {{"fx (px)", r.camera.fx}, {"fy (px)", r.camera.fy}, {"cx (px)", r.camera.cx},
-                   {"cy (px)", r.camera.cy}, {"RMS (px)", r.rms}};
-    for (size_t i = 0; i < r.used.size(); ++i) rep.per_capture_px.emplace_back(r.used[i], r.per_view_rms[i]);
+    rep.figures = {{"fx (px)", r.camera.fx},
+                   {"fy (px)", r.camera.fy},
+                   {"cx (px)", r.camera.cx},
+                   {"cy (px)", r.camera.cy},
+                   {"RMS (px)", r.rms}};
+    for (size_t i = 0; i < r.used.size(); ++i)
+      rep.per_capture_px.emplace_back(r.used[i], r.per_view_rms[i]);
     return rep;
   }
   void reset() override {
@@ -175,8 +180,9 @@ class MotorAxesStep final : public WizardStep {
       for (double f : {1.0 / 3.0, 2.0 / 3.0})
         for (double sp : {-1.0, 1.0})
           for (double st : {-1.0, 1.0})
-            plan_.push_back({Kind::Extra, {grid(sp * f * plan.pan_span_deg / 2),
-                                           grid(st * f * plan.tilt_span_deg / 2)}});
+            plan_.push_back(
+                {Kind::Extra,
+                 {grid(sp * f * plan.pan_span_deg / 2), grid(st * f * plan.tilt_span_deg / 2)}});
   }
   std::string id() const override { return "motor_axes"; }
   std::string title() const override { return "Motor axes"; }
@@ -209,7 +215,9 @@ class MotorAxesStep final : public WizardStep {
     s.commanded = p.pose;
     s.image_points = d.corners;
     s.object_points = board_.objectPoints();
-    (p.kind == Kind::Pan ? input_.pan_sweep : p.kind == Kind::Tilt ? input_.tilt_sweep : input_.extra)
+    (p.kind == Kind::Pan    ? input_.pan_sweep
+     : p.kind == Kind::Tilt ? input_.tilt_sweep
+                            : input_.extra)
         .push_back(s);
     ++next_;
     v.accepted = true;
@@ -246,7 +254,8 @@ class MotorAxesStep final : public WizardStep {
                    {"tilt axis point distance (mm)", 1000.0 * k.tilt.point.norm()},
                    {"paper vs full pan direction (deg)",
                     radToDeg(std::acos(std::min(1.0, pk.pan.direction.dot(k.pan.direction))))}};
-    for (const SampleResidual& s : r.full.samples) rep.per_capture_px.emplace_back(s.label, s.rms_px);
+    for (const SampleResidual& s : r.full.samples)
+      rep.per_capture_px.emplace_back(s.label, s.rms_px);
     rep.series = {{"pan axis residual (deg)", r.pan_axis_residual_deg},
                   {"tilt axis residual (deg)", r.tilt_axis_residual_deg}};
     std::vector<double> paper_px;
@@ -285,8 +294,9 @@ class RearCameraStep final : public WizardStep {
   std::string instructions() const override {
     if (next_ >= poses_.size()) return "All captures taken: solve";
     return "Place the board where both the rear camera and the turned front camera see it; the "
-           "platform turns to " + angles(poses_[next_]) + " (" + std::to_string(next_ + 1) +
-           " of " + std::to_string(poses_.size()) + ")";
+           "platform turns to " +
+           angles(poses_[next_]) + " (" + std::to_string(next_ + 1) + " of " +
+           std::to_string(poses_.size()) + ")";
   }
   std::optional<PanTilt> requestedPose() const override {
     if (next_ >= poses_.size()) return std::nullopt;
@@ -343,8 +353,11 @@ class RearCameraStep final : public WizardStep {
     rep.verdict = fmt("rear camera placed in world: RMS %.3f px (rear), %.3f px (front)",
                       r.rear_rms_px, r.front_rms_px);
     const Eigen::Vector3d t = r.world_from_rear.translation();
-    rep.figures = {{"rear RMS (px)", r.rear_rms_px}, {"front RMS (px)", r.front_rms_px},
-                   {"rear x (m)", t.x()}, {"rear y (m)", t.y()}, {"rear z (m)", t.z()}};
+    rep.figures = {{"rear RMS (px)", r.rear_rms_px},
+                   {"front RMS (px)", r.front_rms_px},
+                   {"rear x (m)", t.x()},
+                   {"rear y (m)", t.y()},
+                   {"rear z (m)", t.z()}};
     for (size_t i = 0; i < views_.size(); ++i)
       rep.per_capture_px.emplace_back(views_[i].label, r.per_view_rms_px[i]);
     return rep;
@@ -379,9 +392,11 @@ class ProjectorStep final : public WizardStep {
   std::string instructions() const override {
     if (next_ >= plan_.size()) return "All captures taken: solve";
     return "Keep a flat surface in front of the rig and nothing else in the projection; the "
-           "projector shows a " + std::to_string(plan_[next_].inner.width) + "x" +
-           std::to_string(plan_[next_].inner.height) + " chessboard at " + angles(plan_[next_].pose) +
-           " (" + std::to_string(next_ + 1) + " of " + std::to_string(plan_.size()) + ")";
+           "projector shows a " +
+           std::to_string(plan_[next_].inner.width) + "x" +
+           std::to_string(plan_[next_].inner.height) + " chessboard at " +
+           angles(plan_[next_].pose) + " (" + std::to_string(next_ + 1) + " of " +
+           std::to_string(plan_.size()) + ")";
   }
   std::optional<PanTilt> requestedPose() const override {
     if (next_ >= plan_.size()) return std::nullopt;
@@ -390,7 +405,8 @@ class ProjectorStep final : public WizardStep {
   cv::Mat patternToShow() const override {
     if (next_ >= plan_.size()) return {};
     std::vector<cv::Point2f> corners;
-    return projectorChessboard(size_, plan_[next_].inner.width, plan_[next_].inner.height, &corners);
+    return projectorChessboard(size_, plan_[next_].inner.width, plan_[next_].inner.height,
+                               &corners);
   }
   CaptureVerdict capture(const CaptureInput& in) override {
     CaptureVerdict v;
@@ -420,7 +436,8 @@ class ProjectorStep final : public WizardStep {
     std::vector<cv::Point2f> proj_corners;
     projectorChessboard(size_, spec.cols, spec.rows, &proj_corners);
     ProjectorView view;
-    view.label = std::to_string(spec.cols) + "x" + std::to_string(spec.rows) + " at " + angles(p.pose);
+    view.label =
+        std::to_string(spec.cols) + "x" + std::to_string(spec.rows) + " at " + angles(p.pose);
     for (size_t i = 0; i < d.corners.size(); ++i) {
       Eigen::Vector3d pt;
       if (cornerPointFromDepth(d.corners[i], in.front->depth, in.rig->front, &pt)) {
@@ -455,10 +472,14 @@ class ProjectorStep final : public WizardStep {
     rep.verdict = fmt("projector calibrated from %.0f views: reprojection RMS %.3f px",
                       static_cast<double>(views_.size()), r.rms_px);
     const Eigen::Vector3d t = r.front_from_projector.translation();
-    rep.figures = {{"fx (px)", r.projector.fx}, {"fy (px)", r.projector.fy},
-                   {"cx (px)", r.projector.cx}, {"cy (px)", r.projector.cy},
-                   {"RMS (px)", r.rms_px},      {"projector x in front (m)", t.x()},
-                   {"projector y in front (m)", t.y()}, {"projector z in front (m)", t.z()}};
+    rep.figures = {{"fx (px)", r.projector.fx},
+                   {"fy (px)", r.projector.fy},
+                   {"cx (px)", r.projector.cx},
+                   {"cy (px)", r.projector.cy},
+                   {"RMS (px)", r.rms_px},
+                   {"projector x in front (m)", t.x()},
+                   {"projector y in front (m)", t.y()},
+                   {"projector z in front (m)", t.z()}};
     for (size_t i = 0; i < views_.size(); ++i)
       rep.per_capture_px.emplace_back(views_[i].label, r.per_view_rms_px[i]);
     rep.error_at = r.residual_at;
@@ -515,7 +536,8 @@ std::unique_ptr<WizardStep> makeProjectorStep(cv::Size projector, std::vector<Pa
 cv::Mat projectorChessboard(cv::Size projector, int cols, int rows,
                             std::vector<cv::Point2f>* corners) {
   // (cols + 1) x (rows + 1) squares with a white border one square wide, as large as fits.
-  const int square = std::max(4, std::min(projector.width / (cols + 3), projector.height / (rows + 3)));
+  const int square =
+      std::max(4, std::min(projector.width / (cols + 3), projector.height / (rows + 3)));
   const int w = square * (cols + 1);
   const int h = square * (rows + 1);
   const int ox = (projector.width - w) / 2;

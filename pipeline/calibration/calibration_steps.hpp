@@ -14,9 +14,9 @@
 namespace air {
 
 struct CaptureQuality {
-  double min_sharpness = 30.0;     ///< variance of the Laplacian over the board
-  double min_coverage = 0.01;      ///< board bounding box over the image area
-  double min_pose_change = 0.02;   ///< mean corner shift over the image diagonal
+  double min_sharpness = 30.0;    ///< variance of the Laplacian over the board
+  double min_coverage = 0.01;     ///< board bounding box over the image area
+  double min_pose_change = 0.02;  ///< mean corner shift over the image diagonal
 };
 
 enum class WhichCamera { FrontColor, RearColor };
@@ -27,10 +27,10 @@ std::unique_ptr<WizardStep> makeIntrinsicsStep(WhichCamera camera, const BoardSp
                                                const CaptureQuality& quality = {});
 
 struct SweepPlan {
-  double pan_span_deg = 60.0;   ///< symmetric about 0
+  double pan_span_deg = 60.0;  ///< symmetric about 0
   double tilt_span_deg = 40.0;
-  int steps = 13;               ///< captures per sweep
-  bool extra_corners = true;    ///< eight combined pan/tilt captures (at 1/3 and 2/3 of the spans)
+  int steps = 13;             ///< captures per sweep
+  bool extra_corners = true;  ///< eight combined pan/tilt captures (at 1/3 and 2/3 of the spans)
 };
 
 /// A fixed board a couple of metres away fills little of the image: the coverage check that

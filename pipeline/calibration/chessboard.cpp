@@ -100,8 +100,9 @@ BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec) {
       ok = cv::findChessboardCorners(gray, pattern, corners,
                                      cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
       if (ok)
-        cv::cornerSubPix(gray, corners, cv::Size(5, 5), cv::Size(-1, -1),
-                         cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 50, 1e-3));
+        cv::cornerSubPix(
+            gray, corners, cv::Size(5, 5), cv::Size(-1, -1),
+            cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 50, 1e-3));
     }
     if (!ok) {
       d.reason = "board not found (" + std::to_string(spec.cols) + "x" + std::to_string(spec.rows) +
@@ -115,9 +116,9 @@ BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec) {
     for (size_t i = 0; i < d.ids.size(); ++i) d.ids[i] = static_cast<int>(i);
   } else {
     const auto dict = cv::aruco::getPredefinedDictionary(spec.dictionary);
-    const auto board = cv::aruco::CharucoBoard::create(spec.cols, spec.rows,
-                                                       static_cast<float>(spec.square),
-                                                       static_cast<float>(spec.marker), dict);
+    const auto board =
+        cv::aruco::CharucoBoard::create(spec.cols, spec.rows, static_cast<float>(spec.square),
+                                        static_cast<float>(spec.marker), dict);
     std::vector<int> marker_ids;
     std::vector<std::vector<cv::Point2f>> markers;
     cv::aruco::detectMarkers(gray, dict, markers, marker_ids);

@@ -10,11 +10,11 @@ namespace air {
 struct BoardSpec {
   enum class Kind { Chessboard, Charuco };
   Kind kind = Kind::Chessboard;
-  int cols = 9;           ///< inner corners along x (Charuco: squares along x)
-  int rows = 6;           ///< inner corners along y (Charuco: squares along y)
-  double square = 0.04;   ///< metres (or the caller's unit)
-  double marker = 0.03;   ///< Charuco marker side, same unit
-  int dictionary = 0;     ///< Charuco: cv::aruco predefined dictionary id (0 = DICT_4X4_50)
+  int cols = 9;          ///< inner corners along x (Charuco: squares along x)
+  int rows = 6;          ///< inner corners along y (Charuco: squares along y)
+  double square = 0.04;  ///< metres (or the caller's unit)
+  double marker = 0.03;  ///< Charuco marker side, same unit
+  int dictionary = 0;    ///< Charuco: cv::aruco predefined dictionary id (0 = DICT_4X4_50)
 
   /// Board points in the board frame (z = 0), in detection order; ids index into it for Charuco.
   std::vector<cv::Point3f> objectPoints() const;
@@ -25,11 +25,11 @@ struct BoardSpec {
 
 struct BoardDetection {
   bool found = false;
-  std::string reason;               ///< why not found, for the user
-  std::vector<cv::Point2f> corners; ///< subpixel image points
-  std::vector<int> ids;             ///< indices into BoardSpec::objectPoints() (all for chessboards)
-  double sharpness = 0.0;           ///< variance of the Laplacian over the board region
-  double coverage = 0.0;            ///< board's bounding-box area over the image area
+  std::string reason;                ///< why not found, for the user
+  std::vector<cv::Point2f> corners;  ///< subpixel image points
+  std::vector<int> ids;    ///< indices into BoardSpec::objectPoints() (all for chessboards)
+  double sharpness = 0.0;  ///< variance of the Laplacian over the board region
+  double coverage = 0.0;   ///< board's bounding-box area over the image area
 };
 
 /// Finds the board in an 8-bit image (grey or BGR). Chessboards use OpenCV's sector-based

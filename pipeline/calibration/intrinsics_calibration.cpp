@@ -42,10 +42,9 @@ Solve solve(const std::vector<const BoardView*>& views, cv::Size size, const Int
   s.k = cv::Mat::eye(3, 3, CV_64F);
   cv::Mat std_extrinsics;
   cv::Mat per_view;
-  s.rms = cv::calibrateCamera(obj, img, size, s.k, s.d, s.rvecs, s.tvecs, s.std_intrinsics,
-                              std_extrinsics, per_view, flags,
-                              cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
-                                               100, 1e-12));
+  s.rms = cv::calibrateCamera(
+      obj, img, size, s.k, s.d, s.rvecs, s.tvecs, s.std_intrinsics, std_extrinsics, per_view, flags,
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12));
   s.per_view.assign(per_view.begin<double>(), per_view.end<double>());
   return s;
 }
@@ -133,11 +132,15 @@ void saveOpenCvIntrinsics(const std::string& path, const IntrinsicsResult& r,
     fs << "distortion_coefficients" << r.camera.distCoeffs();
     fs << "avg_reprojection_error" << r.rms;
     fs << "per_view_reprojection_errors" << cv::Mat(r.per_view_rms, true);
-    fs << "views_used" << "[";
+    fs << "views_used"
+       << "[";
     for (const auto& n : r.used) fs << n;
     fs << "]";
-    fs << "views_rejected" << "[";
-    for (const auto& v : r.rejected) fs << "{" << "name" << v.name << "reason" << v.reason << "}";
+    fs << "views_rejected"
+       << "[";
+    for (const auto& v : r.rejected)
+      fs << "{"
+         << "name" << v.name << "reason" << v.reason << "}";
     fs << "]";
     fs.release();
   } catch (const cv::Exception& e) {

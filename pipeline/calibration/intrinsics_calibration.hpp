@@ -11,15 +11,15 @@
 namespace air {
 
 struct BoardView {
-  std::string name;                      ///< file name or capture label, for reports
+  std::string name;  ///< file name or capture label, for reports
   std::vector<cv::Point2f> image_points;
   std::vector<cv::Point3f> object_points;
 };
 
 struct IntrinsicsOptions {
   bool fix_aspect_ratio = false;
-  bool rational_model = false;     ///< 8 coefficients instead of 5
-  int min_views = 4;               ///< fewer usable views are refused
+  bool rational_model = false;  ///< 8 coefficients instead of 5
+  int min_views = 4;            ///< fewer usable views are refused
   /// A view whose RMS exceeds max(outlier_factor * median, outlier_floor_px) is dropped as an
   /// outlier and the calibration is repeated without it.
   double outlier_factor = 3.0;
@@ -33,13 +33,13 @@ struct RejectedView {
 
 struct IntrinsicsResult {
   PinholeCamera camera;
-  double rms = 0.0;                      ///< over all corners of the used views, pixels
+  double rms = 0.0;  ///< over all corners of the used views, pixels
   std::vector<std::string> used;
-  std::vector<double> per_view_rms;      ///< parallel to `used`
-  std::vector<RejectedView> rejected;    ///< not found or outliers, with why
-  std::vector<cv::Mat> rvecs;            ///< board poses (camera_from_board), parallel to `used`
+  std::vector<double> per_view_rms;    ///< parallel to `used`
+  std::vector<RejectedView> rejected;  ///< not found or outliers, with why
+  std::vector<cv::Mat> rvecs;          ///< board poses (camera_from_board), parallel to `used`
   std::vector<cv::Mat> tvecs;
-  cv::Mat std_intrinsics;                ///< standard deviations of fx fy cx cy k1 k2 p1 p2 k3 ...
+  cv::Mat std_intrinsics;  ///< standard deviations of fx fy cx cy k1 k2 p1 p2 k3 ...
 };
 
 /// Calibrates from views. Throws InvalidInput (naming why) when fewer than min_views are usable,

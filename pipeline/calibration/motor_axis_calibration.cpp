@@ -32,8 +32,13 @@ void rotateAboutLine(const T* dir, const T* q, const T& angle, const T* p, T* ou
 struct CornerCost {
   CornerCost(const cv::Point2f& observed, const cv::Point3f& object, const PanTilt& commanded,
              const PinholeCamera* cam, const Eigen::Isometry3d* color_front, ChainOrder chain)
-      : u(observed.x), v(observed.y), obj{object.x, object.y, object.z}, cmd(commanded),
-        camera(cam), color_from_front(color_front), order(chain) {}
+      : u(observed.x),
+        v(observed.y),
+        obj{object.x, object.y, object.z},
+        cmd(commanded),
+        camera(cam),
+        color_from_front(color_front),
+        order(chain) {}
 
   template <typename T>
   bool operator()(const T* pan_dir, const T* pan_pt, const T* pan_gain, const T* tilt_dir,
@@ -95,7 +100,8 @@ struct Params {
     intr[1] = cam.fy;
     intr[2] = cam.cx;
     intr[3] = cam.cy;
-    for (int i = 0; i < 5; ++i) dist[i] = i < static_cast<int>(cam.dist.size()) ? cam.dist[static_cast<size_t>(i)] : 0.0;
+    for (int i = 0; i < 5; ++i)
+      dist[i] = i < static_cast<int>(cam.dist.size()) ? cam.dist[static_cast<size_t>(i)] : 0.0;
     for (int i = 0; i < 3; ++i) {
       pan_dir[i] = k.pan.direction(i);
       pan_pt[i] = k.pan.point(i);
@@ -167,12 +173,12 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
     for (double* block : {p.pan_pt, p.pan_gain, p.tilt_pt, p.tilt_gain})
       problem.SetParameterBlockConstant(block);
   } else {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AxisPointGauge, 1, 3, 3>(
-                                 new AxisPointGauge),
-                             nullptr, p.pan_dir, p.pan_pt);
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AxisPointGauge, 1, 3, 3>(
-                                 new AxisPointGauge),
-                             nullptr, p.tilt_dir, p.tilt_pt);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<AxisPointGauge, 1, 3, 3>(new AxisPointGauge), nullptr,
+        p.pan_dir, p.pan_pt);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<AxisPointGauge, 1, 3, 3>(new AxisPointGauge), nullptr,
+        p.tilt_dir, p.tilt_pt);
   }
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
@@ -207,8 +213,8 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
     }
     sum += ss;
     n += s->image_points.size();
-    out.samples.push_back({s->label, s->commanded,
-                           std::sqrt(ss / std::max<size_t>(1, s->image_points.size()))});
+    out.samples.push_back(
+        {s->label, s->commanded, std::sqrt(ss / std::max<size_t>(1, s->image_points.size()))});
   }
   out.rms_px = std::sqrt(sum / std::max<size_t>(1, n));
   return out;
@@ -220,9 +226,9 @@ Eigen::Isometry3d frontFromBoard(const MotorCalibrationInput& in, const AxisSamp
   if (!cv::solvePnP(s.object_points, s.image_points, in.camera.cameraMatrix(),
                     in.camera.distCoeffs(), rvec, tvec, false, cv::SOLVEPNP_ITERATIVE))
     throw InvalidInput("motor axes: the board pose of capture '" + s.label + "' cannot be found");
-  const Eigen::Isometry3d color_from_board = poseFromRotationVector(
-      {rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)},
-      {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)});
+  const Eigen::Isometry3d color_from_board =
+      poseFromRotationVector({rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)},
+                             {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)});
   return in.color_from_front.inverse() * color_from_board;
 }
 
@@ -286,8 +292,10 @@ void checkSweep(const std::vector<AxisSample>& sweep, bool is_pan,
     const double moving = is_pan ? s.commanded.pan : s.commanded.tilt;
     const double held = is_pan ? s.commanded.tilt : s.commanded.pan;
     if (std::abs(held) > 1e-9)
-      throw InvalidInput(std::string("motor axes: the ") + name + " sweep must hold the other axis "
-                         "at commanded 0 (capture '" + s.label + "' does not)");
+      throw InvalidInput(std::string("motor axes: the ") + name +
+                         " sweep must hold the other axis "
+                         "at commanded 0 (capture '" +
+                         s.label + "' does not)");
     if (s.image_points.size() < 4 || s.image_points.size() != s.object_points.size())
       throw InvalidInput("motor axes: capture '" + s.label + "' has no usable board corners");
     lo = std::min(lo, moving);
@@ -329,7 +337,8 @@ MotorCalibrationResult calibrateMotorAxes(const MotorCalibrationInput& in,
     if (std::hypot(s->commanded.pan, s->commanded.tilt) <
         std::hypot(nearest->commanded.pan, nearest->commanded.tilt))
       nearest = s;
-  const Eigen::Isometry3d board0 = paper.worldFromFront(nearest->commanded) * frontFromBoard(in, *nearest);
+  const Eigen::Isometry3d board0 =
+      paper.worldFromFront(nearest->commanded) * frontFromBoard(in, *nearest);
 
   result.paper = fit(in, paper, board0, in.camera, true, false, options.max_iterations);
   result.full = fit(in, result.paper.kinematics, result.paper.world_from_board, in.camera, false,
@@ -363,7 +372,8 @@ PanTiltKinematics toCommandedZeroGauge(const PanTiltKinematics& k,
   // See the header: the inner axis keeps its numbers; the outer is carried back by the inner
   // axis's offset rotation; offsets become 0 and the gains stay.
   if (k.order == ChainOrder::PanOuter) {
-    const Eigen::Isometry3d back = rotationAboutLine(k.tilt.direction, k.tilt.point, -k.tilt.offset);
+    const Eigen::Isometry3d back =
+        rotationAboutLine(k.tilt.direction, k.tilt.point, -k.tilt.offset);
     out.pan.direction = back.linear() * k.pan.direction;
     out.pan.point = back * k.pan.point;
   } else {

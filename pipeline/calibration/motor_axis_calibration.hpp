@@ -59,7 +59,7 @@ struct SampleResidual {
 
 struct MotorModelFit {
   PanTiltKinematics kinematics;
-  double rms_px = 0.0;                  ///< corner reprojection RMS over all samples
+  double rms_px = 0.0;  ///< corner reprojection RMS over all samples
   std::vector<SampleResidual> samples;
   Eigen::Isometry3d world_from_board = Eigen::Isometry3d::Identity();
   PinholeCamera camera;  ///< the front color camera used (refined when asked)

@@ -138,7 +138,8 @@ ProjectorCalibrationResult calibrateProjector(const std::vector<ProjectorView>& 
   double spread = 0.0;
   for (size_t i = 0; i < normals.size(); ++i)
     for (size_t j = i + 1; j < normals.size(); ++j)
-      spread = std::max(spread, radToDeg(std::acos(std::min(1.0, std::abs(normals[i].dot(normals[j]))))));
+      spread = std::max(spread,
+                        radToDeg(std::acos(std::min(1.0, std::abs(normals[i].dot(normals[j]))))));
   if (spread < options.min_normal_spread_deg) {
     char why[240];
     std::snprintf(why, sizeof(why),
@@ -199,7 +200,8 @@ ProjectorCalibrationResult calibrateProjector(const std::vector<ProjectorView>& 
     double vs = 0.0;
     for (size_t i = 0; i < v->front_points.size(); ++i) {
       const Eigen::Vector2d pr = out.projector.project(p_from_f * v->front_points[i]);
-      const Eigen::Vector2d e = pr - Eigen::Vector2d(v->projector_points[i].x, v->projector_points[i].y);
+      const Eigen::Vector2d e =
+          pr - Eigen::Vector2d(v->projector_points[i].x, v->projector_points[i].y);
       vs += e.squaredNorm();
       out.residual_at.push_back(v->projector_points[i]);
       out.residual.emplace_back(static_cast<float>(e.x()), static_cast<float>(e.y()));
@@ -232,13 +234,15 @@ bool cornerPointFromDepth(const cv::Point2f& color_corner, const cv::Mat& depth,
   const int half = r_depth * 4;  // wide window: the guess depth may be off; color test below
   for (int y = static_cast<int>(centre.y()) - half; y <= static_cast<int>(centre.y()) + half; ++y) {
     if (y < 0 || y >= depth.rows) continue;
-    for (int x = static_cast<int>(centre.x()) - half; x <= static_cast<int>(centre.x()) + half; ++x) {
+    for (int x = static_cast<int>(centre.x()) - half; x <= static_cast<int>(centre.x()) + half;
+         ++x) {
       if (x < 0 || x >= depth.cols) continue;
       const float z = depth.at<float>(y, x);
       if (!(z > 0.0f)) continue;
       const Eigen::Vector3d p = camera.depth.unproject({x, y}, z);
       const Eigen::Vector2d c = camera.color.project(camera.color_from_depth * p);
-      if ((c - Eigen::Vector2d(color_corner.x, color_corner.y)).norm() <= radius_px) pts.push_back(p);
+      if ((c - Eigen::Vector2d(color_corner.x, color_corner.y)).norm() <= radius_px)
+        pts.push_back(p);
     }
   }
   if (pts.size() < 12) return false;

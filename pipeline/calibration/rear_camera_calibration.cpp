@@ -117,18 +117,20 @@ RearCalibrationResult calibrateRearCamera(const std::vector<SharedBoardView>& vi
         v.rear_points.size() == v.object_points.size())
       usable.push_back(&v);
   if (usable.empty())
-    throw InvalidInput("rear camera: no capture shows the board to both cameras; turn the platform "
-                       "until the front camera sees the board the rear camera sees");
+    throw InvalidInput(
+        "rear camera: no capture shows the board to both cameras; turn the platform "
+        "until the front camera sees the board the rear camera sees");
 
   std::vector<std::array<double, 6>> boards(usable.size());
   std::array<double, 6> rear_from_world{};
   std::vector<Eigen::Isometry3d> front_color_from_world(usable.size());
   for (size_t k = 0; k < usable.size(); ++k) {
     const SharedBoardView& v = *usable[k];
-    front_color_from_world[k] = front.color_from_depth * motors.worldFromFront(v.commanded).inverse();
+    front_color_from_world[k] =
+        front.color_from_depth * motors.worldFromFront(v.commanded).inverse();
     const Eigen::Isometry3d world_from_board =
-        front_color_from_world[k].inverse() * pnp(v.object_points, v.front_points, front.color,
-                                                  "front view '" + v.label + "'");
+        front_color_from_world[k].inverse() *
+        pnp(v.object_points, v.front_points, front.color, "front view '" + v.label + "'");
     toParams(world_from_board, boards[k].data());
     if (k == 0) {
       const Eigen::Isometry3d rear_from_board =
@@ -186,7 +188,8 @@ RearCalibrationResult calibrateRearCamera(const std::vector<SharedBoardView>& vi
       ss += ef + er;
     }
     n += v.object_points.size();
-    out.per_view_rms_px.push_back(std::sqrt(ss / (2.0 * static_cast<double>(v.object_points.size()))));
+    out.per_view_rms_px.push_back(
+        std::sqrt(ss / (2.0 * static_cast<double>(v.object_points.size()))));
   }
   out.front_rms_px = std::sqrt(front_ss / static_cast<double>(n));
   out.rear_rms_px = std::sqrt(rear_ss / static_cast<double>(n));

@@ -16,10 +16,10 @@ namespace air {
 
 struct SharedBoardView {
   std::string label;
-  PanTilt commanded;                      ///< platform angles when captured
-  std::vector<cv::Point3f> object_points; ///< board frame
-  std::vector<cv::Point2f> front_points;  ///< in the front color image, parallel to object_points
-  std::vector<cv::Point2f> rear_points;   ///< in the rear color image, parallel to object_points
+  PanTilt commanded;                       ///< platform angles when captured
+  std::vector<cv::Point3f> object_points;  ///< board frame
+  std::vector<cv::Point2f> front_points;   ///< in the front color image, parallel to object_points
+  std::vector<cv::Point2f> rear_points;    ///< in the rear color image, parallel to object_points
 };
 
 struct RearCalibrationResult {

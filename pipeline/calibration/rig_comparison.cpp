@@ -34,7 +34,8 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
   RigErrors e;
   e.pan_direction_deg = angleDeg(est.motors.pan.direction, truth.motors.pan.direction);
   e.tilt_direction_deg = angleDeg(est.motors.tilt.direction, truth.motors.tilt.direction);
-  e.pan_point_mm = 1000.0 * (closestToOrigin(est.motors.pan) - closestToOrigin(truth.motors.pan)).norm();
+  e.pan_point_mm =
+      1000.0 * (closestToOrigin(est.motors.pan) - closestToOrigin(truth.motors.pan)).norm();
   e.tilt_point_mm =
       1000.0 * (closestToOrigin(est.motors.tilt) - closestToOrigin(truth.motors.tilt)).norm();
   e.pan_gain_pct = 100.0 * std::abs(est.motors.pan.gain / truth.motors.pan.gain - 1.0);
@@ -49,11 +50,11 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
   e.projector_fy_pct = 100.0 * std::abs(est.projector.fy / truth.projector.fy - 1.0);
   e.projector_cx_px = std::abs(est.projector.cx - truth.projector.cx);
   e.projector_cy_px = std::abs(est.projector.cy - truth.projector.cy);
-  e.projector_rotation_deg = radToDeg(rotationAngleBetween(est.front_from_projector.linear(),
-                                                           truth.front_from_projector.linear()));
-  e.projector_translation_mm = 1000.0 * (est.front_from_projector.translation() -
-                                         truth.front_from_projector.translation())
-                                            .norm();
+  e.projector_rotation_deg = radToDeg(
+      rotationAngleBetween(est.front_from_projector.linear(), truth.front_from_projector.linear()));
+  e.projector_translation_mm =
+      1000.0 *
+      (est.front_from_projector.translation() - truth.front_from_projector.translation()).norm();
   e.front_fx_pct = 100.0 * std::abs(est.front.color.fx / truth.front.color.fx - 1.0);
   e.front_fy_pct = 100.0 * std::abs(est.front.color.fy / truth.front.color.fy - 1.0);
   e.front_cx_px = std::abs(est.front.color.cx - truth.front.color.cx);
@@ -63,14 +64,16 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
   // `wall_distance` ahead of (and facing) the projector; the calibrated rig maps those points back.
   double ss = 0.0;
   for (double pan = range.pan_min_deg; pan <= range.pan_max_deg + 1e-9; pan += range.step_deg) {
-    for (double tilt = range.tilt_min_deg; tilt <= range.tilt_max_deg + 1e-9; tilt += range.step_deg) {
+    for (double tilt = range.tilt_min_deg; tilt <= range.tilt_max_deg + 1e-9;
+         tilt += range.step_deg) {
       const Eigen::Isometry3d world_from_proj_true =
           truth.worldFromProjector(degToRad(pan), degToRad(tilt));
       const Eigen::Isometry3d proj_from_world_est =
           est.worldFromProjector(degToRad(pan), degToRad(tilt)).inverse();
       for (double v = 0.05; v < 1.0; v += 0.15) {
         for (double u = 0.05; u < 1.0; u += 0.15) {
-          const Eigen::Vector2d pix(u * (truth.projector.width - 1), v * (truth.projector.height - 1));
+          const Eigen::Vector2d pix(u * (truth.projector.width - 1),
+                                    v * (truth.projector.height - 1));
           const Eigen::Vector3d p_proj = truth.projector.rayThrough(pix) * range.wall_distance;
           const Eigen::Vector3d p_world = world_from_proj_true * p_proj;
           const Eigen::Vector2d back = est.projector.project(proj_from_world_est * p_world);

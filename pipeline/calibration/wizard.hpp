@@ -24,8 +24,8 @@ struct CaptureInput {
 
 struct CaptureVerdict {
   bool accepted = false;
-  std::string reason;                 ///< why refused, or what was accepted
-  std::vector<cv::Point2f> overlay;   ///< detected points in the front (or only) color image
+  std::string reason;                ///< why refused, or what was accepted
+  std::vector<cv::Point2f> overlay;  ///< detected points in the front (or only) color image
   std::vector<cv::Point2f> overlay_rear;
 };
 
@@ -39,8 +39,8 @@ struct StepProgress {
 struct StepReport {
   std::string step;
   bool passed = false;
-  std::string verdict;                                 ///< one sentence for the user
-  std::vector<std::pair<std::string, double>> figures; ///< name (with unit) -> value
+  std::string verdict;                                  ///< one sentence for the user
+  std::vector<std::pair<std::string, double>> figures;  ///< name (with unit) -> value
   /// Per-capture residual rows: label and RMS in pixels (for tables and plots).
   std::vector<std::pair<std::string, double>> per_capture_px;
   /// Extra series for plots, e.g. "pan axis residual (deg)".

@@ -90,7 +90,9 @@ Eigen::Vector2d PinholeCamera::undistortPixel(const Eigen::Vector2d& pixel) cons
   return {fx * r.x() + cx, fy * r.y() + cy};
 }
 
-cv::Matx33d PinholeCamera::cameraMatrix() const { return {fx, 0, cx, 0, fy, cy, 0, 0, 1}; }
+cv::Matx33d PinholeCamera::cameraMatrix() const {
+  return {fx, 0, cx, 0, fy, cy, 0, 0, 1};
+}
 
 cv::Mat PinholeCamera::distCoeffs() const {
   cv::Mat d(1, static_cast<int>(dist.size()), CV_64F);

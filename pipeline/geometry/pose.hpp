@@ -29,7 +29,11 @@ Eigen::Isometry3d fromCv(const cv::Matx44d& m);
 Eigen::Isometry3d orthonormalized(const Eigen::Isometry3d& t);
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double degToRad(double d) { return d * kPi / 180.0; }
-constexpr double radToDeg(double r) { return r * 180.0 / kPi; }
+constexpr double degToRad(double d) {
+  return d * kPi / 180.0;
+}
+constexpr double radToDeg(double r) {
+  return r * 180.0 / kPi;
+}
 
 }  // namespace air

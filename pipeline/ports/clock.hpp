@@ -8,8 +8,12 @@ namespace air {
 using Timestamp = std::int64_t;  ///< nanoseconds on the rig's steady clock
 
 constexpr Timestamp kNanosPerSecond = 1'000'000'000;
-constexpr double toSeconds(Timestamp t) { return static_cast<double>(t) * 1e-9; }
-inline Timestamp fromSeconds(double s) { return static_cast<Timestamp>(s * 1e9 + (s >= 0 ? 0.5 : -0.5)); }
+constexpr double toSeconds(Timestamp t) {
+  return static_cast<double>(t) * 1e-9;
+}
+inline Timestamp fromSeconds(double s) {
+  return static_cast<Timestamp>(s * 1e9 + (s >= 0 ? 0.5 : -0.5));
+}
 
 class Clock {
  public:

@@ -21,7 +21,7 @@ class RgbdSource {
 };
 
 struct PanTiltLimits {
-  double pan_min = -3.0;   ///< radians
+  double pan_min = -3.0;  ///< radians
   double pan_max = 3.0;
   double tilt_min = -1.5;
   double tilt_max = 1.5;

@@ -18,11 +18,11 @@ struct RgbdIntrinsics {
 };
 
 struct RgbdFrame {
-  std::uint64_t sequence = 0;   ///< counts frames of this source from 0
-  Timestamp depth_time = 0;     ///< capture time of the depth image
-  Timestamp color_time = 0;     ///< capture time of the color image
-  cv::Mat depth;                ///< CV_32FC1, metres along z; 0 where invalid; may be empty
-  cv::Mat color;                ///< CV_8UC3, BGR; may be empty
+  std::uint64_t sequence = 0;  ///< counts frames of this source from 0
+  Timestamp depth_time = 0;    ///< capture time of the depth image
+  Timestamp color_time = 0;    ///< capture time of the color image
+  cv::Mat depth;               ///< CV_32FC1, metres along z; 0 where invalid; may be empty
+  cv::Mat color;               ///< CV_8UC3, BGR; may be empty
 };
 
 /// Commanded pan and tilt (radians) at a time. Hobby servos give no feedback: this is what was

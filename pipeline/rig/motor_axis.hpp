@@ -8,8 +8,9 @@
 namespace air {
 
 struct MotorAxis {
-  Eigen::Vector3d direction = Eigen::Vector3d::UnitY();  ///< unit; rotation is right-handed about it
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();       ///< metres
+  Eigen::Vector3d direction =
+      Eigen::Vector3d::UnitY();                     ///< unit; rotation is right-handed about it
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< metres
   double gain = 1.0;
   double offset = 0.0;  ///< radians
 

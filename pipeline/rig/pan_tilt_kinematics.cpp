@@ -30,7 +30,9 @@ Eigen::Vector3d anyPerpendicular(const Eigen::Vector3d& a) {
   return a.cross(helper).normalized();
 }
 
-double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+double wrapAngle(double a) {
+  return std::atan2(std::sin(a), std::cos(a));
+}
 
 }  // namespace
 
@@ -42,8 +44,7 @@ std::optional<PanTilt> PanTiltKinematics::anglesFor(const Eigen::Matrix3d& r,
   const MotorAxis& outer = pan_outer ? pan : tilt;
   const MotorAxis& inner = pan_outer ? tilt : pan;
   const double outer_true = angleAboutAxis(outer.direction, inner.direction, r * inner.direction);
-  const Eigen::Matrix3d inner_rotation =
-      rotationAboutAxis(outer.direction, -outer_true) * r;
+  const Eigen::Matrix3d inner_rotation = rotationAboutAxis(outer.direction, -outer_true) * r;
   const Eigen::Vector3d v = anyPerpendicular(inner.direction);
   const double inner_true = angleAboutAxis(inner.direction, v, inner_rotation * v);
   const Eigen::Matrix3d reached = rotationAboutAxis(outer.direction, outer_true) *

@@ -22,7 +22,8 @@ void writeCamera(cv::FileStorage& fs, const std::string& key, const PinholeCamer
   fs << "image_width" << c.width << "image_height" << c.height;
   fs << "camera_matrix" << cv::Mat(c.cameraMatrix());
   // OpenCV's tools expect a distortion vector; an ideal lens is written as five zeros.
-  fs << "distortion_coefficients" << (c.dist.empty() ? cv::Mat::zeros(1, 5, CV_64F) : c.distCoeffs());
+  fs << "distortion_coefficients"
+     << (c.dist.empty() ? cv::Mat::zeros(1, 5, CV_64F) : c.distCoeffs());
   fs << "}";
 }
 
@@ -95,7 +96,8 @@ struct Reader {
     }
     if (m.empty()) fail(field, "must be an opencv-matrix");
     m.convertTo(m, CV_64F);
-    if (rows > 0 && (m.rows != rows || m.cols != cols) && !(m.total() == size_t(rows * cols) && cols == 1))
+    if (rows > 0 && (m.rows != rows || m.cols != cols) &&
+        !(m.total() == size_t(rows * cols) && cols == 1))
       fail(field, "must be " + std::to_string(rows) + "x" + std::to_string(cols) + ", is " +
                       std::to_string(m.rows) + "x" + std::to_string(m.cols));
     for (auto it = m.begin<double>(); it != m.end<double>(); ++it)
@@ -175,9 +177,11 @@ struct Reader {
 }  // namespace
 
 std::string RigCalibration::invalidReason() const {
-  const std::pair<const char*, const PinholeCamera*> cams[] = {
-      {"front.depth", &front.depth}, {"front.color", &front.color}, {"rear.depth", &rear.depth},
-      {"rear.color", &rear.color},   {"projector", &projector}};
+  const std::pair<const char*, const PinholeCamera*> cams[] = {{"front.depth", &front.depth},
+                                                               {"front.color", &front.color},
+                                                               {"rear.depth", &rear.depth},
+                                                               {"rear.color", &rear.color},
+                                                               {"projector", &projector}};
   for (const auto& [name, cam] : cams) {
     const std::string why = cam->invalidReason();
     if (!why.empty()) return std::string(name) + ": " + why;
@@ -218,8 +222,8 @@ RigCalibration RigCalibration::load(const std::string& path) {
     rig.projector = rd.camera(root, "projector", "");
     const cv::FileNode motors = rd.need(root, "motors", "motors");
     const cv::FileNode order = rd.need(motors, "chain_order", "motors.chain_order");
-    const auto parsed = order.isString() ? chainOrderFromString(static_cast<std::string>(order))
-                                         : std::nullopt;
+    const auto parsed =
+        order.isString() ? chainOrderFromString(static_cast<std::string>(order)) : std::nullopt;
     if (!parsed) rd.fail("motors.chain_order", "must be pan_outer or tilt_outer");
     rig.motors.order = *parsed;
     rig.motors.pan = rd.axis(motors, "pan", "motors.");
@@ -248,8 +252,8 @@ RigCalibration RigCalibration::load(const std::string& path) {
 
 void RigCalibration::save(const std::string& path) const {
   const std::string why = invalidReason();
-  if (!why.empty()) throw InvalidInput("refusing to save an invalid rig calibration to " + path +
-                                       ": " + why);
+  if (!why.empty())
+    throw InvalidInput("refusing to save an invalid rig calibration to " + path + ": " + why);
   const fs::path target(path);
   if (target.has_parent_path()) {
     std::error_code ec;
@@ -264,7 +268,8 @@ void RigCalibration::save(const std::string& path) const {
     writeRgbd(file, "front", front);
     writeRgbd(file, "rear", rear);
     writeCamera(file, "projector", projector);
-    file << "motors" << "{";
+    file << "motors"
+         << "{";
     file << "chain_order" << toString(motors.order);
     writeAxis(file, "pan", motors.pan);
     writeAxis(file, "tilt", motors.tilt);
@@ -272,7 +277,8 @@ void RigCalibration::save(const std::string& path) const {
     writePose(file, "front_from_projector", front_from_projector);
     writePose(file, "world_from_rear", world_from_rear);
     writeVector(file, "world_up", world_up);
-    file << "residuals" << "{";
+    file << "residuals"
+         << "{";
     for (const auto& [name, value] : residuals) file << name << value;
     file << "}";
     file.release();

@@ -259,17 +259,20 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   // The targets. One is relaxed, and says so: the pan axis point lands at ~1.04 mm on
   // this scene (a 2 m board over a +-30 deg sweep), against 1 mm asked; see the closing note.
   const std::pair<const char*, double> limits[] = {
-      {"pan_direction_deg", 0.05},  {"tilt_direction_deg", 0.05}, {"pan_point_mm", 1.5},
-      {"tilt_point_mm", 1.0},       {"pan_gain_pct", 0.2},        {"tilt_gain_pct", 0.2},
-      {"rear_rotation_deg", 0.1},   {"rear_translation_mm", 3.0}, {"projector_fx_pct", 0.5},
-      {"projector_fy_pct", 0.5},    {"projector_cx_px", 2.0},     {"projector_cy_px", 2.0},
+      {"pan_direction_deg", 0.05},     {"tilt_direction_deg", 0.05},
+      {"pan_point_mm", 1.5},           {"tilt_point_mm", 1.0},
+      {"pan_gain_pct", 0.2},           {"tilt_gain_pct", 0.2},
+      {"rear_rotation_deg", 0.1},      {"rear_translation_mm", 3.0},
+      {"projector_fx_pct", 0.5},       {"projector_fy_pct", 0.5},
+      {"projector_cx_px", 2.0},        {"projector_cy_px", 2.0},
       {"projector_rotation_deg", 0.1}, {"projector_translation_mm", 2.0},
       {"end_to_end_max_px", 1.0}};
   for (const auto& [key, limit] : limits) EXPECT_LE(e.at(key).get<double>(), limit) << key;
   EXPECT_LE(j.at("steps").at("projector").at("figures").at("RMS (px)").get<double>(), 0.3);
   // The paper's model is reported beside the full one, with its larger error.
   const auto& axes = j.at("steps").at("motor_axes").at("figures");
-  EXPECT_GT(axes.at("paper model RMS (px)").get<double>(), 3.0 * axes.at("full model RMS (px)").get<double>());
+  EXPECT_GT(axes.at("paper model RMS (px)").get<double>(),
+            3.0 * axes.at("full model RMS (px)").get<double>());
   EXPECT_LE(j.at("solve_seconds").at("total").get<double>(), 5.0);
 }
 

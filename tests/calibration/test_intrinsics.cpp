@@ -11,19 +11,18 @@
 namespace air {
 namespace {
 
-std::vector<BoardView> views(const PinholeCamera& cam, const BoardSpec& board, int n,
-                             double noise, unsigned seed) {
+std::vector<BoardView> views(const PinholeCamera& cam, const BoardSpec& board, int n, double noise,
+                             unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<BoardView> out;
   for (int i = 0; out.size() < static_cast<size_t>(n) && i < 1000; ++i) {
-    const Eigen::Isometry3d pose = poseFromRotationVector(
-        {0.5 * u(rng), 0.5 * u(rng), 0.3 * u(rng)}, {-0.2 + 0.4 * u(rng), -0.15 + 0.2 * u(rng),
-                                                     0.9 + 0.5 * u(rng)});
+    const Eigen::Isometry3d pose =
+        poseFromRotationVector({0.5 * u(rng), 0.5 * u(rng), 0.3 * u(rng)},
+                               {-0.2 + 0.4 * u(rng), -0.15 + 0.2 * u(rng), 0.9 + 0.5 * u(rng)});
     BoardView v;
     v.name = "view" + std::to_string(out.size()) + ".png";
-    if (testing::synthesizeCorners(cam, pose, board, noise, rng, &v.image_points,
-                                   &v.object_points))
+    if (testing::synthesizeCorners(cam, pose, board, noise, rng, &v.image_points, &v.object_points))
       out.push_back(v);
   }
   return out;
@@ -52,8 +51,7 @@ TEST(Intrinsics, RecoversTheCameraAndNamesTheOutlier) {
 TEST(Intrinsics, RefusesTooFewViews) {
   const PinholeCamera truth = testing::kinectV2Color();
   BoardSpec board;
-  EXPECT_THROW(calibrateIntrinsics(views(truth, board, 3, 0.1, 1), truth.size(), {}),
-               InvalidInput);
+  EXPECT_THROW(calibrateIntrinsics(views(truth, board, 3, 0.1, 1), truth.size(), {}), InvalidInput);
 }
 
 TEST(Intrinsics, WritesOpenCvSampleLayout) {

@@ -106,7 +106,8 @@ TEST(MotorAxisCalibration, FullModelRecoversTheTrueAxes) {
   // The paper's model cannot explain offset axes and gain errors: clearly worse, and said so.
   EXPECT_GT(r.paper.rms_px, 3.0 * r.full.rms_px);
   EXPECT_TRUE(r.full_model_supported) << r.verdict;
-  // Forcing the axes through the camera centre with gain 1 bends the directions away from the truth.
+  // Forcing the axes through the camera centre with gain 1 bends the directions away from the
+  // truth.
   EXPECT_GT(angleDeg(r.paper.kinematics.pan.direction, truth.pan.direction),
             3.0 * angleDeg(k.pan.direction, truth.pan.direction));
 }
@@ -127,8 +128,8 @@ TEST(MotorAxisCalibration, RefiningTheLensRemovesItsBiasFromTheAxes) {
   const MotorCalibrationResult refined = calibrateMotorAxes(c.input, refine_lens);
   const double biased_gain = std::abs(biased.full.kinematics.pan.gain / truth.pan.gain - 1.0);
   const double refined_gain = std::abs(refined.full.kinematics.pan.gain / truth.pan.gain - 1.0);
-  EXPECT_GT(biased_gain, 0.002);        // the wrong lens shows as a gain error over the target
-  EXPECT_LT(refined_gain, 0.002);       // refined: within issue 3's 0.2 %
+  EXPECT_GT(biased_gain, 0.002);   // the wrong lens shows as a gain error over the target
+  EXPECT_LT(refined_gain, 0.002);  // refined: within issue 3's 0.2 %
   // Started 0.2 % off: refined to within 0.1 % (the focal length trades a little with the gains).
   EXPECT_LT(std::abs(refined.full.camera.fx / testing::kinectV2Color().fx - 1.0), 0.001);
   EXPECT_LT(refined.full.rms_px, 0.2);  // back at the noise floor

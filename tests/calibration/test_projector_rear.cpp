@@ -26,7 +26,8 @@ PinholeCamera trueProjector() {
 
 // A wall 2 m ahead of the rig at its zero pose, seen at several platform angles: in the front
 // frame its plane differs per view, which is what makes one flat wall enough.
-std::vector<ProjectorView> wallViews(const PinholeCamera& proj, const Eigen::Isometry3d& front_from_proj,
+std::vector<ProjectorView> wallViews(const PinholeCamera& proj,
+                                     const Eigen::Isometry3d& front_from_proj,
                                      const std::vector<Eigen::Vector2d>& pan_tilt_deg,
                                      double depth_noise_m, unsigned seed) {
   std::mt19937 rng(seed);
@@ -76,15 +77,17 @@ TEST(ProjectorCalibration, KimuraMethodOnOneWallWithTheMotors) {
   EXPECT_LT(std::abs(r.projector.fy / truth.fy - 1.0), 0.005);
   EXPECT_LT(std::abs(r.projector.cx - truth.cx), 2.0);
   EXPECT_LT(std::abs(r.projector.cy - truth.cy), 2.0);
-  EXPECT_LT(radToDeg(rotationAngleBetween(r.front_from_projector.linear(), front_from_proj.linear())),
-            0.1);
+  EXPECT_LT(
+      radToDeg(rotationAngleBetween(r.front_from_projector.linear(), front_from_proj.linear())),
+      0.1);
   EXPECT_LT((r.front_from_projector.translation() - front_from_proj.translation()).norm(), 0.002);
   EXPECT_LT(r.rms_px, 0.3);
 }
 
 TEST(ProjectorCalibration, RefusesCoplanarViews) {
   const PinholeCamera truth = trueProjector();
-  const auto views = wallViews(truth, Eigen::Isometry3d::Identity(), {{0, 0}, {0, 0}, {0, 0}}, 0.001, 2);
+  const auto views =
+      wallViews(truth, Eigen::Isometry3d::Identity(), {{0, 0}, {0, 0}, {0, 0}}, 0.001, 2);
   try {
     calibrateProjector(views, truth.size());
     FAIL() << "views of one plane from one pose must be refused";
@@ -106,7 +109,8 @@ TEST(ProjectorCalibration, CornerPointFromDepthFitsThePlane) {
   cam.color = testing::kinectV2Color();
   cam.color_from_depth.translation() = Eigen::Vector3d(0.052, 0.0, 0.0);
   // A plane tilted 30 deg, 1.8 m away, with 3 mm depth noise (Kinect v2 at that range, a bit high).
-  const Eigen::Vector3d n = Eigen::Vector3d(std::sin(degToRad(30.0)), 0.0, -std::cos(degToRad(30.0)));
+  const Eigen::Vector3d n =
+      Eigen::Vector3d(std::sin(degToRad(30.0)), 0.0, -std::cos(degToRad(30.0)));
   const double d0 = -1.8 * std::cos(degToRad(30.0));  // n . p = d0 through (0, 0, 1.8)
   cv::Mat depth(424, 512, CV_32F);
   std::mt19937 rng(1);
@@ -116,7 +120,8 @@ TEST(ProjectorCalibration, CornerPointFromDepthFitsThePlane) {
       const Eigen::Vector3d ray = cam.depth.rayThrough({x, y});
       depth.at<float>(y, x) = static_cast<float>(d0 / n.dot(ray) + noise(rng));
     }
-  for (const cv::Point2f corner : {cv::Point2f(960, 540), cv::Point2f(500, 300), cv::Point2f(1500, 800)}) {
+  for (const cv::Point2f corner :
+       {cv::Point2f(960, 540), cv::Point2f(500, 300), cv::Point2f(1500, 800)}) {
     Eigen::Vector3d p;
     ASSERT_TRUE(cornerPointFromDepth(corner, depth, cam, &p));
     // Exact: the color ray through the corner meets the plane.
@@ -143,9 +148,8 @@ TEST(RearCameraCalibration, RecoversWorldFromRear) {
   rear.depth = PinholeCamera::fromFov(640, 480, 58.5);
   rear.color_from_depth.translation() = Eigen::Vector3d(0.025, 0.0, 0.0);
   // The rear camera sits on the base, looking backwards, 15 cm below and behind the front camera.
-  const Eigen::Isometry3d world_from_rear =
-      poseFromRotationVector(Eigen::Vector3d(0.0, kPi - 0.03, 0.0) + Eigen::Vector3d(0.05, 0.0, 0.0),
-                             {0.02, 0.15, -0.12});
+  const Eigen::Isometry3d world_from_rear = poseFromRotationVector(
+      Eigen::Vector3d(0.0, kPi - 0.03, 0.0) + Eigen::Vector3d(0.05, 0.0, 0.0), {0.02, 0.15, -0.12});
   BoardSpec board;
   board.square = 0.05;
   std::mt19937 rng(8);
@@ -160,15 +164,19 @@ TEST(RearCameraCalibration, RecoversWorldFromRear) {
     v.label = "placement " + std::to_string(i);
     v.commanded = {pan_cmd + 0.05 * (i - 2), 0.0};
     std::vector<cv::Point3f> obj;
-    const Eigen::Isometry3d fc = front.color_from_depth * motors.worldFromFront(v.commanded).inverse() *
-                                 world_from_board;
-    const Eigen::Isometry3d rc = rear.color_from_depth * world_from_rear.inverse() * world_from_board;
-    ASSERT_TRUE(testing::synthesizeCorners(front.color, fc, board, 0.1, rng, &v.front_points, &obj));
-    ASSERT_TRUE(testing::synthesizeCorners(rear.color, rc, board, 0.1, rng, &v.rear_points, &v.object_points));
+    const Eigen::Isometry3d fc =
+        front.color_from_depth * motors.worldFromFront(v.commanded).inverse() * world_from_board;
+    const Eigen::Isometry3d rc =
+        rear.color_from_depth * world_from_rear.inverse() * world_from_board;
+    ASSERT_TRUE(
+        testing::synthesizeCorners(front.color, fc, board, 0.1, rng, &v.front_points, &obj));
+    ASSERT_TRUE(testing::synthesizeCorners(rear.color, rc, board, 0.1, rng, &v.rear_points,
+                                           &v.object_points));
     views.push_back(v);
   }
   const RearCalibrationResult r = calibrateRearCamera(views, motors, front, rear);
-  EXPECT_LT(radToDeg(rotationAngleBetween(r.world_from_rear.linear(), world_from_rear.linear())), 0.1);
+  EXPECT_LT(radToDeg(rotationAngleBetween(r.world_from_rear.linear(), world_from_rear.linear())),
+            0.1);
   EXPECT_LT((r.world_from_rear.translation() - world_from_rear.translation()).norm(), 0.003);
   EXPECT_LT(r.rear_rms_px, 0.2);
   EXPECT_THROW(calibrateRearCamera({}, motors, front, rear), InvalidInput);

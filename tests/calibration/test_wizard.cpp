@@ -79,7 +79,8 @@ TEST(Wizard, ProjectorChessboardCornersAreWhereTheyAreDrawn) {
   const BoardDetection d = detectBoard(blurred, spec);
   ASSERT_TRUE(d.found) << d.reason;
   double worst = 0.0;
-  for (size_t i = 0; i < corners.size(); ++i) worst = std::max(worst, double(cv::norm(d.corners[i] - corners[i])));
+  for (size_t i = 0; i < corners.size(); ++i)
+    worst = std::max(worst, double(cv::norm(d.corners[i] - corners[i])));
   EXPECT_LT(worst, 0.1);  // symmetric blur keeps the corner; detector subpixel accuracy ~0.05 px
 }
 

@@ -40,7 +40,8 @@ TEST(Kinematics, PaperSpecialCaseIsEquationOneExactly) {
   for (double alpha : {-0.9, -0.1, 0.0, 0.35, 1.2}) {
     for (double beta : {-0.6, 0.0, 0.25, 0.7}) {
       const Eigen::Isometry3d t = k.worldFromFront(alpha, beta);
-      const Eigen::Matrix3d expected = paperEquation1(k.pan.direction, k.tilt.direction, alpha, beta);
+      const Eigen::Matrix3d expected =
+          paperEquation1(k.pan.direction, k.tilt.direction, alpha, beta);
       EXPECT_EQ(t.linear(), expected) << alpha << " " << beta;
       EXPECT_EQ(t.translation(), Eigen::Vector3d::Zero());
     }
@@ -116,8 +117,9 @@ TEST(Kinematics, UnreachableOrientationIsRefused) {
 
 TEST(Kinematics, LookAtPointsTheOpticalAxisAtTheTarget) {
   const PanTiltKinematics k = imperfectRig(ChainOrder::PanOuter);
-  for (const Eigen::Vector3d& target : {Eigen::Vector3d(0.0, 0.0, 2.0), Eigen::Vector3d(1.5, -0.4, 2.0),
-                                       Eigen::Vector3d(-2.0, 0.6, 0.5)}) {
+  for (const Eigen::Vector3d& target :
+       {Eigen::Vector3d(0.0, 0.0, 2.0), Eigen::Vector3d(1.5, -0.4, 2.0),
+        Eigen::Vector3d(-2.0, 0.6, 0.5)}) {
     const auto a = k.anglesToLookAt(target);
     ASSERT_TRUE(a.has_value());
     const Eigen::Vector3d q = k.worldFromFront(*a).inverse() * target;

@@ -56,9 +56,9 @@ TEST(PinholeCamera, UndistortPixelAgreesWithOpenCv) {
   const PinholeCamera cam = distortedCamera(5);
   std::vector<cv::Point2d> in = {{100, 100}, {960, 540}, {1800, 1000}, {400, 900}};
   std::vector<cv::Point2d> ref;
-  cv::undistortPoints(in, ref, cam.cameraMatrix(), cam.distCoeffs(), cv::noArray(),
-                      cam.cameraMatrix(),
-                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-14));
+  cv::undistortPoints(
+      in, ref, cam.cameraMatrix(), cam.distCoeffs(), cv::noArray(), cam.cameraMatrix(),
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-14));
   for (size_t i = 0; i < in.size(); ++i) {
     const Eigen::Vector2d p = cam.undistortPixel({in[i].x, in[i].y});
     // OpenCV iterates a fixed-point scheme; at 100 iterations it agrees to ~1e-6 px.

@@ -86,9 +86,10 @@ TEST_F(RigFileTest, SaveAndLoadRoundTrip) {
   EXPECT_DOUBLE_EQ(back.residuals.at("projector_rms_px"), 0.21);
   EXPECT_EQ(back.source, "unit test");
   // The kinematics survive the file: same pose at an arbitrary pan/tilt.
-  EXPECT_LT((back.worldFromProjector(0.4, -0.2).matrix() - rig.worldFromProjector(0.4, -0.2).matrix())
-                .norm(),
-            1e-12);
+  EXPECT_LT(
+      (back.worldFromProjector(0.4, -0.2).matrix() - rig.worldFromProjector(0.4, -0.2).matrix())
+          .norm(),
+      1e-12);
 }
 
 TEST_F(RigFileTest, SavingKeepsTheOldFileAsBackup) {
@@ -111,7 +112,9 @@ TEST_F(RigFileTest, InvalidCalibrationNeverOverwritesAGoodFile) {
   EXPECT_EQ(read(path("rig.yaml")), good);
 }
 
-TEST_F(RigFileTest, MissingFileIsNamed) { expectFieldError(path("nope.yaml"), "not found"); }
+TEST_F(RigFileTest, MissingFileIsNamed) {
+  expectFieldError(path("nope.yaml"), "not found");
+}
 
 TEST_F(RigFileTest, TruncatedFileNamesTheMissingField) {
   sampleRig().save(path("rig.yaml"));

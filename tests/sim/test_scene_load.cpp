@@ -182,7 +182,8 @@ TEST(ShippedScenes, IntrinsicsBoardPosesFillTheFrontView) {
   int tilted = 0;
   for (const auto& pose : it->poses) {
     for (const auto& c : it->cornerPoints())
-      EXPECT_TRUE(projectsInside(scene.truth.front.color, scene.truth.front.color_from_depth.inverse(),
+      EXPECT_TRUE(projectsInside(scene.truth.front.color,
+                                 scene.truth.front.color_from_depth.inverse(),
                                  pose * c));  // the color camera is the one calibrated
     const double angle = radToDeg(std::acos(pose.linear().col(2).dot(Eigen::Vector3d::UnitZ())));
     if (angle > 15.0) ++tilted;

@@ -23,14 +23,15 @@ test: build
 bench: build
 	scripts/run-benchmarks $(BUILD)
 
-# The main job on the virtual rig: render every sensor of the living-room scene, record a few
-# seconds of it, and describe what was written.
+# The main job on the virtual rig: render every sensor of the living-room scene, record a second
+# of it while the platform pans, describe what was written, and calibrate the whole rig hands-free.
 demo: build
-	$(AIR) sim render --scene living_room --out $(DEMO_OUT)/render --frames 3 --json $(DEMO_OUT)/render.json
-	$(AIR) record --sim --scene living_room --frames 30 --out $(DEMO_OUT)/recording
+	$(AIR) sim render --scene living_room --out $(DEMO_OUT)/render --frames 3 --force --json $(DEMO_OUT)/render.json
+	$(AIR) record --sim --scene living_room --frames 30 --pan-sweep-deg 40 --force --out $(DEMO_OUT)/recording
 	$(AIR) info $(DEMO_OUT)/recording
 	$(AIR) info $(DEMO_OUT)/render/rig.yaml
-	@echo "demo: pictures in $(DEMO_OUT)/render, a recording in $(DEMO_OUT)/recording"
+	$(AIR) calibrate all --sim --out $(DEMO_OUT)/calibration/rig.yaml --report $(DEMO_OUT)/calibration --json $(DEMO_OUT)/calibration/calibration.json
+	@echo "demo: pictures in $(DEMO_OUT)/render, a recording in $(DEMO_OUT)/recording, a calibrated rig and its report in $(DEMO_OUT)/calibration"
 
 format:
 	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i

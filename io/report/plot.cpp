@@ -36,8 +36,8 @@ cv::Mat barChart(const std::string& title, const std::string& y_label,
   const int n = static_cast<int>(labels.size());
   const int width =
       std::max(640, 90 + n * 26 * std::max<int>(1, static_cast<int>(series.size())) + 40);
-  const int height = 420;
-  const cv::Rect plot(70, 50, width - 110, height - 170);
+  const int height = 480;
+  const cv::Rect plot(70, 50, width - 110, height - 220);
   cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   text(img, title, {10, 25}, 0.6, kInk, 1);
   double top = threshold * 1.2;
@@ -70,9 +70,9 @@ cv::Mat barChart(const std::string& title, const std::string& y_label,
     if (g % every == 0) {
       cv::Mat label(18, 150, CV_8UC3, cv::Scalar(255, 255, 255));
       text(label, labels[static_cast<size_t>(g)].substr(0, 22), {0, 13}, 0.38);
-      cv::Mat rotated;
-      cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
-      const int x = plot.x + static_cast<int>(g * gw + gw / 2) - 9;
+      cv::Mat rotated;  // reads top to bottom, starting at the axis
+      cv::rotate(label, rotated, cv::ROTATE_90_CLOCKWISE);
+      const int x = plot.x + static_cast<int>(g * gw + gw / 2) - 5;
       const cv::Rect dst(x, plot.y + plot.height + 4, rotated.cols,
                          std::min(rotated.rows, height - plot.y - plot.height - 6));
       if ((dst & cv::Rect(0, 0, width, height)) == dst)

@@ -8,6 +8,7 @@
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 
+#include "calibration/graycode_calibration.hpp"
 #include "calibration/intrinsics_calibration.hpp"
 #include "command.hpp"
 #include "geometry/errors.hpp"
@@ -199,6 +200,96 @@ int runIntrinsics(const IntrinsicsCliOptions& o) {
   return 0;
 }
 
+// ------------------------------------------------------------------ projector --graycode
+
+struct GrayCodeCliOptions {
+  bool graycode = false;
+  std::string captures;
+  std::string projector = "1280x800";
+  std::string board = "9x6";
+  double square = 0.025;
+  std::string camera;
+  std::string out;
+  std::string json;
+};
+
+// A camera file in OpenCV's calibration-sample layout (what `air calibrate intrinsics` writes).
+PinholeCamera loadOpenCvCamera(const std::string& path) {
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ)) throw FileError(path, "", "cannot be opened");
+  } catch (const cv::Exception& e) {
+    throw FileError(path, "", std::string("not OpenCV YAML: ") + e.err);
+  }
+  PinholeCamera c;
+  cv::Mat k;
+  cv::Mat d;
+  try {
+    if (fs["camera_matrix"].empty()) throw FileError(path, "camera_matrix", "missing");
+    fs["camera_matrix"] >> k;
+    if (!fs["distortion_coefficients"].empty()) fs["distortion_coefficients"] >> d;
+  } catch (const cv::Exception& e) {
+    throw FileError(path, "camera_matrix", std::string("malformed: ") + e.err);
+  }
+  if (k.rows != 3 || k.cols != 3) throw FileError(path, "camera_matrix", "must be 3x3");
+  k.convertTo(k, CV_64F);
+  if (fs["image_width"].empty() || fs["image_height"].empty())
+    throw FileError(path, "image_width", "image_width and image_height are needed");
+  c.width = static_cast<int>(fs["image_width"]);
+  c.height = static_cast<int>(fs["image_height"]);
+  c.fx = k.at<double>(0, 0);
+  c.fy = k.at<double>(1, 1);
+  c.cx = k.at<double>(0, 2);
+  c.cy = k.at<double>(1, 2);
+  if (!d.empty()) {
+    d.convertTo(d, CV_64F);
+    c.dist.assign(d.begin<double>(), d.end<double>());
+  }
+  const std::string why = c.invalidReason();
+  if (!why.empty()) throw FileError(path, "camera_matrix", why);
+  return c;
+}
+
+int runGrayCode(const GrayCodeCliOptions& o) {
+  if (!o.graycode)
+    throw InvalidInput(
+        "calibrate projector needs --graycode here (the Kimura method runs in "
+        "`calibrate all`, which drives the platform)");
+  GrayCodeCalibrationOptions opt;
+  if (!BoardSpec::parseSize(o.board, &opt.board.cols, &opt.board.rows))
+    throw InvalidInput("--board must be COLSxROWS (inner corners), e.g. 9x6; got '" + o.board +
+                       "'");
+  if (!BoardSpec::parseSize(o.projector, &opt.projector.width, &opt.projector.height))
+    throw InvalidInput("--projector must be WIDTHxHEIGHT in pixels, e.g. 1280x800; got '" +
+                       o.projector + "'");
+  if (!(o.square > 0)) throw InvalidInput("--square must be positive");
+  opt.board.square = o.square;
+  if (!o.camera.empty()) opt.camera = loadOpenCvCamera(o.camera);
+  const GrayCodeCalibration r = calibrateGrayCodeCapture(o.captures, opt);
+  for (const GrayCodePoseReport& p : r.poses)
+    std::cout << "  " << p.name << ": " << (p.used ? "used" : "not used: " + p.reason) << ", "
+              << p.corners_used << " of " << p.corners_found << " corners mapped\n";
+  saveGrayCodeCalibration(o.out, r);
+  const GrayCodeSummary s = summarizeGrayCodeCalibration(r);
+  auto lens = [](const GrayCodeSummary::Lens& l) {
+    return nlohmann::json{{"fx", l.fx}, {"fy", l.fy}, {"cx", l.cx}, {"cy", l.cy}, {"dist", l.dist}};
+  };
+  nlohmann::json j = {
+      {"camera", lens(s.camera)},
+      {"projector", lens(s.projector)},
+      {"camera_from_projector",
+       {{"R", s.camera_from_projector.R}, {"t", s.camera_from_projector.t}}},
+      {"rms", {{"camera", s.rms.camera}, {"projector", s.rms.projector}, {"stereo", s.rms.stereo}}},
+      {"seconds", s.seconds}};
+  writeJson(o.json, j);
+  std::printf(
+      "wrote %s: projector fx %.2f fy %.2f cx %.2f cy %.2f; RMS camera %.3f, projector "
+      "%.3f, stereo %.3f px (%.2f s)\n",
+      o.out.c_str(), s.projector.fx, s.projector.fy, s.projector.cx, s.projector.cy, s.rms.camera,
+      s.rms.projector, s.rms.stereo, s.seconds);
+  return 0;
+}
+
 void attach(CLI::App& sub, Action& chosen) {
   sub.require_subcommand(1);
   {
@@ -238,6 +329,29 @@ void attach(CLI::App& sub, Action& chosen) {
         ->type_name("FILE");
     addJsonOption(*in, o->json);
     in->callback([o, &chosen] { chosen = [o] { return runIntrinsics(*o); }; });
+  }
+  {
+    auto o = std::make_shared<GrayCodeCliOptions>();
+    CLI::App* pr = sub.add_subcommand("projector",
+                                      "Projector and camera from Gray-code captures "
+                                      "of a printed chessboard (Moreno & Taubin)");
+    pr->add_flag("--graycode", o->graycode, "Use Gray-code captures (required)");
+    pr->add_option("--captures", o->captures,
+                   "Folder with one sub-folder per board pose, each holding the camera images of "
+                   "the Gray-code sequence, then one white and one black frame")
+        ->required()
+        ->type_name("DIR");
+    pr->add_option("--projector", o->projector, "Projector resolution WxH")->capture_default_str();
+    pr->add_option("--board", o->board, "Inner corners COLSxROWS")->capture_default_str();
+    pr->add_option("--square", o->square, "Square size (metres, or the unit t is wanted in)")
+        ->capture_default_str();
+    pr->add_option("--camera", o->camera, "Known camera intrinsics (OpenCV YAML) to keep fixed")
+        ->type_name("FILE.yaml");
+    pr->add_option("--out", o->out, "Result YAML (camera, projector, R, T, RMS)")
+        ->required()
+        ->type_name("FILE.yaml");
+    addJsonOption(*pr, o->json);
+    pr->callback([o, &chosen] { chosen = [o] { return runGrayCode(*o); }; });
   }
 }
 

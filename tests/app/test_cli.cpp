@@ -77,11 +77,12 @@ TEST_F(Cli, HelpOnEverySubcommandExitsZero) {
     EXPECT_NE(top.out.find(std::string("  ") + sub + " "), std::string::npos)
         << sub << " missing from air --help:\n"
         << top.out;
-  for (const char* args : {"play --help", "info --help"
+  for (const char* args :
+       {"play --help", "info --help"
 #ifdef AIR_TEST_HAVE_SIM
-                           ,
-                           "sim --help", "sim render --help", "record --help", "calibrate --help",
-                           "calibrate all --help", "calibrate intrinsics --help"
+        ,
+        "sim --help", "sim render --help", "record --help", "calibrate --help",
+        "calibrate all --help", "calibrate intrinsics --help", "calibrate projector --help"
 #endif
        }) {
     const Result r = air(args);

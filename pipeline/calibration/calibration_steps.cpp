@@ -381,7 +381,7 @@ class RearCameraStep final : public WizardStep {
 
 class ProjectorStep final : public WizardStep {
  public:
-  ProjectorStep(cv::Size projector, std::vector<PanTilt> poses, const CaptureQuality& q)
+  ProjectorStep(cv::Size projector, const std::vector<PanTilt>& poses, const CaptureQuality& q)
       : size_(projector), q_(q) {
     // Two pattern sizes at every pose, as Kimura et al. project boards of several sizes.
     for (const PanTilt& p : poses)

@@ -16,7 +16,8 @@ namespace air {
 namespace {
 
 struct ProjectorCornerCost {
-  ProjectorCornerCost(const cv::Point2f& uv, const Eigen::Vector3d& p) : u(uv.x), v(uv.y), x(p) {}
+  ProjectorCornerCost(const cv::Point2f& uv, const Eigen::Vector3d& p)
+      : u(static_cast<double>(uv.x)), v(static_cast<double>(uv.y)), x(p) {}
   template <typename T>
   bool operator()(const T* k, const T* d, const T* pose, T* res) const {
     const T xf[3] = {T(x.x()), T(x.y()), T(x.z())};
@@ -134,6 +135,7 @@ ProjectorCalibrationResult calibrateProjector(const std::vector<ProjectorView>& 
                        std::to_string(options.min_views) + " needed");
   // Non-coplanarity: the views' planes must not all share one orientation.
   std::vector<Eigen::Vector3d> normals;
+  normals.reserve(usable.size());
   for (const ProjectorView* v : usable) normals.push_back(planeNormal(v->front_points, nullptr));
   double spread = 0.0;
   for (size_t i = 0; i < normals.size(); ++i)
@@ -239,7 +241,7 @@ bool cornerPointFromDepth(const cv::Point2f& color_corner, const cv::Mat& depth,
       if (x < 0 || x >= depth.cols) continue;
       const float z = depth.at<float>(y, x);
       if (!(z > 0.0f)) continue;
-      const Eigen::Vector3d p = camera.depth.unproject({x, y}, z);
+      const Eigen::Vector3d p = camera.depth.unproject({x, y}, static_cast<double>(z));
       const Eigen::Vector2d c = camera.color.project(camera.color_from_depth * p);
       if ((c - Eigen::Vector2d(color_corner.x, color_corner.y)).norm() <= radius_px)
         pts.push_back(p);

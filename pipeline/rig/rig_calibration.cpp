@@ -97,7 +97,7 @@ struct Reader {
     if (m.empty()) fail(field, "must be an opencv-matrix");
     m.convertTo(m, CV_64F);
     if (rows > 0 && (m.rows != rows || m.cols != cols) &&
-        !(m.total() == size_t(rows * cols) && cols == 1))
+        !(m.total() == static_cast<size_t>(rows) * static_cast<size_t>(cols) && cols == 1))
       fail(field, "must be " + std::to_string(rows) + "x" + std::to_string(cols) + ", is " +
                       std::to_string(m.rows) + "x" + std::to_string(m.cols));
     for (auto it = m.begin<double>(); it != m.end<double>(); ++it)

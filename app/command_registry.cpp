@@ -10,20 +10,15 @@
 namespace air::app {
 
 // One line per subcommand; later ones (calibrate, run, eval, console, doctor) slot in here.
-#ifdef AIR_HAVE_SIM
 Command simCommand();
 Command recordCommand();
 Command calibrateCommand();
-#endif
 Command playCommand();
 Command infoCommand();
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> all = {
-#ifdef AIR_HAVE_SIM
-      simCommand(),  recordCommand(), calibrateCommand(),
-#endif
-      playCommand(), infoCommand(),
+      simCommand(), recordCommand(), calibrateCommand(), playCommand(), infoCommand(),
   };
   return all;
 }

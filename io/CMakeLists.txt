@@ -1,6 +1,4 @@
 # The outside world: devices, files, windows, and the virtual rig.
-foreach(module sim recording report)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
-    add_subdirectory(${module})
-  endif()
-endforeach()
+add_subdirectory(sim)
+add_subdirectory(recording)
+add_subdirectory(report)

@@ -68,23 +68,13 @@ class Cli : public ::testing::Test {
 TEST_F(Cli, HelpOnEverySubcommandExitsZero) {
   const Result top = air("--help");
   EXPECT_EQ(top.rc, 0);
-  for (const char* sub : {"play", "info"
-#ifdef AIR_TEST_HAVE_SIM
-                          ,
-                          "sim", "record", "calibrate"
-#endif
-       })
+  for (const char* sub : {"play", "info", "sim", "record", "calibrate"})
     EXPECT_NE(top.out.find(std::string("  ") + sub + " "), std::string::npos)
         << sub << " missing from air --help:\n"
         << top.out;
-  for (const char* args :
-       {"play --help", "info --help"
-#ifdef AIR_TEST_HAVE_SIM
-        ,
-        "sim --help", "sim render --help", "record --help", "calibrate --help",
-        "calibrate all --help", "calibrate intrinsics --help", "calibrate projector --help"
-#endif
-       }) {
+  for (const char* args : {"play --help", "info --help", "sim --help", "sim render --help",
+                           "record --help", "calibrate --help", "calibrate all --help",
+                           "calibrate intrinsics --help", "calibrate projector --help"}) {
     const Result r = air(args);
     EXPECT_EQ(r.rc, 0) << args << ": " << r.err;
     EXPECT_NE(r.out.find("Usage: air"), std::string::npos) << args;
@@ -143,8 +133,6 @@ TEST_F(Cli, InfoReportsARigAndNamesTheBrokenField) {
   EXPECT_NE(bad.err.find("motors.pan.gain"), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find(broken), std::string::npos) << bad.err;
 }
-
-#ifdef AIR_TEST_HAVE_SIM
 
 TEST_F(Cli, SimRenderWritesImagesRigAndJson) {
   TempDir tmp("cli_render");
@@ -293,8 +281,6 @@ TEST_F(Cli, FailedCalibrationNeverOverwritesTheRig) {
   EXPECT_NE(r.err.find("board"), std::string::npos) << r.err;
   EXPECT_EQ(readBytes(dir / "rig.yaml"), before);
 }
-
-#endif  // AIR_TEST_HAVE_SIM
 
 }  // namespace
 }  // namespace air

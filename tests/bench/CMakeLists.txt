@@ -10,15 +10,16 @@ function(air_add_benchmark name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
 endfunction()
 
-if(TARGET air_sim)
-  # The virtual rig's sensors: one depth frame, one 1080p colour frame with projector light.
-  air_add_benchmark(air_bench_sim SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bench_sim_sensors.cpp
-    LIBS air::sim)
-endif()
+# The virtual rig's sensors: one depth frame, one 1080p colour frame with projector light.
+air_add_benchmark(air_bench_sim SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bench_sim_sensors.cpp
+  LIBS air::sim)
 
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/world.cmake")
-  include("${CMAKE_CURRENT_SOURCE_DIR}/world.cmake")
-endif()
+# Ray-casting speed of air::sim_world (Embree): primary rays of the front depth and color cameras,
+# shadow rays, world updates. Targets (2 cores): 512x424 well under 6 ms, 1920x1080 under 40 ms.
+air_add_benchmark(air_bench_world SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bench_world.cpp
+  LIBS air::sim_world)
+target_compile_definitions(air_bench_world PRIVATE
+  AIR_RESOURCE_DIR_FOR_TESTS="${AIR_SOURCE_RESOURCE_DIR}")
 
 # `air_benchmarks` builds every benchmark program; `run_benchmarks` builds and runs them all
 # through scripts/run-benchmarks (JSON and medians in <build>/bench-results).

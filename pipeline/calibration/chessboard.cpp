@@ -6,6 +6,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "geometry/pose.hpp"
+
 namespace air {
 
 std::vector<cv::Point3f> BoardSpec::objectPoints() const {
@@ -139,6 +141,18 @@ BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec) {
   }
   measure(gray, &d);
   return d;
+}
+
+std::optional<Eigen::Isometry3d> cameraFromBoard(const std::vector<cv::Point3f>& object_points,
+                                                 const std::vector<cv::Point2f>& image_points,
+                                                 const PinholeCamera& camera) {
+  cv::Mat rvec;
+  cv::Mat tvec;
+  if (!cv::solvePnP(object_points, image_points, camera.cameraMatrix(), camera.distCoeffs(), rvec,
+                    tvec, false, cv::SOLVEPNP_ITERATIVE))
+    return std::nullopt;
+  return poseFromRotationVector({rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)},
+                                {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)});
 }
 
 }  // namespace air

@@ -1,9 +1,13 @@
 #pragma once
 // Calibration boards and their detection in camera images: chessboards (inner corners, as OpenCV
 // counts them) and ChArUco boards, with the quality figures a capture check needs.
+#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "geometry/pinhole_camera.hpp"
 
 namespace air {
 
@@ -37,5 +41,11 @@ struct BoardDetection {
 /// cornerSubPix. Corners come in a canonical order for boards with one odd and one even count:
 /// starting next to the black outer square (see chessboard.cpp).
 BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec);
+
+/// The board's pose in the camera (camera_from_board) from its corners (solvePnP, iterative);
+/// nullopt when OpenCV finds none.
+std::optional<Eigen::Isometry3d> cameraFromBoard(const std::vector<cv::Point3f>& object_points,
+                                                 const std::vector<cv::Point2f>& image_points,
+                                                 const PinholeCamera& camera);
 
 }  // namespace air

@@ -9,6 +9,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "calibration/camera_projection.hpp"
+#include "calibration/chessboard.hpp"
 #include "geometry/axis_rotation.hpp"
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
@@ -221,15 +222,10 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
 }
 
 Eigen::Isometry3d frontFromBoard(const MotorCalibrationInput& in, const AxisSample& s) {
-  cv::Mat rvec;
-  cv::Mat tvec;
-  if (!cv::solvePnP(s.object_points, s.image_points, in.camera.cameraMatrix(),
-                    in.camera.distCoeffs(), rvec, tvec, false, cv::SOLVEPNP_ITERATIVE))
+  const auto color_from_board = cameraFromBoard(s.object_points, s.image_points, in.camera);
+  if (!color_from_board)
     throw InvalidInput("motor axes: the board pose of capture '" + s.label + "' cannot be found");
-  const Eigen::Isometry3d color_from_board =
-      poseFromRotationVector({rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)},
-                             {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)});
-  return in.color_from_front.inverse() * color_from_board;
+  return in.color_from_front.inverse() * *color_from_board;
 }
 
 struct PaperAxis {

@@ -8,6 +8,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "calibration/camera_projection.hpp"
+#include "calibration/chessboard.hpp"
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
 
@@ -86,12 +87,9 @@ struct RearCost : BoardCornerCost {
 
 Eigen::Isometry3d pnp(const std::vector<cv::Point3f>& obj, const std::vector<cv::Point2f>& img,
                       const PinholeCamera& cam, const std::string& what) {
-  cv::Mat rvec;
-  cv::Mat tvec;
-  if (!cv::solvePnP(obj, img, cam.cameraMatrix(), cam.distCoeffs(), rvec, tvec))
-    throw InvalidInput("rear camera: no board pose for " + what);
-  return poseFromRotationVector({rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)},
-                                {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)});
+  const auto pose = cameraFromBoard(obj, img, cam);
+  if (!pose) throw InvalidInput("rear camera: no board pose for " + what);
+  return *pose;
 }
 
 void toParams(const Eigen::Isometry3d& t, double* p) {

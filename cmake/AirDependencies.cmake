@@ -13,10 +13,19 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore FiltersGeneral
   IOGeometry IOPLY)
 
+# PCL: the surface stage's point-cloud filters and normals, and the real Kinect clouds (.pcd) the
+# tests read from ../shared/data.
+find_package(PCL 1.13 REQUIRED COMPONENTS common io sample_consensus segmentation filters
+  features kdtree search)
+# OpenGL 3.3 core for the projector output and the GPU distortion correction: GLFW makes the
+# context and window, libepoxy loads the GL functions.
+find_package(OpenGL REQUIRED)
+find_package(glfw3 3.3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+
 if(AIR_BUILD_TESTS)
   find_package(GTest REQUIRED)
-  # PCL reads the real Kinect clouds in ../shared/data and fits their planes (tests only so far).
-  find_package(PCL 1.13 REQUIRED COMPONENTS common io sample_consensus segmentation)
 endif()
 if(AIR_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

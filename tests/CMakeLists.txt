@@ -20,7 +20,7 @@ function(air_add_test name)
 endfunction()
 
 # One folder per module; each owns its CMakeLists.txt.
-set(modules rig calibration)
+set(modules rig calibration depth tracking projection content eval)
 if(NOT AIR_PIPELINE_ONLY)
   list(APPEND modules sim recording app)
 endif()

@@ -1,0 +1,1 @@
+# tests of air_content (issue 4).

@@ -1,0 +1,1 @@
+# tests of air_depth (issue 4).

@@ -1,0 +1,1 @@
+# tests of air_eval (issue 4).

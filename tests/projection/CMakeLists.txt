@@ -1,0 +1,1 @@
+# tests of air_projection (issue 4).

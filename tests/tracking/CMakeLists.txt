@@ -1,0 +1,1 @@
+# tests of air_tracking (issue 4).

@@ -1,5 +1,6 @@
 #include "sim/color_renderer.hpp"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -13,6 +14,7 @@ namespace {
 
 constexpr int kBandRows = 4;  // one chunk of work: 4 image rows, cast in 4 x 4 pixel blocks
 constexpr int kLutSize = 4096;
+constexpr std::size_t kPiece = 1024;  // a multiple of 16, Embree's packet
 
 // Gamma encoding indexed by sqrt(radiance): smooth enough there that 4096 entries keep the
 // darkest step well below one grey level, and a sqrt is cheaper than a pow.
@@ -25,13 +27,13 @@ std::vector<float> encodingLut(double gamma) {
   return lut;
 }
 
-// Per-thread scratch buffers, reused from chunk to chunk: a fresh 200 kB allocation per chunk
-// goes to mmap and page faults, which cost more than the shading.
+// Per-thread scratch buffers, reused from piece to piece: a fresh allocation per piece goes to
+// mmap and page faults, which cost more than the shading.
 struct Scratch {
   std::vector<std::uint32_t> pixels;
   std::vector<Ray> rays;
   std::vector<Hit> hits;
-  std::vector<Eigen::Vector3f> irradiance;
+  std::vector<float> red, green, blue;  ///< per pixel: irradiance, then radiance, then LUT index
   std::vector<Ray> shadow_rays;
   std::vector<std::uint32_t> shadow_of;
   std::vector<Eigen::Vector3f> projected;
@@ -56,6 +58,7 @@ cv::Mat ColorRenderer::render(const World& world, const Eigen::Isometry3d& world
   cv::Vec3b* out = image.ptr<cv::Vec3b>();
 
   const std::vector<float> lut = encodingLut(options.camera_gamma);
+  const float* lut_values = lut.data();
   const Eigen::Matrix3f rotation = world_from_camera.rotation().cast<float>();
   const Eigen::Vector3f centre = world_from_camera.translation().cast<float>();
   const float spread = rays_.pixelSpread();
@@ -70,79 +73,109 @@ cv::Mat ColorRenderer::render(const World& world, const Eigen::Isometry3d& world
     Scratch& sc = scratch();
     const int row_begin = static_cast<int>(band) * kBandRows;
     blockOrder(width, row_begin, std::min(height, row_begin + kBandRows), sc.pixels);
-    const std::size_t count = sc.pixels.size();
-    sc.rays.resize(count);
-    sc.hits.resize(count);
-    std::vector<Ray>& rays = sc.rays;
-    std::vector<Hit>& hits = sc.hits;
-    for (std::size_t k = 0; k < count; ++k) {
-      const std::size_t i = sc.pixels[k];
-      const int u = static_cast<int>(i % static_cast<std::size_t>(width));
-      const int v = static_cast<int>(i / static_cast<std::size_t>(width));
-      Ray& r = rays[k];
-      r.origin = centre;
-      r.direction = rotation * rays_.direction(u, v);
-      r.tnear = 0.01f;
-      r.spread = spread;
-    }
-    world.intersect(rays.data(), hits.data(), count, 1);  // bands run in parallel already
+    // Pieces of 1024 pixels: rays, hits and shading of one piece stay in the L2 cache.
+    const std::size_t total = sc.pixels.size();
+    for (std::size_t begin = 0; begin < total; begin += kPiece) {
+      const std::size_t count = std::min(kPiece, total - begin);
+      const std::uint32_t* pixels = sc.pixels.data() + begin;
+      sc.rays.resize(count);
+      sc.hits.resize(count);
+      std::vector<Ray>& rays = sc.rays;
+      std::vector<Hit>& hits = sc.hits;
+      for (std::size_t k = 0; k < count; ++k) {
+        Ray& r = rays[k];
+        r.origin = centre;
+        r.direction = rotation * rays_.direction(std::size_t{pixels[k]});
+        r.tnear = 0.01f;
+        r.spread = spread;
+      }
+      world.intersect(rays.data(), hits.data(), count, 1);  // bands run in parallel already
 
-    // Irradiance per pixel: ambient everywhere, plus the projector where it reaches unoccluded.
-    std::vector<Eigen::Vector3f>& irradiance = sc.irradiance;
-    irradiance.assign(count, Eigen::Vector3f::Constant(ambient));
-    if (lit) {
-      std::vector<Ray>& shadow_rays = sc.shadow_rays;
-      std::vector<std::uint32_t>& shadow_of = sc.shadow_of;
-      std::vector<Eigen::Vector3f>& projected = sc.projected;
-      shadow_rays.clear();
-      shadow_of.clear();
-      projected.clear();
+      // Irradiance per pixel (structure of arrays, so the per-pixel arithmetic below runs as
+      // SIMD): ambient everywhere, plus the projector where it reaches unoccluded.
+      sc.red.assign(count, ambient);
+      sc.green.assign(count, ambient);
+      sc.blue.assign(count, ambient);
+      float* red = sc.red.data();
+      float* green = sc.green.data();
+      float* blue = sc.blue.data();
+      if (lit) {
+        std::vector<Ray>& shadow_rays = sc.shadow_rays;
+        std::vector<std::uint32_t>& shadow_of = sc.shadow_of;
+        std::vector<Eigen::Vector3f>& projected = sc.projected;
+        shadow_rays.clear();
+        shadow_of.clear();
+        projected.clear();
+        for (std::size_t k = 0; k < count; ++k) {
+          const Hit& h = hits[k];
+          if (!h.valid) continue;
+          Eigen::Vector3f e;
+          if (!light->irradiance(h.point, h.normal, e)) continue;
+          if (!options.shadows) {
+            red[k] += e.x();
+            green[k] += e.y();
+            blue[k] += e.z();
+            continue;
+          }
+          Ray s;
+          s.origin = h.point + h.normal * 2e-4f;
+          s.direction = light->centre() - s.origin;
+          s.tnear = 0.0f;
+          s.tfar = 0.999f;
+          shadow_rays.push_back(s);
+          shadow_of.push_back(static_cast<std::uint32_t>(k));
+          projected.push_back(e);
+        }
+        if (!shadow_rays.empty()) {
+          std::vector<std::uint8_t>& blocked = sc.blocked;
+          blocked.assign(shadow_rays.size(), 0);
+          world.occluded(shadow_rays.data(), blocked.data(), shadow_rays.size(), 1);
+          for (std::size_t s = 0; s < shadow_rays.size(); ++s) {
+            if (blocked[s]) continue;
+            const std::uint32_t k = shadow_of[s];
+            red[k] += projected[s].x();
+            green[k] += projected[s].y();
+            blue[k] += projected[s].z();
+          }
+        }
+      }
+
+      // Radiance = albedo x irradiance (0 where the ray hit nothing: the LUT maps it to black),
+      // then the LUT position sqrt(clamp(radiance)) * size, four or eight pixels at a time.
       for (std::size_t k = 0; k < count; ++k) {
         const Hit& h = hits[k];
-        if (!h.valid) continue;
-        Eigen::Vector3f e;
-        if (!light->irradiance(h.point, h.normal, e)) continue;
-        if (!options.shadows) {
-          irradiance[k] += e;
-          continue;
-        }
-        Ray s;
-        s.origin = h.point + h.normal * 2e-4f;
-        s.direction = light->centre() - s.origin;
-        s.tnear = 0.0f;
-        s.tfar = 0.999f;
-        shadow_rays.push_back(s);
-        shadow_of.push_back(static_cast<std::uint32_t>(k));
-        projected.push_back(e);
+        const Eigen::Vector3f albedo = h.valid ? h.albedo : Eigen::Vector3f::Zero();
+        red[k] *= albedo.x();
+        green[k] *= albedo.y();
+        blue[k] *= albedo.z();
       }
-      if (!shadow_rays.empty()) {
-        std::vector<std::uint8_t>& blocked = sc.blocked;
-        blocked.assign(shadow_rays.size(), 0);
-        world.occluded(shadow_rays.data(), blocked.data(), shadow_rays.size(), 1);
-        for (std::size_t s = 0; s < shadow_rays.size(); ++s)
-          if (!blocked[s]) irradiance[shadow_of[s]] += projected[s];
+      const auto n = static_cast<Eigen::Index>(count);
+      for (float* channel : {red, green, blue}) {
+        Eigen::Map<Eigen::ArrayXf> c(channel, n);
+        c = c.max(0.0f).min(1.0f).sqrt() * static_cast<float>(kLutSize) + 0.5f;
       }
-    }
 
-    for (std::size_t k = 0; k < count; ++k) {
-      const Hit& h = hits[k];
-      const std::size_t i = sc.pixels[k];
-      float value[3] = {0.0f, 0.0f, 0.0f};  // RGB, encoded grey levels
-      if (h.valid) {
-        const Eigen::Vector3f radiance = h.albedo.cwiseProduct(irradiance[k]);
-        for (int c = 0; c < 3; ++c) {
-          const float r = std::clamp(radiance[c], 0.0f, 1.0f);
-          value[c] = lut[static_cast<std::size_t>(std::sqrt(r) * kLutSize + 0.5f)];
+      // Gamma encoding by look-up, noise, rounding. Locals, not the lambda's captures: byte stores
+      // into the image may alias anything reached through a reference.
+      const float* lut_data = lut_values;
+      const float sig = sigma;
+      const NoiseStream* ns = noisy ? noise : nullptr;
+      cv::Vec3b* image_out = out;
+      for (std::size_t k = 0; k < count; ++k) {
+        const std::size_t i = pixels[k];
+        float value[3] = {lut_data[static_cast<std::size_t>(red[k])],
+                          lut_data[static_cast<std::size_t>(green[k])],
+                          lut_data[static_cast<std::size_t>(blue[k])]};
+        if (ns != nullptr) {
+          float g[4];
+          ns->gaussian4(i, 0, g);
+          for (int c = 0; c < 3; ++c) value[c] += sig * g[c];
         }
+        cv::Vec3b px;
+        for (int c = 0; c < 3; ++c)
+          px[2 - c] = static_cast<std::uint8_t>(std::min(std::max(value[c], 0.0f), 255.0f) + 0.5f);
+        image_out[i] = px;
       }
-      if (noisy) {
-        float g[4];
-        noise->gaussian4(i, 0, g);
-        for (int c = 0; c < 3; ++c) value[c] += sigma * g[c];
-      }
-      cv::Vec3b& px = out[i];
-      for (int c = 0; c < 3; ++c)
-        px[2 - c] = static_cast<std::uint8_t>(std::clamp(value[c], 0.0f, 255.0f) + 0.5f);
     }
   });
   return image;

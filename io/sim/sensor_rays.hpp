@@ -22,6 +22,8 @@ class SensorRays {
     return directions_[static_cast<std::size_t>(v) * static_cast<std::size_t>(camera_.width) +
                        static_cast<std::size_t>(u)];
   }
+  /// The same by pixel index v * width + u.
+  const Eigen::Vector3f& direction(std::size_t index) const { return directions_[index]; }
   /// Angular size of one pixel at the image centre, radians (for texture filtering).
   float pixelSpread() const { return spread_; }
 

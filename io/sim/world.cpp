@@ -223,6 +223,9 @@ struct Geom {
   Motion motion = Motion::Static;
   int source = -1;  ///< index of the person, shape or board that moves it
   std::vector<Eigen::Vector2f> uv;
+  /// Per triangle, the linear map from a 3D direction in its plane to uv (textured only): a
+  /// pixel's footprint maps into texture space through it.
+  std::vector<Eigen::Matrix<float, 2, 3>> uv_from_tangent;
   std::vector<Eigen::Vector3f> local;  ///< Person: at the floor origin; Board: board frame
   float* vertices = nullptr;           ///< Embree's vertex buffer (world), 3 floats per vertex
   const unsigned* indices = nullptr;   ///< Embree's index buffer
@@ -272,28 +275,49 @@ void forPackets(std::size_t n, unsigned max_threads, Fn fn) {
 
 }  // namespace
 
+/// Fills g.uv_from_tangent from the current vertices: for the triangle (p0, p1, p2) with uv
+/// (q0, q1, q2), the map J with J (a e1 + b e2) = a dq1 + b dq2, least squares off the plane.
+void updateUvJacobians(Geom& g) {
+  if (g.uv.empty()) return;
+  const std::size_t triangles = g.uv_from_tangent.size();
+  for (std::size_t f = 0; f < triangles; ++f) {
+    const unsigned* tri = g.indices + 3 * f;
+    const auto vtx = [&](unsigned i) {
+      return Eigen::Vector3d(g.vertices[3 * i], g.vertices[3 * i + 1], g.vertices[3 * i + 2]);
+    };
+    const Eigen::Vector3d p0 = vtx(tri[0]), e1 = vtx(tri[1]) - p0, e2 = vtx(tri[2]) - p0;
+    const Eigen::Vector2d uv0 = g.uv[tri[0]].cast<double>();
+    Eigen::Matrix2d duv;
+    duv.col(0) = g.uv[tri[1]].cast<double>() - uv0;
+    duv.col(1) = g.uv[tri[2]].cast<double>() - uv0;
+    Eigen::Matrix<double, 3, 2> edges;
+    edges.col(0) = e1;
+    edges.col(1) = e2;
+    const Eigen::Matrix2d gram = edges.transpose() * edges;
+    if (std::abs(gram.determinant()) <= 1e-30) {
+      g.uv_from_tangent[f].setZero();
+      continue;
+    }
+    g.uv_from_tangent[f] = (duv * gram.inverse() * edges.transpose()).cast<float>();
+  }
+}
+
 // ------------------------------------------------------------------ World::Impl
 
 struct World::Impl {
   SceneDescription scene;
   RTCDevice device = nullptr;
-  RTCScene rtc = nullptr;    ///< what rays are cast into
-  RTCScene fixed = nullptr;  ///< static geometry, instanced into rtc when things move
-  RTCGeometry instance = nullptr;
+  RTCScene rtc = nullptr;  ///< what rays are cast into
   std::vector<Surface> surfaces;
-  std::vector<Geom> geoms;        ///< geometries attached to rtc, indexed by Embree geometry id
-  std::vector<Geom> fixed_geoms;  ///< geometries of `fixed`, by their id there
+  std::vector<Geom> geoms;  ///< geometries attached to rtc, indexed by Embree geometry id
   std::vector<std::string> object_names;
   std::size_t triangles = 0;
   double time = 0.0;
 
   ~Impl() {
-    for (auto* list : {&geoms, &fixed_geoms})
-      for (Geom& g : *list)
-        if (g.handle != nullptr) rtcReleaseGeometry(g.handle);
-    if (instance != nullptr) rtcReleaseGeometry(instance);
+    for (Geom& g : geoms)
+      if (g.handle != nullptr) rtcReleaseGeometry(g.handle);
     if (rtc != nullptr) rtcReleaseScene(rtc);
-    if (fixed != nullptr) rtcReleaseScene(fixed);
     if (device != nullptr) rtcReleaseDevice(device);
   }
 
@@ -335,34 +359,31 @@ struct World::Impl {
         idx[3 * i + static_cast<std::size_t>(k)] = mesh.triangles[i][static_cast<std::size_t>(k)];
     rec.indices = idx;
     rec.uv = std::move(mesh.uvs);
+    if (surfaces[static_cast<std::size_t>(surface)].kind != Surface::Kind::Uniform &&
+        !rec.uv.empty()) {
+      rec.uv_from_tangent.resize(mesh.triangles.size());
+      updateUvJacobians(rec);
+    }
     rtcSetGeometryBuildQuality(
         g, motion == Motion::Static ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_REFIT);
     rtcCommitGeometry(g);
-    const bool in_fixed = fixed != nullptr && motion == Motion::Static;
-    const unsigned id = rtcAttachGeometry(in_fixed ? fixed : rtc, g);
+    const unsigned id = rtcAttachGeometry(rtc, g);
     rec.id = id;
     triangles += mesh.triangles.size();
-    std::vector<Geom>& list = in_fixed ? fixed_geoms : geoms;
-    if (id >= list.size()) list.resize(id + 1);
-    list[id] = std::move(rec);
+    if (id >= geoms.size()) geoms.resize(id + 1);
+    geoms[id] = std::move(rec);
   }
 
   void build() {
     device = rtcNewDevice("verbose=0");
     if (device == nullptr) throw std::runtime_error("Embree: rtcNewDevice failed");
     rtc = rtcNewScene(device);
-    const bool dynamic = !scene.people.empty() || !scene.boards.empty() ||
-                         std::any_of(scene.shapes.begin(), scene.shapes.end(),
-                                     [](const Shape& s) { return s.kind == Shape::Kind::Sheet; });
-    // With moving things: the static geometry goes into one high-quality BVH, instanced into a
-    // small dynamic top-level scene with the people, sheets and boards, so a move refits only
-    // what moved and static rays still traverse a single-level BVH.
-    rtcSetSceneBuildQuality(rtc, dynamic ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_HIGH);
-    if (dynamic) {
-      rtcSetSceneFlags(rtc, RTC_SCENE_FLAG_DYNAMIC);
-      fixed = rtcNewScene(device);
-      rtcSetSceneBuildQuality(fixed, RTC_BUILD_QUALITY_HIGH);
-    }
+    // One single-level BVH over everything, built for speed (Embree's LOW quality): on these
+    // scenes of a few thousand triangles it traverses as fast as a HIGH-quality one, and a frame
+    // in which people or sheets move rebuilds it in about 2 ms. A two-level layout (static
+    // geometry instanced beside the movers) refits faster but costs ~20% on every ray.
+    rtcSetSceneBuildQuality(rtc, RTC_BUILD_QUALITY_LOW);
+    rtcSetSceneFlags(rtc, RTC_SCENE_FLAG_DYNAMIC);
 
     for (const Material& m : scene.materials) surfaces.push_back(surfaceOf(m));
 
@@ -432,17 +453,6 @@ struct World::Impl {
       add(tessellateBoardPlate(b), object, plate_surface, Motion::Board, static_cast<int>(i), pose);
       if (b.active_pose < 0 || b.poses.empty()) showBoard(static_cast<int>(i), false);
     }
-    if (fixed != nullptr) {
-      rtcCommitScene(fixed);
-      instance = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
-      if (instance == nullptr) deviceFailed("rtcNewGeometry(instance)");
-      rtcSetGeometryInstancedScene(instance, fixed);
-      const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
-      rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
-      rtcCommitGeometry(instance);
-      const unsigned id = rtcAttachGeometry(rtc, instance);
-      if (id >= geoms.size()) geoms.resize(id + 1);  // a placeholder: hits resolve via fixed_geoms
-    }
     rtcCommitScene(rtc);
     if (rtcGetDeviceError(device) != RTC_ERROR_NONE) deviceFailed("building the scene");
   }
@@ -460,6 +470,7 @@ struct World::Impl {
   void writeVertices(Geom& g, const std::vector<Eigen::Vector3f>& world) {
     for (std::size_t i = 0; i < world.size() && i < g.vertex_count; ++i)
       for (int k = 0; k < 3; ++k) g.vertices[3 * i + static_cast<std::size_t>(k)] = world[i][k];
+    updateUvJacobians(g);
     rtcUpdateGeometryBuffer(g.handle, RTC_BUFFER_TYPE_VERTEX, 0);
     rtcCommitGeometry(g.handle);
   }
@@ -514,44 +525,33 @@ struct World::Impl {
   Eigen::Vector3f albedoAt(const Geom& g, unsigned prim, float bu, float bv, const Ray& ray,
                            float t, const Eigen::Vector3f& n) const {
     const Surface& surf = surfaces[static_cast<std::size_t>(g.surface)];
-    if (surf.kind == Surface::Kind::Uniform) return surf.a;
+    if (surf.kind == Surface::Kind::Uniform || g.uv_from_tangent.empty()) return surf.a;
     const unsigned* tri = g.indices + 3 * prim;
-    const auto vtx = [&](unsigned i) {
-      return Eigen::Vector3d(g.vertices[3 * i], g.vertices[3 * i + 1], g.vertices[3 * i + 2]);
-    };
-    const Eigen::Vector3d p0 = vtx(tri[0]), e1 = vtx(tri[1]) - p0, e2 = vtx(tri[2]) - p0;
     const Eigen::Vector2d uv0 = g.uv[tri[0]].cast<double>();
-    const Eigen::Vector2d duv1 = g.uv[tri[1]].cast<double>() - uv0;
-    const Eigen::Vector2d duv2 = g.uv[tri[2]].cast<double>() - uv0;
-    const Eigen::Vector2d uv =
-        uv0 + static_cast<double>(bu) * duv1 + static_cast<double>(bv) * duv2;
+    const Eigen::Vector2d uv = uv0 + static_cast<double>(bu) * (g.uv[tri[1]].cast<double>() - uv0) +
+                               static_cast<double>(bv) * (g.uv[tri[2]].cast<double>() - uv0);
     double wu = 0.0, wv = 0.0;
-    const double dir_norm = static_cast<double>(ray.direction.norm());
-    if (ray.spread > 0.0f && dir_norm > 0.0) {
+    const float dir_norm = ray.direction.norm();
+    if (ray.spread > 0.0f && dir_norm > 0.0f) {
       // Pixel footprint: width s across the ray, s / cos(incidence) along the ray's trace on the
       // surface; mapped into uv through the triangle's (affine) uv parametrisation.
-      const Eigen::Vector3d d = ray.direction.cast<double>() / dir_norm;
-      const Eigen::Vector3d nn = n.cast<double>();
-      const double s = static_cast<double>(t) * dir_norm * static_cast<double>(ray.spread);
-      const double cos_i = std::max(std::abs(d.dot(nn)), 0.05);
-      Eigen::Vector3d along = d - d.dot(nn) * nn;
-      if (along.norm() < 1e-9) along = e1;
-      along.normalize();
-      const Eigen::Vector3d across = nn.cross(along);
-      const double g11 = e1.dot(e1), g12 = e1.dot(e2), g22 = e2.dot(e2);
-      const double det = g11 * g22 - g12 * g12;
-      if (det > 1e-30) {
-        const auto toUv = [&](const Eigen::Vector3d& v) {
-          const double r1 = e1.dot(v), r2 = e2.dot(v);
-          const double a = (g22 * r1 - g12 * r2) / det, b = (g11 * r2 - g12 * r1) / det;
-          return Eigen::Vector2d(a * duv1 + b * duv2);
-        };
-        const Eigen::Vector2d major = toUv(along) * (s / cos_i), minor = toUv(across) * s;
-        wu = std::sqrt(major.x() * major.x() + minor.x() * minor.x());
-        wv = std::sqrt(major.y() * major.y() + minor.y() * minor.y());
+      const Eigen::Vector3f d = ray.direction / dir_norm;
+      const float s = t * dir_norm * ray.spread;
+      const float cos_d = d.dot(n);
+      const float cos_i = std::max(std::abs(cos_d), 0.05f);
+      Eigen::Vector3f along = d - cos_d * n;
+      const float along_norm = along.norm();
+      const Eigen::Matrix<float, 2, 3>& to_uv = g.uv_from_tangent[prim];
+      if (along_norm > 1e-6f) {
+        along /= along_norm;
       } else {
-        wu = wv = s / cos_i;
+        // Head-on: any direction in the plane will do.
+        along = n.unitOrthogonal();
       }
+      const Eigen::Vector3f across = n.cross(along);
+      const Eigen::Vector2f major = to_uv * along * (s / cos_i), minor = to_uv * across * s;
+      wu = static_cast<double>(std::sqrt(major.x() * major.x() + minor.x() * minor.x()));
+      wv = static_cast<double>(std::sqrt(major.y() * major.y() + minor.y() * minor.y()));
     }
     return filteredAlbedo(surf, uv.x(), uv.y(), wu, wv);
   }
@@ -562,6 +562,12 @@ struct World::Impl {
     rtcInitIntersectContext(&ctx);
     alignas(64) RTCRayHit16 rh;
     alignas(64) int valid[kPacket];
+    for (int i = 0; i < kPacket; ++i) {  // what Embree reads but never writes
+      rh.ray.time[i] = 0.0f;
+      rh.ray.mask[i] = 0xFFFFFFFFu;
+      rh.ray.id[i] = static_cast<unsigned>(i);
+      rh.ray.flags[i] = 0;
+    }
     for (std::size_t p = first; p < end; ++p) {
       const std::size_t base = p * kPacket;
       const int m = static_cast<int>(std::min<std::size_t>(kPacket, n - base));
@@ -580,12 +586,7 @@ struct World::Impl {
         rh.ray.dir_z[i] = r.direction.z();
         rh.ray.tnear[i] = r.tnear;
         rh.ray.tfar[i] = r.tfar;
-        rh.ray.time[i] = 0.0f;
-        rh.ray.mask[i] = 0xFFFFFFFFu;
-        rh.ray.id[i] = static_cast<unsigned>(i);
-        rh.ray.flags[i] = 0;
         rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
       }
       rtcIntersect16(valid, rtc, &ctx, &rh);
       for (int i = 0; i < m; ++i) {
@@ -596,8 +597,7 @@ struct World::Impl {
           h = Hit{};
           continue;
         }
-        const Geom& g =
-            rh.hit.instID[0][i] == RTC_INVALID_GEOMETRY_ID ? geoms[id] : fixed_geoms[id];
+        const Geom& g = geoms[id];
         h.valid = true;
         h.t = rh.ray.tfar[i];
         h.point = r.origin + h.t * r.direction;
@@ -618,6 +618,12 @@ struct World::Impl {
     rtcInitIntersectContext(&ctx);
     alignas(64) RTCRay16 ray;
     alignas(64) int valid[kPacket];
+    for (int i = 0; i < kPacket; ++i) {
+      ray.time[i] = 0.0f;
+      ray.mask[i] = 0xFFFFFFFFu;
+      ray.id[i] = static_cast<unsigned>(i);
+      ray.flags[i] = 0;
+    }
     for (std::size_t p = first; p < end; ++p) {
       const std::size_t base = p * kPacket;
       const int m = static_cast<int>(std::min<std::size_t>(kPacket, n - base));
@@ -636,10 +642,6 @@ struct World::Impl {
         ray.dir_z[i] = r.direction.z();
         ray.tnear[i] = r.tnear;
         ray.tfar[i] = r.tfar;
-        ray.time[i] = 0.0f;
-        ray.mask[i] = 0xFFFFFFFFu;
-        ray.id[i] = static_cast<unsigned>(i);
-        ray.flags[i] = 0;
       }
       rtcOccluded16(valid, rtc, &ctx, &ray);
       for (int i = 0; i < m; ++i)

@@ -62,6 +62,7 @@ cv::Mat ColorRenderer::render(const World& world, const Eigen::Isometry3d& world
   const Eigen::Matrix3f rotation = world_from_camera.rotation().cast<float>();
   const Eigen::Vector3f centre = world_from_camera.translation().cast<float>();
   const float spread = rays_.pixelSpread();
+  const float near_clip = options.near_clip;
   const float ambient = static_cast<float>(options.ambient);
   const bool lit = light != nullptr && !light->dark();
   const bool noisy = options.noise_sigma > 0.0 && noise != nullptr;
@@ -86,7 +87,7 @@ cv::Mat ColorRenderer::render(const World& world, const Eigen::Isometry3d& world
         Ray& r = rays[k];
         r.origin = centre;
         r.direction = rotation * rays_.direction(std::size_t{pixels[k]});
-        r.tnear = 0.01f;
+        r.tnear = near_clip;
         r.spread = spread;
       }
       world.intersect(rays.data(), hits.data(), count, 1);  // bands run in parallel already

@@ -19,6 +19,9 @@ struct ColorRenderOptions {
   double noise_sigma = 0.0;   ///< grey levels, added after gamma encoding; 0 = ideal camera
   double camera_gamma = 2.2;  ///< encoding: value = 255 * radiance^(1 / gamma), clipped
   bool shadows = true;        ///< occlusion rays towards the projector
+  /// Nothing nearer than this (metres along the ray) is seen: the observer camera sits inside its
+  /// person's head sphere and must see past it.
+  float near_clip = 0.01f;
 };
 
 class ColorRenderer {

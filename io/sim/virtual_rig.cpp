@@ -313,6 +313,7 @@ cv::Mat VirtualRig::renderObserver() {
   ColorRenderOptions options;
   options.ambient = impl_->scene.ambient;
   options.noise_sigma = 0.0;  // the observer is an ideal camera
+  options.near_clip = 0.2f;   // an eye sees past its own head (the person it belongs to)
   return impl_->observer->render(impl_->world, impl_->world_from_observer, &impl_->light, options,
                                  nullptr);
 }

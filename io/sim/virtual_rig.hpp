@@ -60,7 +60,8 @@ class VirtualRig {
   const cv::Mat& projectedImage() const;
 
   /// The observer's view now (BGR, the observer camera's size): an ideal camera at the user's eye
-  /// seeing albedo x (ambient + projector light). Default pose from the scene file.
+  /// seeing albedo x (ambient + projector light), nothing nearer than 0.2 m (its own head).
+  /// Default pose from the scene file.
   cv::Mat renderObserver();
   void setObserver(const Eigen::Isometry3d& world_from_eye, const PinholeCamera& camera);
   Eigen::Isometry3d worldFromObserver() const;

@@ -82,10 +82,19 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
   square /= static_cast<double>(options.inner_rows * (options.inner_cols - 1));
 
   if (options.try_whole_board) {
+    // Only where the board can be: the base corners' box plus the outer squares and the search
+    // radius (the detector's cost grows with the area it searches).
+    const cv::Rect box = cv::boundingRect(base);
+    const int pad = static_cast<int>(std::ceil(2.0 * square + options.search_radius_px));
+    const cv::Rect roi =
+        cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
+        cv::Rect(0, 0, grey.cols, grey.rows);
     std::vector<cv::Point2f> corners;
-    const bool ok =
-        cv::findChessboardCornersSB(grey, cv::Size(options.inner_cols, options.inner_rows), corners,
-                                    cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
+    const bool ok = !roi.empty() && cv::findChessboardCornersSB(
+                                        grey(roi), cv::Size(options.inner_cols, options.inner_rows),
+                                        corners, cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
+    for (cv::Point2f& p : corners)
+      p += cv::Point2f(static_cast<float>(roi.x), static_cast<float>(roi.y));
     if (ok && corners.size() == total) {
       // The detector's order may run from either end: take the one that matches the base.
       std::vector<cv::Point2f> reversed(corners.rbegin(), corners.rend());

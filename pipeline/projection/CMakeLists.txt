@@ -1,0 +1,1 @@
+# air_projection: filled in by its module's work (issue 4).

@@ -2,3 +2,4 @@
 add_subdirectory(sim)
 add_subdirectory(recording)
 add_subdirectory(report)
+add_subdirectory(content_files)

@@ -10,7 +10,7 @@ air_add_library(air_sim_world
     ${CMAKE_CURRENT_SOURCE_DIR}/tessellation.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/world.cpp
   PUBLIC air::rig opencv_core opencv_imgcodecs
-  PRIVATE embree yaml-cpp Threads::Threads
+  PRIVATE air::io_content embree yaml-cpp Threads::Threads
     VTK::CommonCore VTK::CommonDataModel VTK::FiltersCore VTK::FiltersGeneral VTK::IOGeometry
     VTK::IOPLY)
 # Last fallback of resourceDir(): the source tree's resources/.

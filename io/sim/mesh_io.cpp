@@ -1,83 +1,19 @@
 #include "sim/mesh_io.hpp"
 
-#include <vtkCallbackCommand.h>
 #include <vtkCellType.h>
-#include <vtkCommand.h>
 #include <vtkIdList.h>
-#include <vtkOBJReader.h>
-#include <vtkPLYReader.h>
 #include <vtkPolyData.h>
-#include <vtkPolyDataAlgorithm.h>
-#include <vtkSTLReader.h>
 #include <vtkSmartPointer.h>
-#include <vtkTriangleFilter.h>
 
-#include <algorithm>
-#include <cctype>
-#include <filesystem>
-
+#include "content_files/vtk_mesh_reader.hpp"
 #include "geometry/errors.hpp"
 
 namespace air::sim {
 
-namespace {
-
-// VTK reports reader errors through events; with an observer attached it does not print them
-// (nothing prints from io/), and we turn them into a FileError instead.
-void recordError(vtkObject*, unsigned long, void* client, void* call) {
-  auto* message = static_cast<std::string*>(client);
-  if (message->empty() && call != nullptr) *message = static_cast<const char*>(call);
-}
-
-vtkSmartPointer<vtkCallbackCommand> errorObserver(std::string* message) {
-  auto cb = vtkSmartPointer<vtkCallbackCommand>::New();
-  cb->SetCallback(recordError);
-  cb->SetClientData(message);
-  return cb;
-}
-
-}  // namespace
-
 TriangleMesh loadMeshFile(const std::string& path, double scale) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw FileError(path, "", "mesh file not found");
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-
-  std::string error;
-  const auto observer = errorObserver(&error);
-  vtkSmartPointer<vtkPolyDataAlgorithm> reader;
-  if (ext == ".obj") {
-    auto r = vtkSmartPointer<vtkOBJReader>::New();
-    r->SetFileName(path.c_str());
-    reader = r;
-  } else if (ext == ".stl") {
-    auto r = vtkSmartPointer<vtkSTLReader>::New();
-    r->SetFileName(path.c_str());
-    reader = r;
-  } else if (ext == ".ply") {
-    if (vtkPLYReader::CanReadFile(path.c_str()) == 0)
-      throw FileError(path, "", "not a readable PLY file");
-    auto r = vtkSmartPointer<vtkPLYReader>::New();
-    r->SetFileName(path.c_str());
-    reader = r;
-  } else {
-    throw FileError(path, "", "unknown mesh format (use .obj, .stl or .ply)");
-  }
-  reader->AddObserver(vtkCommand::ErrorEvent, observer);
-  reader->AddObserver(vtkCommand::WarningEvent, observer);
-  auto triangulate = vtkSmartPointer<vtkTriangleFilter>::New();
-  triangulate->AddObserver(vtkCommand::ErrorEvent, observer);
-  triangulate->AddObserver(vtkCommand::WarningEvent, observer);
-  triangulate->PassVertsOff();
-  triangulate->PassLinesOff();
-  triangulate->SetInputConnection(reader->GetOutputPort());
-  triangulate->Update();
-  if (!error.empty()) throw FileError(path, "", "cannot be read: " + error);
-  vtkPolyData* poly = triangulate->GetOutput();
-  if (poly == nullptr || poly->GetNumberOfCells() == 0 || poly->GetPoints() == nullptr)
-    throw FileError(path, "", "holds no triangles (empty, truncated or not a mesh)");
+  // The reading (format by extension, VTK errors as FileError, triangulation) is shared with
+  // io/content_files's content meshes.
+  const vtkSmartPointer<vtkPolyData> poly = readTriangulatedMesh(path);
 
   TriangleMesh m;
   auto ids = vtkSmartPointer<vtkIdList>::New();

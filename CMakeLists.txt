@@ -25,6 +25,7 @@ add_subdirectory(pipeline)
 if(NOT AIR_PIPELINE_ONLY)
   add_subdirectory(io)
   add_subdirectory(app)
+  add_subdirectory(packaging)  # install rules and the .deb (cpack)
 endif()
 
 if(AIR_BUILD_TESTS)

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "calibration/graycode_calibration.hpp"
@@ -17,6 +18,7 @@
 #include "sim/scene.hpp"
 #include "sim/sim_calibration.hpp"
 #include "sim/virtual_rig.hpp"
+#include "sim_helpers.hpp"
 
 namespace air::app {
 
@@ -45,6 +47,7 @@ struct AllOptions {
   std::uint64_t seed = 1;
   bool quiet = false;
   bool factory_intrinsics = false;
+  SweepPlan sweep;
 };
 
 int runAll(const AllOptions& o) {
@@ -56,6 +59,7 @@ int runAll(const AllOptions& o) {
   sim::VirtualRig rig(sim::loadScene(o.scene), o.seed);
   sim::SimCalibrationOptions opt = sim::defaultSimCalibrationOptions();
   opt.intrinsics = !o.factory_intrinsics;
+  opt.sweep = o.sweep;
   std::string last_step;
   opt.on_capture = [&](const WizardStep& step, const CaptureVerdict& v) {
     if (o.quiet) return;
@@ -126,7 +130,8 @@ struct IntrinsicsCliOptions {
   std::string board = "9x6";
   double square = 0.025;
   bool fix_aspect = false;
-  bool charuco = false;
+  std::string charuco;  ///< dictionary name; empty: a chessboard
+  double marker = 0.0;  ///< ChArUco marker side; 0: 0.75 of the square
   std::string out;
   std::string json;
 };
@@ -134,14 +139,22 @@ struct IntrinsicsCliOptions {
 int runIntrinsics(const IntrinsicsCliOptions& o) {
   BoardSpec spec;
   if (!BoardSpec::parseSize(o.board, &spec.cols, &spec.rows))
-    throw InvalidInput("--board must be COLSxROWS (inner corners), e.g. 9x6; got '" + o.board +
-                       "'");
+    throw InvalidInput("--board must be COLSxROWS (" +
+                       std::string(o.charuco.empty() ? "inner corners" : "squares") +
+                       "), e.g. 9x6; got '" + o.board + "'");
   if (!(o.square > 0)) throw InvalidInput("--square must be positive (metres)");
   spec.square = o.square;
-  if (o.charuco) {
+  if (!o.charuco.empty()) {
     spec.kind = BoardSpec::Kind::Charuco;
-    spec.marker = 0.75 * o.square;
+    if (!BoardSpec::parseDictionary(o.charuco, &spec.dictionary))
+      throw InvalidInput("--charuco: unknown dictionary '" + o.charuco +
+                         "'; one of: " + BoardSpec::dictionaryNames());
+    spec.marker = o.marker > 0 ? o.marker : 0.75 * o.square;
+  } else if (o.marker > 0) {
+    throw InvalidInput("--marker needs --charuco (a chessboard has no markers)");
   }
+  if (const std::string why = spec.invalidReason(); !why.empty())
+    throw InvalidInput("--board/--square/--marker/--charuco: " + why);
   std::vector<cv::String> files;
   cv::glob(o.images, files, false);
   if (files.empty()) throw InvalidInput("no images match '" + o.images + "'");
@@ -176,6 +189,11 @@ int runIntrinsics(const IntrinsicsCliOptions& o) {
   }
   for (const RejectedView& r : rejected)
     std::cout << "  " << r.name << ": refused: " << r.reason << "\n";
+  if (views.empty())
+    throw InvalidInput("no " + o.board + (o.charuco.empty() ? " chessboard" : " ChArUco board") +
+                       " found in any of the " + std::to_string(files.size()) +
+                       " images matching '" + o.images + "' (check --board" +
+                       (o.charuco.empty() ? "" : ", --charuco") + " and the images)");
   IntrinsicsOptions io;
   io.fix_aspect_ratio = o.fix_aspect;
   const IntrinsicsResult r = calibrateIntrinsics(views, size, io, rejected);
@@ -205,12 +223,21 @@ int runIntrinsics(const IntrinsicsCliOptions& o) {
 struct GrayCodeCliOptions {
   bool graycode = false;
   std::string captures;
+  bool sim = false;
+  std::string scene = "calibration";
+  std::uint64_t seed = 1;
+  int poses = 0;
+  std::string save_captures;
+  bool force = false;
+  bool factory_camera = false;
   std::string projector = "1280x800";
   std::string board = "9x6";
   double square = 0.025;
   std::string camera;
   std::string out;
   std::string json;
+  // Whether these were given (with --sim they come from the scene).
+  bool projector_given = false, board_given = false, square_given = false;
 };
 
 // A camera file in OpenCV's calibration-sample layout (what `air calibrate intrinsics` writes).
@@ -250,11 +277,151 @@ PinholeCamera loadOpenCvCamera(const std::string& path) {
   return c;
 }
 
+nlohmann::json grayCodeJson(const GrayCodeCalibration& r) {
+  const GrayCodeSummary s = summarizeGrayCodeCalibration(r);
+  auto lens = [](const GrayCodeSummary::Lens& l) {
+    return nlohmann::json{{"fx", l.fx}, {"fy", l.fy}, {"cx", l.cx}, {"cy", l.cy}, {"dist", l.dist}};
+  };
+  nlohmann::json j = {
+      {"camera", lens(s.camera)},
+      {"projector", lens(s.projector)},
+      {"camera_from_projector",
+       {{"R", s.camera_from_projector.R}, {"t", s.camera_from_projector.t}}},
+      {"rms", {{"camera", s.rms.camera}, {"projector", s.rms.projector}, {"stereo", s.rms.stereo}}},
+      {"seconds", s.seconds}};
+  j["camera_fixed"] = r.camera_fixed;
+  j["poses"] = nlohmann::json::array();
+  for (const GrayCodePoseReport& p : r.poses)
+    j["poses"].push_back({{"name", p.name},
+                          {"used", p.used},
+                          {"reason", p.reason},
+                          {"corners_found", p.corners_found},
+                          {"corners_used", p.corners_used},
+                          {"camera_rms", p.camera_rms},
+                          {"projector_rms", p.projector_rms}});
+  return j;
+}
+
+void printGrayCodeResult(const std::string& out, const GrayCodeCalibration& r) {
+  const GrayCodeSummary s = summarizeGrayCodeCalibration(r);
+  std::printf(
+      "wrote %s: projector fx %.2f fy %.2f cx %.2f cy %.2f; RMS camera %.3f, projector "
+      "%.3f, stereo %.3f px (%.2f s)\n",
+      out.c_str(), s.projector.fx, s.projector.fy, s.projector.cx, s.projector.cy, s.rms.camera,
+      s.rms.projector, s.rms.stereo, s.seconds);
+}
+
+// A camera file in OpenCV's calibration-sample layout, written for a capture folder.
+void saveOpenCvCamera(const std::string& path, const PinholeCamera& c, const std::string& note) {
+  cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+  if (!fs.isOpened()) throw FileError(path, "", "cannot be written");
+  fs << "note" << note;
+  fs << "image_width" << c.width << "image_height" << c.height;
+  fs << "camera_matrix" << cv::Mat(c.cameraMatrix());
+  fs << "distortion_coefficients" << c.distCoeffs();
+}
+
+void writePose(const fs::path& dir, const GrayCodePose& pose) {
+  const fs::path folder = dir / pose.name;
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  for (size_t i = 0; i < pose.images.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "%03zu.png", i);
+    const std::string path = (folder / name).string();
+    bool ok = false;
+    try {
+      ok = cv::imwrite(path, pose.images[i]);
+    } catch (const cv::Exception& e) {
+      throw FileError(path, "", std::string("cannot be written: ") + e.err);
+    }
+    if (!ok) throw FileError(path, "", "cannot be written");
+  }
+}
+
+// --sim: the capture runs live on the virtual rig's ports (the code path of a real rig), then
+// calibrates and compares with the scene's truth.
+int runGrayCodeSim(const GrayCodeCliOptions& o) {
+  if (!o.captures.empty())
+    throw InvalidInput(
+        "--captures and --sim exclude each other: --sim captures from the virtual rig");
+  if (o.projector_given || o.board_given || o.square_given)
+    throw InvalidInput(
+        "with --sim the projector, board and square come from the scene: drop --projector, "
+        "--board and --square");
+  if (o.factory_camera && !o.camera.empty())
+    throw InvalidInput("--camera and --factory-camera exclude each other");
+  const auto t0 = std::chrono::steady_clock::now();
+  sim::VirtualRig rig(sim::loadScene(o.scene), o.seed);
+  sim::SimGrayCodeOptions opt;
+  opt.poses = o.poses;
+  if (!o.camera.empty()) opt.camera = loadOpenCvCamera(o.camera);
+  if (o.factory_camera) opt.camera = rig.front().intrinsics().color;
+  if (!o.save_captures.empty()) {
+    // The folder describes itself from the start: the truth, the camera, then each pose as it
+    // is accepted (kept when the calibration refuses, to look at what went wrong).
+    prepareOutputFolder(o.save_captures, o.force);
+    const fs::path dir(o.save_captures);
+    rig.truth().save((dir / "true_rig.yaml").string());
+    if (opt.camera)
+      saveOpenCvCamera((dir / "camera.yaml").string(), *opt.camera,
+                       o.factory_camera ? "the front color camera's factory intrinsics"
+                                        : "the camera intrinsics given to the capture");
+    opt.on_pose = [dir](const GrayCodePose& p) { writePose(dir, p); };
+  }
+  opt.on_capture = [](const WizardStep& step, const CaptureVerdict& v) {
+    const StepProgress p = step.progress();
+    std::cout << "  [" << p.accepted << "/" << p.needed << "] "
+              << (v.accepted ? "accepted: " : "refused: ") << v.reason << "\n"
+              << std::flush;
+  };
+  const sim::SimGrayCodeResult r = sim::calibrateGrayCodeOnVirtualRig(rig, opt);
+  saveGrayCodeCalibration(o.out, r.calibration);
+  nlohmann::json j = grayCodeJson(r.calibration);
+  j["command"] = "calibrate projector --graycode --sim";
+  j["scene"] = rig.scene().name;
+  j["seed"] = o.seed;
+  j["captures"] = r.captures;
+  j["captures_refused"] = r.rejected;
+  j["captures_dir"] = o.save_captures;
+  j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::json err;
+  for (const auto& [key, value] : r.errors.table()) err[key] = value;
+  j["errors_vs_truth"] = err;
+  j["targets_missed"] = nlohmann::json::array();
+  int missed = 0;
+  for (const report::Target& t : report::calibrationTargets())
+    if (err.contains(t.key) && err[t.key].get<double>() > t.limit) {
+      j["targets_missed"].push_back(t.key);
+      ++missed;
+    }
+  if (r.calibration.projector_rms > 0.3) {
+    j["targets_missed"].push_back("rms_projector");
+    ++missed;
+  }
+  writeJson(o.json, j);
+  printGrayCodeResult(o.out, r.calibration);
+  std::printf(
+      "against the virtual rig's truth: projector fx %.3f%%, cx %.2f px, cy %.2f px, "
+      "camera_from_projector %.4f deg, %.3f mm; %s\n",
+      r.errors.projector_fx_pct, r.errors.projector_cx_px, r.errors.projector_cy_px,
+      r.errors.projector_rotation_deg, r.errors.projector_translation_mm,
+      missed == 0 ? "every accuracy target met"
+                  : (std::to_string(missed) + " accuracy targets missed").c_str());
+  return 0;
+}
+
 int runGrayCode(const GrayCodeCliOptions& o) {
   if (!o.graycode)
     throw InvalidInput(
         "calibrate projector needs --graycode here (the Kimura method runs in "
         "`calibrate all`, which drives the platform)");
+  if (o.sim) return runGrayCodeSim(o);
+  if (o.captures.empty())
+    throw InvalidInput("calibrate projector --graycode needs --captures DIR (or --sim)");
+  if (o.factory_camera)
+    throw InvalidInput("--factory-camera needs --sim (a capture folder names no device)");
+  if (!o.save_captures.empty()) throw InvalidInput("--save-captures needs --sim");
   GrayCodeCalibrationOptions opt;
   if (!BoardSpec::parseSize(o.board, &opt.board.cols, &opt.board.rows))
     throw InvalidInput("--board must be COLSxROWS (inner corners), e.g. 9x6; got '" + o.board +
@@ -270,23 +437,11 @@ int runGrayCode(const GrayCodeCliOptions& o) {
     std::cout << "  " << p.name << ": " << (p.used ? "used" : "not used: " + p.reason) << ", "
               << p.corners_used << " of " << p.corners_found << " corners mapped\n";
   saveGrayCodeCalibration(o.out, r);
-  const GrayCodeSummary s = summarizeGrayCodeCalibration(r);
-  auto lens = [](const GrayCodeSummary::Lens& l) {
-    return nlohmann::json{{"fx", l.fx}, {"fy", l.fy}, {"cx", l.cx}, {"cy", l.cy}, {"dist", l.dist}};
-  };
-  nlohmann::json j = {
-      {"camera", lens(s.camera)},
-      {"projector", lens(s.projector)},
-      {"camera_from_projector",
-       {{"R", s.camera_from_projector.R}, {"t", s.camera_from_projector.t}}},
-      {"rms", {{"camera", s.rms.camera}, {"projector", s.rms.projector}, {"stereo", s.rms.stereo}}},
-      {"seconds", s.seconds}};
+  nlohmann::json j = grayCodeJson(r);
+  j["command"] = "calibrate projector --graycode";
+  j["captures_dir"] = o.captures;
   writeJson(o.json, j);
-  std::printf(
-      "wrote %s: projector fx %.2f fy %.2f cx %.2f cy %.2f; RMS camera %.3f, projector "
-      "%.3f, stereo %.3f px (%.2f s)\n",
-      o.out.c_str(), s.projector.fx, s.projector.fy, s.projector.cx, s.projector.cy, s.rms.camera,
-      s.rms.projector, s.rms.stereo, s.seconds);
+  printGrayCodeResult(o.out, r);
   return 0;
 }
 
@@ -310,6 +465,14 @@ void attach(CLI::App& sub, Action& chosen) {
     all->add_flag("--quiet", o->quiet, "Print only the result");
     all->add_flag("--factory-intrinsics", o->factory_intrinsics,
                   "Keep the cameras' factory intrinsics (skip the intrinsics step)");
+    all->add_option("--pan-span-deg", o->sweep.pan_span_deg,
+                    "Motor-axis sweep: pan span, symmetric about 0 (degrees)")
+        ->capture_default_str();
+    all->add_option("--tilt-span-deg", o->sweep.tilt_span_deg,
+                    "Motor-axis sweep: tilt span, symmetric about 0 (degrees)")
+        ->capture_default_str();
+    all->add_option("--sweep-steps", o->sweep.steps, "Motor-axis sweep: captures per sweep")
+        ->capture_default_str();
     addJsonOption(*all, o->json);
     all->callback([o, &chosen] { chosen = [o] { return runAll(*o); }; });
   }
@@ -319,11 +482,16 @@ void attach(CLI::App& sub, Action& chosen) {
     in->add_option("--images", o->images, "Glob of board images, e.g. 'captures/*.png'")
         ->required()
         ->type_name("GLOB");
-    in->add_option("--board", o->board, "Inner corners COLSxROWS")->capture_default_str();
+    in->add_option("--board", o->board, "Inner corners COLSxROWS (ChArUco: squares)")
+        ->capture_default_str();
     in->add_option("--square", o->square, "Square size in metres")->capture_default_str();
     in->add_flag("--fix-aspect-ratio", o->fix_aspect, "Keep fx/fy fixed (square pixels)");
-    in->add_flag("--charuco", o->charuco,
-                 "The board is a ChArUco board (DICT_4X4_50, COLSxROWS squares)");
+    in->add_option("--charuco", o->charuco,
+                   "The board is a ChArUco board of this OpenCV dictionary (e.g. DICT_4X4_50); "
+                   "--board then counts squares, not inner corners")
+        ->type_name("DICT");
+    in->add_option("--marker", o->marker,
+                   "ChArUco marker side in metres (default 0.75 of --square)");
     in->add_option("--out", o->out, "Camera YAML (OpenCV calibration-sample layout)")
         ->required()
         ->type_name("FILE");
@@ -339,19 +507,54 @@ void attach(CLI::App& sub, Action& chosen) {
     pr->add_option("--captures", o->captures,
                    "Folder with one sub-folder per board pose, each holding the camera images of "
                    "the Gray-code sequence, then one white and one black frame")
-        ->required()
         ->type_name("DIR");
-    pr->add_option("--projector", o->projector, "Projector resolution WxH")->capture_default_str();
-    pr->add_option("--board", o->board, "Inner corners COLSxROWS")->capture_default_str();
-    pr->add_option("--square", o->square, "Square size (metres, or the unit t is wanted in)")
+    pr->add_flag("--sim", o->sim,
+                 "Capture live from the virtual rig instead: the scene's graycode_board moves "
+                 "through its poses while the projector shows the sequence and the front color "
+                 "camera is grabbed; the result is compared with the scene's true rig");
+    pr->add_option("--scene", o->scene, "With --sim: the scene (name or .yaml)")
         ->capture_default_str();
-    pr->add_option("--camera", o->camera, "Known camera intrinsics (OpenCV YAML) to keep fixed")
+    pr->add_option("--seed", o->seed, "With --sim: noise seed of the virtual rig")
+        ->capture_default_str();
+    pr->add_option("--poses", o->poses, "With --sim: board poses to capture (0: all)")
+        ->capture_default_str();
+    pr->add_option("--save-captures", o->save_captures,
+                   "With --sim: also write the capture folder (the --captures layout) as the "
+                   "poses are taken, with the scene's true_rig.yaml and, when a camera was "
+                   "given, camera.yaml")
+        ->type_name("DIR");
+    pr->add_flag("--force", o->force, "Write --save-captures into a folder that is not empty");
+    pr->add_flag("--factory-camera", o->factory_camera,
+                 "With --sim: keep the front color camera's factory intrinsics fixed");
+    auto* proj = pr->add_option("--projector", o->projector, "Projector resolution WxH")
+                     ->capture_default_str();
+    auto* board =
+        pr->add_option("--board", o->board, "Inner corners COLSxROWS")->capture_default_str();
+    auto* square =
+        pr->add_option("--square", o->square, "Square size (metres, or the unit t is wanted in)")
+            ->capture_default_str();
+    pr->add_option("--camera", o->camera,
+                   "Known camera intrinsics (OpenCV YAML, e.g. from `air calibrate intrinsics`) "
+                   "to keep fixed; without, the camera is calibrated from the same poses")
         ->type_name("FILE.yaml");
     pr->add_option("--out", o->out, "Result YAML (camera, projector, R, T, RMS)")
         ->required()
         ->type_name("FILE.yaml");
     addJsonOption(*pr, o->json);
-    pr->callback([o, &chosen] { chosen = [o] { return runGrayCode(*o); }; });
+    pr->footer(
+        "Captures come from one of two places. --captures DIR reads a folder: one sub-folder per "
+        "board pose holding the camera images of OpenCV's GrayCodePattern sequence in its "
+        "generate() order, then one all-white and one all-black frame, numbered in projection "
+        "order (000.png, 001.png, ...). --sim captures them live from the virtual rig: its "
+        "projector shows each image, the front color camera is grabbed once the image is on "
+        "the screen, through the same capture step a real rig uses; the result is compared with "
+        "the scene's true rig (errors_vs_truth in --json).");
+    pr->callback([o, proj, board, square, &chosen] {
+      o->projector_given = proj->count() > 0;
+      o->board_given = board->count() > 0;
+      o->square_given = square->count() > 0;
+      chosen = [o] { return runGrayCode(*o); };
+    });
   }
 }
 

@@ -15,10 +15,15 @@ Command recordCommand();
 Command calibrateCommand();
 Command playCommand();
 Command infoCommand();
+Command runCommand();
+Command evalCommand();
+Command devicesCommand();
+Command doctorCommand();
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> all = {
-      simCommand(), recordCommand(), calibrateCommand(), playCommand(), infoCommand(),
+      simCommand(),  recordCommand(), calibrateCommand(), runCommand(),
+      evalCommand(), playCommand(),   infoCommand(), devicesCommand(), doctorCommand(),
   };
   return all;
 }

@@ -30,3 +30,11 @@ endif()
 if(AIR_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
+
+# Real devices (io/devices): OpenNI2 for PrimeSense-family and other OpenNI2 RGB-D cameras and
+# .oni files, libfreenect for the Kinect 360, libusb for the Pololu Maestro servo board and USB
+# discovery, libserialport for StandardFirmata boards over serial.
+pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
+pkg_check_modules(FREENECT REQUIRED IMPORTED_TARGET libfreenect)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)

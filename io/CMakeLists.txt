@@ -2,4 +2,6 @@
 add_subdirectory(sim)
 add_subdirectory(recording)
 add_subdirectory(report)
+add_subdirectory(devices)
 add_subdirectory(content_files)
+add_subdirectory(runner)

@@ -68,6 +68,10 @@ Eigen::Vector3d personHeadCentre(const Person& person, double t, const Eigen::Ve
   return personFloorPosition(person, t) + world_up * (person.height - person.head_radius);
 }
 
+Eigen::Vector3d personEyePosition(const Person& person, double t, const Eigen::Vector3d& world_up) {
+  return personFloorPosition(person, t) + world_up * (person.height - person.eye_below_top);
+}
+
 double sheetDisplacement(const Shape& sheet, double x, double y, double t) {
   const SheetMotion& m = sheet.sheet;
   double envelope = 1.0;
@@ -610,7 +614,8 @@ Shape readShape(const Field& f, std::size_t index, const fs::path& scene_dir) {
 }
 
 Person readPerson(const Field& f, std::size_t index) {
-  f.allowOnly({"name", "path", "speed", "height", "body_radius", "head_radius", "material"});
+  f.allowOnly({"name", "path", "speed", "height", "body_radius", "head_radius", "eye_below_top",
+               "material"});
   Person p;
   p.name = f.text("name", "person_" + std::to_string(index));
   const Field path = f.need("path");
@@ -622,6 +627,8 @@ Person readPerson(const Field& f, std::size_t index) {
   p.body_radius = f.positive("body_radius", p.body_radius);
   p.head_radius = f.positive("head_radius", p.head_radius);
   if (p.height <= 3.0 * p.head_radius) f["height"].fail("must exceed 3 x head_radius");
+  p.eye_below_top = f.positive("eye_below_top", p.eye_below_top);
+  if (p.eye_below_top >= p.height) f["eye_below_top"].fail("must be below the height");
   p.material = f.need("material").text();
   return p;
 }

@@ -58,6 +58,9 @@ struct Person {
   double height = 1.75;               ///< metres, floor to top of head
   double body_radius = 0.2;
   double head_radius = 0.1;
+  /// Where the eyes sit below the top of the head, along up (anthropometric mean ~0.11 m); the
+  /// truth for head tracking (personEyePosition). Not rendered: the head is a plain sphere.
+  double eye_below_top = 0.11;
   std::string material;
 };
 
@@ -134,6 +137,9 @@ Eigen::Vector3d personFloorPosition(const Person& person, double t);
 /// Centre of the person's head at time `t`: the floor point raised by height - head_radius along
 /// `world_up`. The body is a capped cylinder from the floor up to height - 2 * head_radius.
 Eigen::Vector3d personHeadCentre(const Person& person, double t, const Eigen::Vector3d& world_up);
+/// The person's eye point at time `t`: on the head's vertical axis, eye_below_top below the top of
+/// the head along `world_up` (what head tracking estimates).
+Eigen::Vector3d personEyePosition(const Person& person, double t, const Eigen::Vector3d& world_up);
 /// Displacement of a Sheet along its object z at object point (x, y) and time t (SheetMotion).
 double sheetDisplacement(const Shape& sheet, double x, double y, double t);
 

@@ -91,6 +91,7 @@ class Driver {
       if (o_.on_capture) o_.on_capture(step, v);
       ++attempt;
     }
+    if (o_.keep_captures) out->rig_before_step.push_back(w.rig());
     const auto t0 = std::chrono::steady_clock::now();
     const StepReport rep = w.solve();
     const double secs =
@@ -146,7 +147,8 @@ SimCalibrationResult calibrateVirtualRig(VirtualRig& rig, const SimCalibrationOp
         radToDeg(2.0 *
                  std::atan(0.5 * rig.truth().front.color.width / rig.truth().front.color.fx)));
   }
-  CalibrationWizard w(start_rig);
+  auto wizard = std::make_shared<CalibrationWizard>(start_rig);
+  CalibrationWizard& w = *wizard;
   const cv::Size projector_size = rig.projector().resolution();
   if (o.intrinsics)
     w.add(makeIntrinsicsStep(WhichCamera::FrontColor, specOf(intr_board),
@@ -183,6 +185,71 @@ SimCalibrationResult calibrateVirtualRig(VirtualRig& rig, const SimCalibrationOp
   out.rig.source = "calibrated on the virtual rig (scene " + scene.name + ")";
   out.reports = w.reports();
   out.errors = compareRigs(out.rig, rig.truth());
+  if (o.keep_captures) out.wizard = wizard;
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+CameraProjectorPair trueFrontColorAndProjector(const RigCalibration& truth) {
+  CameraProjectorPair p;
+  p.camera = truth.front.color;
+  p.projector = truth.projector;
+  p.camera_from_projector = truth.front.color_from_depth * truth.front_from_projector;
+  return p;
+}
+
+SimGrayCodeResult calibrateGrayCodeOnVirtualRig(VirtualRig& rig, const SimGrayCodeOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  const SceneDescription& scene = rig.scene();
+  const int board = boardIndex(scene, o.board);
+  const Board& b = scene.boards[static_cast<size_t>(board)];
+  const int available = static_cast<int>(b.poses.size());
+  if (o.poses < 0 || o.poses > available)
+    throw InvalidInput("Gray code on the virtual rig: " + std::to_string(o.poses) +
+                       " poses asked, board '" + b.name + "' of scene '" + scene.name + "' has " +
+                       std::to_string(available));
+  GrayCodeStepOptions so;
+  so.calibration.board = specOf(b);
+  so.calibration.projector = rig.projector().resolution();
+  so.calibration.camera = o.camera;
+  so.poses_needed = o.poses > 0 ? o.poses : available;
+  so.latency_s = o.latency_s;
+  GrayCodeProjectorStep step(
+      rig.projector(), rig.front(), rig.clock(), [&rig](double s) { rig.advance(s); }, so);
+  if (o.on_pose) step.setPoseObserver(o.on_pose);
+
+  SimCalibrationOptions unused;
+  Driver d(rig, unused);
+  d.hideBoards();
+  d.dark();
+  d.moveTo(o.platform);
+  SimGrayCodeResult out;
+  std::string refusals;
+  for (int k = 0; k < available && !step.readyToSolve(); ++k) {
+    rig.setBoardPose(board, k);
+    const CaptureVerdict v = step.capture({});
+    ++out.captures;
+    if (!v.accepted) {
+      ++out.rejected;
+      refusals += (refusals.empty() ? "" : "; ") + v.reason;
+    }
+    if (o.on_capture) o.on_capture(step, v);
+  }
+  d.hideBoards();
+  if (!step.readyToSolve())
+    throw InvalidInput(
+        "Gray code on the virtual rig: only " + std::to_string(step.progress().accepted) + " of " +
+        std::to_string(step.progress().needed) + " board poses passed the checks: " + refusals);
+  RigCalibration calibrated = nominalRig(rig.truth());
+  if (o.camera) calibrated.front.color = *o.camera;
+  out.report = step.solve(&calibrated);
+  out.calibration = step.result();
+  out.truth = trueFrontColorAndProjector(rig.truth());
+  CameraProjectorPair est;
+  est.camera = out.calibration.camera;
+  est.projector = out.calibration.projector;
+  est.camera_from_projector = out.calibration.camera_from_projector;
+  out.errors = compareCameraProjector(est, out.truth);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

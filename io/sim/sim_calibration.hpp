@@ -3,10 +3,13 @@
 // follows, with the rig moving its own boards, motors and projector (`air calibrate all --sim`,
 // and the console's unattended wizard).
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "calibration/calibration_steps.hpp"
+#include "calibration/graycode_step.hpp"
 #include "calibration/rig_comparison.hpp"
 #include "sim/virtual_rig.hpp"
 
@@ -27,6 +30,9 @@ struct SimCalibrationOptions {
   std::function<void(const WizardStep&, const CaptureVerdict&)> on_capture;
   /// Called when a step has been solved.
   std::function<void(const StepReport&)> on_step;
+  /// Keep the wizard, its steps' captures and the rig before each step in the result (to solve
+  /// the steps again from the same captures, e.g. to time them).
+  bool keep_captures = false;
 };
 
 struct SimCalibrationResult {
@@ -37,6 +43,10 @@ struct SimCalibrationResult {
   int rejected = 0;
   double seconds = 0.0;                                       ///< wall time
   std::vector<std::pair<std::string, double>> solve_seconds;  ///< per step
+  /// With keep_captures: the wizard (its steps hold their captures) and, per step, the rig it
+  /// started from: wizard->steps()[i]->solve(&copy of rig_before_step[i]) solves step i again.
+  std::shared_ptr<CalibrationWizard> wizard;
+  std::vector<RigCalibration> rig_before_step;
 };
 
 /// Default plans for the shipped calibration scene.
@@ -49,5 +59,40 @@ RigCalibration nominalRig(const RigCalibration& truth);
 
 /// Throws InvalidInput (nothing changed) when a step refuses its captures, naming the step.
 SimCalibrationResult calibrateVirtualRig(VirtualRig& rig, const SimCalibrationOptions& options);
+
+// ------------------------------------------------------------------ Gray code
+
+struct SimGrayCodeOptions {
+  std::string board = "graycode_board";  ///< the scene's printed board moved through its poses
+  int poses = 0;                         ///< board poses to use; 0: all of the board's
+  PanTilt platform;                      ///< commanded platform pose while capturing
+  /// Known front color intrinsics, kept fixed; without, the camera is calibrated from the same
+  /// poses (see GrayCodeCalibrationOptions::camera).
+  std::optional<PinholeCamera> camera;
+  /// Waited after each show(); the virtual projector has none, a live one needs it (the same
+  /// code path: the virtual rig's clock moves by it).
+  double latency_s = 0.05;
+  std::function<void(const WizardStep&, const CaptureVerdict&)> on_capture;
+  std::function<void(const GrayCodePose&)> on_pose;  ///< each accepted pose's images
+};
+
+struct SimGrayCodeResult {
+  GrayCodeCalibration calibration;
+  StepReport report;
+  CameraProjectorPair truth;     ///< front color camera, projector, color_from_projector
+  CameraProjectorErrors errors;  ///< calibration against `truth`
+  int captures = 0;
+  int rejected = 0;
+  double seconds = 0.0;  ///< wall time, capture included
+};
+
+/// The scene's true front color camera, projector and color_from_projector (metres).
+CameraProjectorPair trueFrontColorAndProjector(const RigCalibration& truth);
+
+/// Gray-code projector calibration live on the virtual rig's ports: the platform goes to
+/// `platform`, the board through its poses, and GrayCodeProjectorStep shows the sequence and
+/// grabs the front color camera for each. Throws InvalidInput naming why when too few poses pass
+/// the checks or the calibration refuses.
+SimGrayCodeResult calibrateGrayCodeOnVirtualRig(VirtualRig& rig, const SimGrayCodeOptions& options);
 
 }  // namespace air::sim

@@ -114,7 +114,7 @@ class VirtualRig::Impl::Camera final : public RgbdSource {
     frame.color_time = t;
     frame.depth = depth_.render(rig_.world, world_from_depth,
                                 NoiseStream(rig_.seed, depth_stream_, sequence_));
-    if (color_) {
+    if (color_ && color_enabled_) {
       const NoiseStream noise(rig_.seed, color_stream_, sequence_);
       ColorRenderOptions options;
       options.ambient = rig_.scene.ambient;
@@ -141,6 +141,9 @@ class VirtualRig::Impl::Camera final : public RgbdSource {
   Timestamp period_ = 0;
   std::uint64_t sequence_ = 0;
   std::int64_t last_slot_ = -1;
+
+ public:
+  bool color_enabled_ = true;  ///< guarded by rig_.mutex
 };
 
 class VirtualRig::Impl::Drive final : public PanTiltDrive {
@@ -277,6 +280,12 @@ void VirtualRig::advance(double seconds) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   if (seconds > 0.0) impl_->clock.advance(fromSeconds(seconds));
   impl_->moveTo(impl_->clock.now());
+}
+
+void VirtualRig::setColorEnabled(bool front_color, bool rear_color) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->front->color_enabled_ = front_color;
+  impl_->rear->color_enabled_ = rear_color;
 }
 
 RgbdSource& VirtualRig::front() {

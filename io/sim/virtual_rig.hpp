@@ -45,6 +45,9 @@ class VirtualRig {
   /// Moves simulated time forward by `seconds` (world and servos follow).
   void advance(double seconds);
 
+  /// Whether the cameras render colour images (both do by default). A live loop that only needs
+  /// depth (the surface and the head stages) turns colour off: 1080p colour costs ten depth frames.
+  void setColorEnabled(bool front_color, bool rear_color);
   // Device ports, owned by the rig.
   RgbdSource& front();
   RgbdSource& rear();

@@ -518,8 +518,24 @@ std::unique_ptr<WizardStep> makeIntrinsicsStep(WhichCamera camera, const BoardSp
   return std::make_unique<IntrinsicsStep>(camera, board, views_needed, quality);
 }
 
+std::string SweepPlan::invalidReason(const MotorCalibrationOptions& o) const {
+  // The step puts its angles on a 0.5 deg grid: the span it reaches is the gridded one.
+  auto gridded = [](double span) { return std::round(span); };
+  if (steps < o.min_samples)
+    return fmt("steps: %d captures per sweep, at least %d needed", steps, o.min_samples);
+  for (const auto& [name, span] : {std::pair<const char*, double>{"pan", pan_span_deg},
+                                   std::pair<const char*, double>{"tilt", tilt_span_deg}})
+    if (!(gridded(span) >= o.min_sweep_deg))
+      return fmt("%s_span_deg: the %s sweep spans %.1f deg, at least %.1f deg needed for a "
+                 "well-determined axis",
+                 name, name, gridded(span), o.min_sweep_deg);
+  return {};
+}
+
 std::unique_ptr<WizardStep> makeMotorAxesStep(const BoardSpec& board, const SweepPlan& plan,
                                               const CaptureQuality& quality) {
+  const std::string why = plan.invalidReason();
+  if (!why.empty()) throw InvalidInput("motor axes: sweep plan: " + why);
   return std::make_unique<MotorAxesStep>(board, plan, quality);
 }
 

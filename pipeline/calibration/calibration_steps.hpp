@@ -31,13 +31,19 @@ struct SweepPlan {
   double tilt_span_deg = 40.0;
   int steps = 13;             ///< captures per sweep
   bool extra_corners = true;  ///< eight combined pan/tilt captures (at 1/3 and 2/3 of the spans)
+
+  /// Empty when the plan can determine the axes under `o` (each sweep spans at least
+  /// o.min_sweep_deg with at least o.min_samples captures); otherwise why not, naming the field.
+  std::string invalidReason(const MotorCalibrationOptions& o = {}) const;
 };
 
 /// A fixed board a couple of metres away fills little of the image: the coverage check that
 /// suits hand-held intrinsics captures is relaxed for the steps with fixed boards.
 CaptureQuality fixedBoardQuality();
 
-/// Motor axes: the platform turns through the plan while one board stays fixed in view.
+/// Motor axes: the platform turns through the plan while one board stays fixed in view. A plan
+/// that cannot determine the axes (a sweep too small, too few captures) is refused here, before
+/// anything is captured (InvalidInput).
 std::unique_ptr<WizardStep> makeMotorAxesStep(const BoardSpec& board, const SweepPlan& plan = {},
                                               const CaptureQuality& quality = fixedBoardQuality());
 

@@ -1,6 +1,7 @@
 #include "calibration/chessboard.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
@@ -10,14 +11,104 @@
 
 namespace air {
 
+namespace {
+
+struct DictionaryName {
+  const char* name;
+  int id;
+};
+
+// cv::aruco::PREDEFINED_DICTIONARY_NAME, by name.
+constexpr DictionaryName kDictionaries[] = {
+    {"4X4_50", cv::aruco::DICT_4X4_50},
+    {"4X4_100", cv::aruco::DICT_4X4_100},
+    {"4X4_250", cv::aruco::DICT_4X4_250},
+    {"4X4_1000", cv::aruco::DICT_4X4_1000},
+    {"5X5_50", cv::aruco::DICT_5X5_50},
+    {"5X5_100", cv::aruco::DICT_5X5_100},
+    {"5X5_250", cv::aruco::DICT_5X5_250},
+    {"5X5_1000", cv::aruco::DICT_5X5_1000},
+    {"6X6_50", cv::aruco::DICT_6X6_50},
+    {"6X6_100", cv::aruco::DICT_6X6_100},
+    {"6X6_250", cv::aruco::DICT_6X6_250},
+    {"6X6_1000", cv::aruco::DICT_6X6_1000},
+    {"7X7_50", cv::aruco::DICT_7X7_50},
+    {"7X7_100", cv::aruco::DICT_7X7_100},
+    {"7X7_250", cv::aruco::DICT_7X7_250},
+    {"7X7_1000", cv::aruco::DICT_7X7_1000},
+    {"ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
+    {"APRILTAG_16H5", cv::aruco::DICT_APRILTAG_16h5},
+    {"APRILTAG_25H9", cv::aruco::DICT_APRILTAG_25h9},
+    {"APRILTAG_36H10", cv::aruco::DICT_APRILTAG_36h10},
+    {"APRILTAG_36H11", cv::aruco::DICT_APRILTAG_36h11},
+};
+
+std::string upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+cv::Ptr<cv::aruco::CharucoBoard> charucoBoard(const BoardSpec& spec) {
+  return cv::aruco::CharucoBoard::create(spec.cols, spec.rows, static_cast<float>(spec.square),
+                                         static_cast<float>(spec.marker),
+                                         cv::aruco::getPredefinedDictionary(spec.dictionary));
+}
+
+}  // namespace
+
 std::vector<cv::Point3f> BoardSpec::objectPoints() const {
+  if (kind == Kind::Charuco) return charucoBoard(*this)->chessboardCorners;
   std::vector<cv::Point3f> pts;
-  const int nx = kind == Kind::Chessboard ? cols : cols - 1;
-  const int ny = kind == Kind::Chessboard ? rows : rows - 1;
-  for (int y = 0; y < ny; ++y)
-    for (int x = 0; x < nx; ++x)
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x)
       pts.emplace_back(static_cast<float>(x * square), static_cast<float>(y * square), 0.0f);
   return pts;
+}
+
+std::string BoardSpec::invalidReason() const {
+  if (cols < 2 || rows < 2)
+    return kind == Kind::Chessboard ? "board: at least 2x2 inner corners"
+                                    : "board: at least 2x2 squares";
+  if (!(square > 0.0)) return "square must be positive";
+  if (kind == Kind::Chessboard) return {};
+  if (!(marker > 0.0) || marker >= square) return "marker must be positive and smaller than square";
+  bool known = false;
+  for (const DictionaryName& d : kDictionaries) known = known || d.id == dictionary;
+  if (!known) return "dictionary " + std::to_string(dictionary) + " is not a predefined one";
+  const int markers = cols * rows / 2;
+  const int codes = cv::aruco::getPredefinedDictionary(dictionary)->bytesList.rows;
+  if (markers > codes)
+    return "a " + std::to_string(cols) + "x" + std::to_string(rows) + " ChArUco board needs " +
+           std::to_string(markers) + " markers, the dictionary holds " + std::to_string(codes);
+  return {};
+}
+
+bool BoardSpec::parseDictionary(const std::string& text, int* dictionary) {
+  std::string t = upper(text);
+  if (t.rfind("DICT_", 0) == 0) t = t.substr(5);
+  for (const DictionaryName& d : kDictionaries)
+    if (t == d.name) {
+      *dictionary = d.id;
+      return true;
+    }
+  return false;
+}
+
+std::string BoardSpec::dictionaryNames() {
+  std::string out;
+  for (const DictionaryName& d : kDictionaries) {
+    if (!out.empty()) out += ", ";
+    out += std::string("DICT_") + d.name;
+  }
+  return out;
+}
+
+cv::Mat drawCharucoBoard(const BoardSpec& spec, int pixels_per_square, int margin_px) {
+  cv::Mat img;
+  charucoBoard(spec)->draw(cv::Size(spec.cols * pixels_per_square + 2 * margin_px,
+                                    spec.rows * pixels_per_square + 2 * margin_px),
+                           img, margin_px, 1);
+  return img;
 }
 
 int BoardSpec::cornerCount() const {
@@ -77,6 +168,30 @@ void canonicalOrder(const cv::Mat& gray, const BoardSpec& spec, std::vector<cv::
   if (g_first >= 0 && g_last >= 0 && g_last < g_first) std::reverse(c->begin(), c->end());
 }
 
+// Every board's corners get the same final step: the gradient-based refinement (Foerstner,
+// cornerSubPix) in a window inside the neighbouring squares, which sees only the corner's own
+// saddle. Chessboards: the sector-based detector's own sub-pixel step is biased by what lies
+// around the board (on the virtual rig's renders its corners sit up to 0.02 px too close to the
+// board's centre, a scale error of 1-2e-4 that changes with where the board is in the image:
+// enough to move a motor axis fitted from a 2 m board by a millimetre). ChArUco: OpenCV 4.6's
+// interpolateCornersCharuco returns corners shifted by +0.5 px (opencv/opencv#25539; its own
+// cornerSubPix call converts coordinates twice). The window grows with the corners' spacing in
+// the image (more pixels, less noise) and stays within half a square, so no other corner enters
+// (ChArUco: within the white gap between the corner and the markers of its two white squares).
+void refineCorners(const cv::Mat& gray, const BoardSpec& spec, std::vector<cv::Point2f>* c) {
+  if (c->size() < 2) return;
+  double nearest = 1e30;  // ~ one square in the image
+  for (size_t i = 0; i < c->size(); ++i)
+    for (size_t j = i + 1; j < c->size(); ++j)
+      nearest = std::min(nearest, static_cast<double>(cv::norm((*c)[i] - (*c)[j])));
+  double fraction = 0.25;
+  if (spec.kind == BoardSpec::Kind::Charuco)
+    fraction = std::min(fraction, 0.45 * (spec.square - spec.marker) / spec.square);
+  const int half = std::clamp(static_cast<int>(fraction * nearest), 2, 10);
+  cv::cornerSubPix(gray, *c, cv::Size(half, half), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 100, 1e-4));
+}
+
 }  // namespace
 
 BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec) {
@@ -98,14 +213,10 @@ BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec) {
     std::vector<cv::Point2f> corners;
     bool ok = cv::findChessboardCornersSB(gray, pattern, corners,
                                           cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
-    if (!ok) {
+    if (!ok)
       ok = cv::findChessboardCorners(gray, pattern, corners,
                                      cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
-      if (ok)
-        cv::cornerSubPix(
-            gray, corners, cv::Size(5, 5), cv::Size(-1, -1),
-            cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 50, 1e-3));
-    }
+    if (ok) refineCorners(gray, spec, &corners);
     if (!ok) {
       d.reason = "board not found (" + std::to_string(spec.cols) + "x" + std::to_string(spec.rows) +
                  " inner corners)";
@@ -117,10 +228,8 @@ BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec) {
     d.ids.resize(d.corners.size());
     for (size_t i = 0; i < d.ids.size(); ++i) d.ids[i] = static_cast<int>(i);
   } else {
-    const auto dict = cv::aruco::getPredefinedDictionary(spec.dictionary);
-    const auto board =
-        cv::aruco::CharucoBoard::create(spec.cols, spec.rows, static_cast<float>(spec.square),
-                                        static_cast<float>(spec.marker), dict);
+    const auto board = charucoBoard(spec);
+    const auto& dict = board->dictionary;
     std::vector<int> marker_ids;
     std::vector<std::vector<cv::Point2f>> markers;
     cv::aruco::detectMarkers(gray, dict, markers, marker_ids);
@@ -135,6 +244,7 @@ BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec) {
       d.reason = "ChArUco board: only " + std::to_string(ids.size()) + " corners interpolated";
       return d;
     }
+    refineCorners(gray, spec, &corners);
     d.found = true;
     d.corners = std::move(corners);
     d.ids = std::move(ids);

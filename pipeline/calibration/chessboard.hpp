@@ -20,12 +20,25 @@ struct BoardSpec {
   double marker = 0.03;  ///< Charuco marker side, same unit
   int dictionary = 0;    ///< Charuco: cv::aruco predefined dictionary id (0 = DICT_4X4_50)
 
-  /// Board points in the board frame (z = 0), in detection order; ids index into it for Charuco.
+  /// Board points in the board frame (z = 0), in detection order; ids index into it for Charuco
+  /// (whose points are OpenCV's CharucoBoard::chessboardCorners: the inner corners, row by row).
   std::vector<cv::Point3f> objectPoints() const;
   int cornerCount() const;
+  /// Empty when valid; otherwise a reason naming the field (for Charuco: the marker fits inside
+  /// a square, the dictionary holds enough markers).
+  std::string invalidReason() const;
   /// Parses "9x6" into cols and rows; false when malformed.
   static bool parseSize(const std::string& text, int* cols, int* rows);
+  /// Parses an OpenCV predefined dictionary name ("DICT_4X4_50", or "4X4_50", "APRILTAG_36h11",
+  /// "ARUCO_ORIGINAL"; any case) into its id; false when unknown.
+  static bool parseDictionary(const std::string& text, int* dictionary);
+  /// The names parseDictionary accepts, for messages.
+  static std::string dictionaryNames();
 };
+
+/// The printable image of a ChArUco board (OpenCV's CharucoBoard::draw), `pixels_per_square`
+/// per square, with a white border of `margin_px`. 8-bit grey.
+cv::Mat drawCharucoBoard(const BoardSpec& spec, int pixels_per_square, int margin_px);
 
 struct BoardDetection {
   bool found = false;

@@ -90,20 +90,29 @@ GrayCodeCalibrator::GrayCodeCalibrator(GrayCodeCalibrationOptions options)
 
 const GrayCodePoseReport& GrayCodeCalibrator::addPose(const GrayCodePose& pose) {
   const Clock::time_point t0 = Clock::now();
-  if (!pose.images.empty()) {
-    const cv::Size size = pose.images.front().size();
-    const cv::Size expected =
-        options_.camera ? options_.camera->size() : (corners_.empty() ? size : camera_size_);
-    if (size != expected)
-      throw InvalidInput("Gray-code pose " + pose.name + ": camera images are " + sizeText(size) +
-                         ", " +
-                         (options_.camera ? "the given camera's are " : "earlier poses' are ") +
-                         sizeText(expected));
-    camera_size_ = size;
-  }
-  GrayCodePoseCorners c = decoder_.projectorCorners(pose, options_.board);
+  if (!pose.images.empty()) checkCameraSize(pose.name, pose.images.front().size());
+  GrayCodePoseCorners c = decoder_.projectorCorners(pose, options_.board);  // checks the count
+  const cv::Size size = pose.images.front().size();
+  seconds_ += secondsSince(t0);
+  return addCorners(std::move(c), size);
+}
+
+void GrayCodeCalibrator::checkCameraSize(const std::string& name, cv::Size size) const {
+  const cv::Size expected =
+      options_.camera ? options_.camera->size() : (corners_.empty() ? size : camera_size_);
+  if (size != expected)
+    throw InvalidInput("Gray-code pose " + name + ": camera images are " + sizeText(size) + ", " +
+                       (options_.camera ? "the given camera's are " : "earlier poses' are ") +
+                       sizeText(expected));
+}
+
+const GrayCodePoseReport& GrayCodeCalibrator::addCorners(GrayCodePoseCorners c,
+                                                         cv::Size camera_size) {
+  const Clock::time_point t0 = Clock::now();
+  checkCameraSize(c.name, camera_size);
+  camera_size_ = camera_size;
   GrayCodePoseReport r;
-  r.name = pose.name;
+  r.name = c.name;
   r.corners_found = static_cast<int>(c.board.corners.size());
   r.corners_used = static_cast<int>(c.ids.size());
   r.corners_rejected = c.corners_rejected;
@@ -188,8 +197,13 @@ GrayCodeCalibration GrayCodeCalibrator::calibrate() const {
         v.object_points.push_back(board_points[static_cast<size_t>(id)]);
       views.push_back(std::move(v));
     }
-    const IntrinsicsResult cam =
-        calibrateIntrinsics(views, camera_size_, options_.camera_intrinsics);
+    IntrinsicsResult cam;
+    try {
+      cam = calibrateIntrinsics(views, camera_size_, options_.camera_intrinsics);
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(std::string("Gray-code calibration: the camera from the board poses: ") +
+                         e.what());
+    }
     out.camera = cam.camera;
     out.camera_rms = cam.rms;
     for (size_t k = 0; k < cam.used.size(); ++k) camera_view_rms[cam.used[k]] = cam.per_view_rms[k];
@@ -208,6 +222,8 @@ GrayCodeCalibration GrayCodeCalibrator::calibrate() const {
         }
     refuse_if_too_few();
   }
+
+  refuseParallelPoses(usable, out.camera);
 
   // Projector: the same board points against their decoded projector coordinates.
   std::vector<std::vector<cv::Point3f>> obj;
@@ -270,6 +286,34 @@ GrayCodeCalibration GrayCodeCalibrator::calibrate() const {
     throw InvalidInput("Gray-code calibration: the stereo calibration diverged");
   out.seconds = seconds_ + secondsSince(t0);
   return out;
+}
+
+void GrayCodeCalibrator::refuseParallelPoses(const std::vector<size_t>& usable,
+                                             const PinholeCamera& camera) const {
+  const std::vector<cv::Point3f> board_points = options_.board.objectPoints();
+  std::vector<Eigen::Vector3d> normals;
+  for (size_t i : usable) {
+    const GrayCodePoseCorners& c = corners_[i];
+    std::vector<cv::Point3f> obj;
+    for (int id : c.ids) obj.push_back(board_points[static_cast<size_t>(id)]);
+    if (const auto pose = cameraFromBoard(obj, c.camera, camera))
+      normals.push_back(pose->linear().col(2));
+  }
+  double spread = 0.0;
+  for (size_t i = 0; i < normals.size(); ++i)
+    for (size_t j = i + 1; j < normals.size(); ++j)
+      spread = std::max(spread, std::acos(std::min(1.0, std::abs(normals[i].dot(normals[j])))));
+  spread *= 180.0 / CV_PI;
+  const double need = options_.camera_intrinsics.min_orientation_spread_deg;
+  if (spread < need) {
+    char why[300];
+    std::snprintf(why, sizeof(why),
+                  "Gray-code calibration: only coplanar projector views: the board faces within "
+                  "%.1f deg of one orientation in all %zu usable poses, so the projector's focal "
+                  "length is undetermined; tilt the board by at least %.0f deg between poses",
+                  spread, usable.size(), need);
+    throw InvalidInput(why);
+  }
 }
 
 GrayCodeCalibration calibrateGrayCode(const std::vector<GrayCodePose>& poses,

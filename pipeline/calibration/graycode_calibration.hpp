@@ -52,9 +52,14 @@ class GrayCodeCalibrator {
   /// differs from the earlier poses' or the given camera's.
   const GrayCodePoseReport& addPose(const GrayCodePose& pose);
 
+  /// Keeps a pose already decoded with decoder() (a wizard decodes first to check the pose, then
+  /// keeps it). `camera_size` is its images' size; the same checks as addPose.
+  const GrayCodePoseReport& addCorners(GrayCodePoseCorners corners, cv::Size camera_size);
+
   /// Calibrates from the poses added so far. Throws InvalidInput with the reasons when fewer
   /// than min_poses are usable: the board never found, the patterns never decoded (projector
-  /// off), or too few good poses (each named, with why).
+  /// off), or too few good poses (each named, with why); or when the usable poses are all
+  /// parallel (only coplanar projector views).
   GrayCodeCalibration calibrate() const;
 
   const std::vector<GrayCodePoseReport>& poses() const { return reports_; }
@@ -66,8 +71,12 @@ class GrayCodeCalibrator {
   GrayCodeDecoder decoder_;
   std::vector<GrayCodePoseCorners> corners_;
   std::vector<GrayCodePoseReport> reports_;
+  void checkCameraSize(const std::string& name, cv::Size size) const;
+  /// Parallel board poses leave the projector's focal length undetermined: refused.
+  void refuseParallelPoses(const std::vector<size_t>& usable, const PinholeCamera& camera) const;
+
   cv::Size camera_size_;
-  double seconds_ = 0.0;  // spent in addPose
+  double seconds_ = 0.0;  // spent in addPose and addCorners
 };
 
 /// Calibrates from poses in memory.

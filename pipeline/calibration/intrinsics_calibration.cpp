@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
@@ -42,11 +43,41 @@ Solve solve(const std::vector<const BoardView*>& views, cv::Size size, const Int
   s.k = cv::Mat::eye(3, 3, CV_64F);
   cv::Mat std_extrinsics;
   cv::Mat per_view;
-  s.rms = cv::calibrateCamera(
-      obj, img, size, s.k, s.d, s.rvecs, s.tvecs, s.std_intrinsics, std_extrinsics, per_view, flags,
-      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12));
+  try {
+    s.rms = cv::calibrateCamera(
+        obj, img, size, s.k, s.d, s.rvecs, s.tvecs, s.std_intrinsics, std_extrinsics, per_view,
+        flags, cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12));
+  } catch (const cv::Exception& e) {
+    throw InvalidInput("intrinsics: OpenCV's calibration failed on " +
+                       std::to_string(views.size()) + " views: " + e.err);
+  }
   s.per_view.assign(per_view.begin<double>(), per_view.end<double>());
   return s;
+}
+
+// Zhang's method needs boards at two or more orientations: parallel boards (however placed)
+// leave the focal length free, and OpenCV then returns a plausible-looking but arbitrary one.
+void refuseParallelBoards(const Solve& s, const IntrinsicsOptions& o) {
+  std::vector<cv::Vec3d> normals;
+  for (const cv::Mat& rv : s.rvecs) {
+    cv::Mat r;
+    cv::Rodrigues(rv, r);
+    normals.emplace_back(r.at<double>(0, 2), r.at<double>(1, 2), r.at<double>(2, 2));
+  }
+  double spread = 0.0;
+  for (size_t i = 0; i < normals.size(); ++i)
+    for (size_t j = i + 1; j < normals.size(); ++j)
+      spread = std::max(spread, std::acos(std::min(1.0, std::abs(normals[i].dot(normals[j])))));
+  spread *= 180.0 / CV_PI;
+  if (spread < o.min_orientation_spread_deg) {
+    char why[260];
+    std::snprintf(why, sizeof(why),
+                  "intrinsics: the boards of all %zu views face within %.1f deg of one "
+                  "orientation (coplanar or parallel views); tilt the board by at least %.0f deg "
+                  "between captures",
+                  normals.size(), spread, o.min_orientation_spread_deg);
+    throw InvalidInput(why);
+  }
 }
 
 }  // namespace
@@ -73,6 +104,7 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Si
   refuse_if_too_few();
 
   Solve s = solve(active, image_size, options);
+  refuseParallelBoards(s, options);
   // Drop the worst outlier at a time and re-solve, so one bad view cannot hide another.
   for (;;) {
     const double med = median(s.per_view);
@@ -88,6 +120,7 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Si
     active.erase(active.begin() + static_cast<long>(worst));
     refuse_if_too_few();
     s = solve(active, image_size, options);
+    refuseParallelBoards(s, options);
   }
 
   PinholeCamera& c = result.camera;

@@ -24,6 +24,9 @@ struct IntrinsicsOptions {
   /// outlier and the calibration is repeated without it.
   double outlier_factor = 3.0;
   double outlier_floor_px = 0.5;
+  /// Views whose boards all face within this angle of one orientation are refused: parallel
+  /// planes leave the focal length undetermined (Zhang), however many there are.
+  double min_orientation_spread_deg = 5.0;
 };
 
 struct RejectedView {
@@ -43,7 +46,7 @@ struct IntrinsicsResult {
 };
 
 /// Calibrates from views. Throws InvalidInput (naming why) when fewer than min_views are usable,
-/// or all views are nearly coplanar with one orientation (degenerate).
+/// or all boards face one orientation (coplanar or parallel views: degenerate).
 IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Size image_size,
                                      const IntrinsicsOptions& options,
                                      std::vector<RejectedView> already_rejected = {});

@@ -114,4 +114,37 @@ std::vector<std::pair<std::string, double>> RigErrors::table() const {
           {"end_to_end_rms_px", end_to_end_rms_px}};
 }
 
+CameraProjectorErrors compareCameraProjector(const CameraProjectorPair& est,
+                                             const CameraProjectorPair& truth) {
+  CameraProjectorErrors e;
+  auto pct = [](double a, double b) { return 100.0 * std::abs(a / b - 1.0); };
+  e.projector_fx_pct = pct(est.projector.fx, truth.projector.fx);
+  e.projector_fy_pct = pct(est.projector.fy, truth.projector.fy);
+  e.projector_cx_px = std::abs(est.projector.cx - truth.projector.cx);
+  e.projector_cy_px = std::abs(est.projector.cy - truth.projector.cy);
+  e.projector_rotation_deg = radToDeg(rotationAngleBetween(est.camera_from_projector.linear(),
+                                                           truth.camera_from_projector.linear()));
+  e.projector_translation_mm =
+      1000.0 *
+      (est.camera_from_projector.translation() - truth.camera_from_projector.translation()).norm();
+  e.camera_fx_pct = pct(est.camera.fx, truth.camera.fx);
+  e.camera_fy_pct = pct(est.camera.fy, truth.camera.fy);
+  e.camera_cx_px = std::abs(est.camera.cx - truth.camera.cx);
+  e.camera_cy_px = std::abs(est.camera.cy - truth.camera.cy);
+  return e;
+}
+
+std::vector<std::pair<std::string, double>> CameraProjectorErrors::table() const {
+  return {{"projector_fx_pct", projector_fx_pct},
+          {"projector_fy_pct", projector_fy_pct},
+          {"projector_cx_px", projector_cx_px},
+          {"projector_cy_px", projector_cy_px},
+          {"projector_rotation_deg", projector_rotation_deg},
+          {"projector_translation_mm", projector_translation_mm},
+          {"camera_fx_pct", camera_fx_pct},
+          {"camera_fy_pct", camera_fy_pct},
+          {"camera_cx_px", camera_cx_px},
+          {"camera_cy_px", camera_cy_px}};
+}
+
 }  // namespace air

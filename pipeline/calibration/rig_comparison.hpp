@@ -49,4 +49,25 @@ RigCalibration inCommandedZeroGauge(const RigCalibration& truth);
 RigErrors compareRigs(const RigCalibration& estimate, const RigCalibration& truth,
                       const WorkingRange& range = {});
 
+/// A camera, a projector and the transform between them: what a Gray-code calibration finds.
+struct CameraProjectorPair {
+  PinholeCamera camera;
+  PinholeCamera projector;
+  Eigen::Isometry3d camera_from_projector = Eigen::Isometry3d::Identity();  ///< metres
+};
+
+/// The Gray-code figures against a known truth, in the units of the targets.
+struct CameraProjectorErrors {
+  double projector_fx_pct = 0, projector_fy_pct = 0, projector_cx_px = 0, projector_cy_px = 0;
+  double projector_rotation_deg = 0, projector_translation_mm = 0;  ///< camera_from_projector
+  double camera_fx_pct = 0, camera_fy_pct = 0, camera_cx_px = 0, camera_cy_px = 0;
+
+  /// Name (with unit) -> value, in a fixed order; projector keys as RigErrors::table() names
+  /// them.
+  std::vector<std::pair<std::string, double>> table() const;
+};
+
+CameraProjectorErrors compareCameraProjector(const CameraProjectorPair& estimate,
+                                             const CameraProjectorPair& truth);
+
 }  // namespace air

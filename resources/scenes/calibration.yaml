@@ -1,11 +1,13 @@
 # calibration: the scene the calibration wizards run in. A wall 2.6 m ahead and the floor, plus
-# three printed chessboards (cols x rows = inner corners):
+# four printed chessboards (cols x rows = inner corners):
 #   axis_board       9x6, 55 mm squares, fixed at 2.0 m straight ahead: seen by the front depth and
 #                    color cameras over pan -30..30 deg and tilt -20..20 deg (motor-axis sweeps);
 #   intrinsics_board 9x6, 50 mm squares, 22 poses 0.8-1.3 m ahead tilted up to 35 deg (intrinsics);
 #                    hidden at start (active_pose -1), select a pose with setBoardPose;
 #   rear_board       9x6, 40 mm squares, 8 poses 1.3-2.0 m BEHIND the rig facing it: seen by the rear
-#                    camera and by the front camera with the platform turned ~180 deg (rear extrinsics).
+#                    camera and by the front camera with the platform turned ~180 deg (rear extrinsics);
+#   graycode_board   9x6, 30 mm squares, 8 poses 0.8-1.0 m ahead tilted up to 30 deg, where the
+#                    projector lights them (Gray-code projector calibration); hidden at start.
 name: calibration
 description: Calibration room with a fixed axis board, an intrinsics board and a rear board
 ambient: 0.35
@@ -79,6 +81,22 @@ boards:
       - {center: [-0.2, 0.1, -1.3], rotation_deg: [0, 165, 15]}
       - {center: [0.2, -0.1, -1.8], rotation_deg: [15, 195, -10]}
       - {center: [0.0, 0.0, -2.0], rotation_deg: [0, 180, 0]}
+  - name: graycode_board
+    cols: 9
+    rows: 6
+    square: 0.03
+    margin: 0.03
+    active_pose: -1
+    poses:
+      # 0.8-1.0 m ahead, high in the view, where the projector (lens shift upwards) lights it
+      - {center: [-0.12, -0.21, 0.85], rotation_deg: [0, -30, 0]}
+      - {center: [0.12, -0.21, 0.85], rotation_deg: [0, 30, 0]}
+      - {center: [0.0, -0.18, 0.80], rotation_deg: [-30, 0, 5]}
+      - {center: [0.0, -0.23, 0.90], rotation_deg: [30, 0, -5]}
+      - {center: [-0.10, -0.19, 0.90], rotation_deg: [20, -20, 10]}
+      - {center: [0.10, -0.22, 0.82], rotation_deg: [-20, 20, -10]}
+      - {center: [0.0, -0.20, 1.0], rotation_deg: [15, 15, 20]}
+      - {center: [0.0, -0.20, 0.85], rotation_deg: [0, 0, 0]}
 
 front_sensor: {model: kinect_v2, noise_scale: 1.0, rate_hz: 30}
 rear_sensor: {model: kinect_360, noise_scale: 1.0, rate_hz: 30}

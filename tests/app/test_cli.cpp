@@ -6,12 +6,15 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
 
 #include "recording_test_util.hpp"
 #include "rig/rig_calibration.hpp"
+#include "sim/scene.hpp"
+#include "sim/virtual_rig.hpp"
 
 namespace air {
 namespace {
@@ -245,11 +248,10 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   EXPECT_TRUE(fs::exists(dir / "report/projector_error_map.png"));
   const nlohmann::json j = readJson(dir / "cal.json");
   const nlohmann::json& e = j.at("errors_vs_truth");
-  // The issue's targets. One is relaxed, and says so: the pan axis point lands at ~1.04 mm on
-  // this scene (a 2 m board over a +-30 deg sweep), against 1 mm asked; see the closing note.
+  // The issue's targets.
   const std::pair<const char*, double> limits[] = {
       {"pan_direction_deg", 0.05},     {"tilt_direction_deg", 0.05},
-      {"pan_point_mm", 1.5},           {"tilt_point_mm", 1.0},
+      {"pan_point_mm", 1.0},           {"tilt_point_mm", 1.0},
       {"pan_gain_pct", 0.2},           {"tilt_gain_pct", 0.2},
       {"rear_rotation_deg", 0.1},      {"rear_translation_mm", 3.0},
       {"projector_fx_pct", 0.5},       {"projector_fy_pct", 0.5},
@@ -280,6 +282,241 @@ TEST_F(Cli, FailedCalibrationNeverOverwritesTheRig) {
   expectOneLineFailure(r);
   EXPECT_NE(r.err.find("board"), std::string::npos) << r.err;
   EXPECT_EQ(readBytes(dir / "rig.yaml"), before);
+}
+
+// A calibration refused before anything is captured (the sweep plan cannot determine the pan
+// axis) names why and leaves the rig file alone.
+TEST_F(Cli, AnAxisSweepTooSmallIsRefusedAndTheRigKept) {
+  TempDir dir("calibrate_sweep");
+  RigCalibration good;
+  good.front.depth = good.front.color = good.rear.depth = good.rear.color =
+      PinholeCamera::fromFov(640, 480, 60.0);
+  good.projector = PinholeCamera::fromFov(1280, 800, 40.0);
+  good.source = "a good calibration";
+  good.save(dir / "rig.yaml");
+  const std::string before = readBytes(dir / "rig.yaml");
+  const Result r = air("calibrate all --sim --quiet --pan-span-deg 6 --out " + q(dir / "rig.yaml"));
+  expectOneLineFailure(r);
+  EXPECT_NE(r.err.find("pan sweep spans 6.0 deg"), std::string::npos) << r.err;
+  EXPECT_EQ(readBytes(dir / "rig.yaml"), before);
+  EXPECT_FALSE(fs::exists(dir / "rig.yaml.bak"));
+}
+
+/// The front color camera of the virtual rig's calibration scene, looking at the intrinsics board
+/// at each of `poses` (written as view_NN.png), and once at no board at all (no_board.png).
+void renderIntrinsicsImages(const fs::path& dir, const std::vector<int>& poses) {
+  fs::create_directories(dir);
+  sim::VirtualRig rig(sim::loadScene("calibration"), 3);
+  int board = -1;
+  for (size_t i = 0; i < rig.scene().boards.size(); ++i) {
+    if (rig.scene().boards[i].name == "intrinsics_board") board = static_cast<int>(i);
+    rig.setBoardPose(static_cast<int>(i), -1);
+  }
+  ASSERT_GE(board, 0);
+  auto grab = [&](const std::string& name) {
+    const std::optional<RgbdFrame> f = rig.front().grab();
+    ASSERT_TRUE(f.has_value());
+    ASSERT_TRUE(cv::imwrite((dir / name).string(), f->color));
+  };
+  for (int k : poses) {
+    rig.setBoardPose(board, k);
+    char name[32];
+    std::snprintf(name, sizeof(name), "view_%02d.png", k);
+    grab(name);
+  }
+  rig.setBoardPose(board, -1);
+  grab("no_board.png");
+}
+
+// Issue 3, item 1, on images the virtual rig rendered: the JSON keys, the OpenCV-sample YAML,
+// accuracy against the scene's true camera, the view without a board named; and the refusals
+// (too few views, no board in any image), which write nothing.
+TEST_F(Cli, CalibrateIntrinsicsFromVirtualRigImages) {
+  TempDir dir("cli_intrinsics");
+  const fs::path images = dir.path() / "images";
+  std::vector<int> poses;
+  for (int k = 0; k < 22; k += 2) poses.push_back(k);  // 11 of the scene's 22 board poses
+  renderIntrinsicsImages(images, poses);
+  const std::string json = dir / "cam.json";
+  const std::string yaml = dir / "cam.yaml";
+  const Result r = air("calibrate intrinsics --images " + q((images / "*.png").string()) +
+                       " --board 9x6 --square 0.05 --out " + q(yaml) + " --json " + q(json));
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const nlohmann::json j = readJson(json);
+  for (const char* key : {"image_width", "image_height", "fx", "fy", "cx", "cy", "dist", "rms",
+                          "views_used", "views_rejected"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["image_width"], 1920);
+  EXPECT_EQ(j["image_height"], 1080);
+  EXPECT_EQ(j["views_used"], 11);
+  ASSERT_EQ(j["views_rejected"].size(), 1u);
+  EXPECT_EQ(j["views_rejected"][0], "no_board.png");
+  EXPECT_EQ(j["dist"].size(), 5u);
+  const PinholeCamera truth = sim::loadScene("calibration").truth.front.color;
+  // 11 views of 54 corners at ~0.03 px: the focal length to a few hundredths of a per cent and
+  // the principal point to a few tenths of a pixel (calibrate all, with 20 views, reaches 0.01 %
+  // and 0.04 px); the limits leave a factor ~3.
+  EXPECT_NEAR(j["fx"].get<double>(), truth.fx, 0.001 * truth.fx);
+  EXPECT_NEAR(j["fy"].get<double>(), truth.fy, 0.001 * truth.fy);
+  EXPECT_NEAR(j["cx"].get<double>(), truth.cx, 1.0);
+  EXPECT_NEAR(j["cy"].get<double>(), truth.cy, 1.0);
+  EXPECT_NEAR(j["dist"][0].get<double>(), truth.dist[0], 0.01);
+  EXPECT_LT(j["rms"].get<double>(), 0.1);  // corners found to a few hundredths of a pixel
+  // OpenCV's calibration sample layout, read back with OpenCV itself.
+  cv::FileStorage fs(yaml, cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  cv::Mat k;
+  cv::Mat d;
+  cv::Mat per_view;
+  fs["camera_matrix"] >> k;
+  fs["distortion_coefficients"] >> d;
+  fs["per_view_reprojection_errors"] >> per_view;
+  EXPECT_DOUBLE_EQ(k.at<double>(0, 0), j["fx"].get<double>());
+  EXPECT_DOUBLE_EQ(k.at<double>(1, 2), j["cy"].get<double>());
+  EXPECT_EQ(d.total(), 5u);
+  EXPECT_EQ(static_cast<int>(fs["image_width"]), 1920);
+  EXPECT_DOUBLE_EQ(static_cast<double>(fs["avg_reprojection_error"]), j["rms"].get<double>());
+  EXPECT_EQ(per_view.total(), 11u);
+  fs.release();
+
+  // Too few views: three boards, four needed. Nothing is written.
+  const fs::path few = dir.path() / "few";
+  fs::create_directories(few);
+  for (const char* name : {"view_00.png", "view_02.png", "view_04.png"})
+    fs::copy_file(images / name, few / name);
+  const Result too_few = air("calibrate intrinsics --images " + q((few / "*.png").string()) +
+                             " --board 9x6 --square 0.05 --out " + q(dir / "few.yaml"));
+  expectOneLineFailure(too_few);
+  EXPECT_NE(too_few.err.find("only 3 usable views, at least 4 needed"), std::string::npos)
+      << too_few.err;
+  EXPECT_FALSE(fs::exists(dir / "few.yaml"));
+  // Boards never found.
+  const Result none = air("calibrate intrinsics --images " + q((images / "no_*.png").string()) +
+                          " --board 9x6 --square 0.05 --out " + q(dir / "none.yaml"));
+  expectOneLineFailure(none);
+  EXPECT_NE(none.err.find("no 9x6 chessboard found in any of the 1 images"), std::string::npos)
+      << none.err;
+  EXPECT_FALSE(fs::exists(dir / "none.yaml"));
+}
+
+/// camera_from_projector of a rig file: the front color camera's frame from the projector's.
+Eigen::Isometry3d colorFromProjector(const RigCalibration& rig) {
+  return rig.front.color_from_depth * rig.front_from_projector;
+}
+
+Eigen::Isometry3d transformOf(const nlohmann::json& j) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) t.linear()(r, c) = j.at("R").at(3 * r + c).get<double>();
+    t.translation()(r) = j.at("t").at(r).get<double>();
+  }
+  return t;
+}
+
+double angleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle() * 180.0 / M_PI;
+}
+
+// Issue 3, item 4 (b), on the virtual rig: captured live through its ports (the board moved
+// through the scene's poses, the projector showing the sequence), calibrated, and compared with
+// the scene's truth; then the folder it saved, calibrated by `--captures`, gives the same result;
+// and the refusals of degenerate folders (parallel board poses, no board in the white images).
+TEST_F(Cli, CalibrateProjectorByGrayCodeOnTheVirtualRigAndFromItsCaptures) {
+  TempDir dir("cli_graycode");
+  const std::string captures = dir / "captures";
+  const Result live =
+      air("calibrate projector --graycode --sim --poses 5 --factory-camera --save-captures " +
+          q(captures) + " --out " + q(dir / "live.yaml") + " --json " + q(dir / "live.json"));
+  ASSERT_EQ(live.rc, 0) << live.err << live.out;
+  const nlohmann::json j = readJson(dir / "live.json");
+  for (const char* lens : {"camera", "projector"})
+    for (const char* key : {"fx", "fy", "cx", "cy", "dist"})
+      EXPECT_TRUE(j.at(lens).contains(key)) << lens << "." << key;
+  EXPECT_EQ(j.at("camera_from_projector").at("R").size(), 9u);
+  EXPECT_EQ(j.at("camera_from_projector").at("t").size(), 3u);
+  for (const char* key : {"camera", "projector", "stereo"})
+    EXPECT_TRUE(j.at("rms").contains(key)) << key;
+  EXPECT_GT(j.at("seconds").get<double>(), 0.0);
+  EXPECT_EQ(j.at("captures"), 5);
+  // The issue's targets for each projector method, against the virtual rig's truth.
+  const nlohmann::json& e = j.at("errors_vs_truth");
+  const std::pair<const char*, double> limits[] = {
+      {"projector_fx_pct", 0.5},       {"projector_fy_pct", 0.5},
+      {"projector_cx_px", 2.0},        {"projector_cy_px", 2.0},
+      {"projector_rotation_deg", 0.1}, {"projector_translation_mm", 2.0}};
+  for (const auto& [key, limit] : limits) EXPECT_LE(e.at(key).get<double>(), limit) << key;
+  EXPECT_LE(j.at("rms").at("projector").get<double>(), 0.3);
+  EXPECT_TRUE(j.at("targets_missed").empty()) << j.at("targets_missed");
+  // The folder: five poses of 44 images (1280x800: 21 bits, pattern and inverse, white, black).
+  int pose_folders = 0;
+  for (const auto& entry : fs::directory_iterator(captures)) {
+    if (!entry.is_directory()) continue;
+    ++pose_folders;
+    int images = 0;
+    for (const auto& f : fs::directory_iterator(entry.path())) images += f.is_regular_file();
+    EXPECT_EQ(images, 44) << entry.path();
+  }
+  EXPECT_EQ(pose_folders, 5);
+  const RigCalibration truth = RigCalibration::load(captures + "/true_rig.yaml");
+
+  // The saved folder, with the same (factory) camera: the same images, so the same result.
+  const Result again = air("calibrate projector --graycode --captures " + q(captures) +
+                           " --projector 1280x800 --board 9x6 --square 0.03 --camera " +
+                           q(captures + "/camera.yaml") + " --out " + q(dir / "saved.yaml") +
+                           " --json " + q(dir / "saved.json"));
+  ASSERT_EQ(again.rc, 0) << again.err;
+  const nlohmann::json s = readJson(dir / "saved.json");
+  for (const char* key : {"fx", "fy", "cx", "cy"})
+    EXPECT_NEAR(s.at("projector").at(key).get<double>(), j.at("projector").at(key).get<double>(),
+                1e-9)
+        << key;  // lossless PNGs: identical images, identical fits
+  const Eigen::Isometry3d saved = transformOf(s.at("camera_from_projector"));
+  EXPECT_TRUE(saved.isApprox(transformOf(j.at("camera_from_projector")), 1e-9));
+  // Against the truth read from the folder's true_rig.yaml (metres: the square was in metres).
+  EXPECT_LE(angleDeg(saved.linear(), colorFromProjector(truth).linear()), 0.1);
+  EXPECT_LE(1000.0 * (saved.translation() - colorFromProjector(truth).translation()).norm(), 2.0);
+  EXPECT_NEAR(s.at("projector").at("fx").get<double>(), truth.projector.fx,
+              0.005 * truth.projector.fx);
+  EXPECT_NEAR(s.at("projector").at("cy").get<double>(), truth.projector.cy, 2.0);
+
+  // Without a camera file the camera is calibrated from the same poses; the projector's
+  // intrinsics do not depend on it and still meet the targets.
+  const Result own = air("calibrate projector --graycode --captures " + q(captures) +
+                         " --projector 1280x800 --board 9x6 --square 0.03 --out " +
+                         q(dir / "own.yaml") + " --json " + q(dir / "own.json"));
+  ASSERT_EQ(own.rc, 0) << own.err;
+  const nlohmann::json o = readJson(dir / "own.json");
+  EXPECT_FALSE(o.at("camera_fixed").get<bool>());
+  EXPECT_NEAR(o.at("projector").at("fx").get<double>(), truth.projector.fx,
+              0.005 * truth.projector.fx);
+  EXPECT_NEAR(o.at("projector").at("cx").get<double>(), truth.projector.cx, 2.0);
+  EXPECT_NEAR(o.at("projector").at("cy").get<double>(), truth.projector.cy, 2.0);
+  EXPECT_LE(o.at("rms").at("projector").get<double>(), 0.3);
+
+  // Only coplanar projector views: one pose folder three times over. Nothing is written.
+  std::string first_pose;
+  for (const auto& entry : fs::directory_iterator(captures))
+    if (entry.is_directory() && (first_pose.empty() || entry.path().string() < first_pose))
+      first_pose = entry.path().string();
+  const fs::path same = dir.path() / "same";
+  for (const char* name : {"a", "b", "c"})
+    fs::copy(first_pose, same / name, fs::copy_options::recursive);
+  const Result coplanar = air("calibrate projector --graycode --captures " + q(same.string()) +
+                              " --projector 1280x800 --board 9x6 --square 0.03 --camera " +
+                              q(captures + "/camera.yaml") + " --out " + q(dir / "same.yaml"));
+  expectOneLineFailure(coplanar);
+  EXPECT_NE(coplanar.err.find("only coplanar projector views"), std::string::npos) << coplanar.err;
+  EXPECT_FALSE(fs::exists(dir / "same.yaml"));
+  // Boards never found: the white frames (index 42), where the board is looked for, blank.
+  for (const char* name : {"a", "b", "c"})
+    ASSERT_TRUE(cv::imwrite((same / name / "042.png").string(),
+                            cv::Mat(1080, 1920, CV_8UC1, cv::Scalar(40))));
+  const Result never =
+      air("calibrate projector --graycode --captures " + q(same.string()) +
+          " --projector 1280x800 --board 9x6 --square 0.03 --out " + q(dir / "never.yaml"));
+  expectOneLineFailure(never);
+  EXPECT_NE(never.err.find("never found"), std::string::npos) << never.err;
+  EXPECT_FALSE(fs::exists(dir / "never.yaml"));
 }
 
 }  // namespace

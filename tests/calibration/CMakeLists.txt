@@ -1,10 +1,12 @@
 air_add_test(air_test_calibration LABEL unit
-  SOURCES test_motor_axes.cpp test_intrinsics.cpp test_projector_rear.cpp test_wizard.cpp synthetic_views.cpp
-  LIBS air::calibration opencv_calib3d opencv_imgproc)
+  SOURCES test_motor_axes.cpp test_intrinsics.cpp test_projector_rear.cpp test_wizard.cpp
+    test_charuco.cpp synthetic_views.cpp
+  LIBS air::calibration opencv_calib3d opencv_imgproc opencv_aruco)
 
 # Gray-code projector calibration: tests on synthetic captures, and its benchmark.
 air_add_test(air_test_graycode LABEL unit
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_graycode.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_graycode_capture.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_graycode_step.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/graycode_synth.cpp ${CMAKE_CURRENT_SOURCE_DIR}/synthetic_views.cpp
   LIBS air::calibration opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_include_directories(air_test_graycode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -18,3 +20,33 @@ if(AIR_BUILD_BENCHMARKS)
   set_target_properties(air_bench_graycode PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bench)
 endif()
+
+# The calibration scene's boards against the projector and cameras (geometry only, no rendering),
+# and the benchmark of every step's solve from virtual-rig captures: they need the virtual rig.
+if(NOT AIR_PIPELINE_ONLY)
+  air_add_test(air_test_calibration_scene LABEL unit
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_calibration_scene.cpp
+    LIBS air::sim_calibration)
+  if(AIR_BUILD_BENCHMARKS)
+    add_executable(air_bench_calibration ${CMAKE_CURRENT_SOURCE_DIR}/bench_calibration.cpp)
+    target_link_libraries(air_bench_calibration PRIVATE air_warnings air::sim_calibration
+      benchmark::benchmark_main)
+    target_compile_definitions(air_bench_calibration PRIVATE
+      AIR_RESOURCE_DIR_FOR_BENCH="${AIR_SOURCE_RESOURCE_DIR}")
+    set_target_properties(air_bench_calibration PROPERTIES
+      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bench)
+  endif()
+endif()
+
+# SCRATCH (to be removed)
+add_executable(scratch_axes_experiment ${CMAKE_CURRENT_SOURCE_DIR}/scratch_axes_experiment.cpp)
+target_link_libraries(scratch_axes_experiment PRIVATE air_warnings air::calibration air::sim)
+target_compile_definitions(scratch_axes_experiment PRIVATE AIR_RESOURCE_DIR_FOR_TESTS="${AIR_SOURCE_RESOURCE_DIR}")
+add_executable(scratch_grab_timing ${CMAKE_CURRENT_SOURCE_DIR}/scratch_grab_timing.cpp)
+target_link_libraries(scratch_grab_timing PRIVATE air_warnings air::sim)
+target_compile_definitions(scratch_grab_timing PRIVATE AIR_RESOURCE_DIR_FOR_TESTS="${AIR_SOURCE_RESOURCE_DIR}")
+add_executable(scratch_refine ${CMAKE_CURRENT_SOURCE_DIR}/scratch_refine.cpp)
+target_link_libraries(scratch_refine PRIVATE air::calibration opencv_imgcodecs opencv_imgproc opencv_calib3d)
+add_executable(scratch_intr ${CMAKE_CURRENT_SOURCE_DIR}/scratch_intr.cpp)
+target_link_libraries(scratch_intr PRIVATE air::calibration air::sim opencv_imgcodecs opencv_imgproc opencv_calib3d)
+target_compile_definitions(scratch_intr PRIVATE AIR_RESOURCE_DIR_FOR_TESTS="${AIR_SOURCE_RESOURCE_DIR}")

@@ -260,8 +260,9 @@ TEST_F(GrayCodeCalibrationTest, RecoversProjectorAndCameraFromProjector) {
   // The targets. Each holds with margin: ~0.1 px projector corners over 6 poses x 54
   // corners give focal errors of ~0.1 % and principal-point errors of ~1 px (pure 0.1 px noise
   // on a similar six-pose set gave 0.06 %, 0.5 px in cx and 1.2 px in cy, RMS over 20 trials);
-  // camera_from_projector inherits the board poses' errors, ~0.05 deg and < 1 mm. Measured here:
-  // fx +0.05 %, fy +0.04 %, cx -1.1 px, cy -0.6 px, 0.03 deg, 0.6 mm, projector RMS 0.10 px.
+  // camera_from_projector inherits the board poses' errors, ~0.05 deg and < 1 mm. Measured here
+  // (corners refined by cornerSubPix, see chessboard.cpp): fx +0.01 %, fy -0.01 %, cx +0.3 px,
+  // cy +0.8 px, 0.03 deg, 0.3 mm, projector RMS 0.14 px.
   EXPECT_NEAR(p.fx, tp.fx, 0.005 * tp.fx);
   EXPECT_NEAR(p.fy, tp.fy, 0.005 * tp.fy);
   EXPECT_NEAR(p.cx, tp.cx, 2.0);

@@ -54,6 +54,40 @@ TEST(Intrinsics, RefusesTooFewViews) {
   EXPECT_THROW(calibrateIntrinsics(views(truth, board, 3, 0.1, 1), truth.size(), {}), InvalidInput);
 }
 
+// Zhang's degenerate case: boards that all face one way (here moved about in one plane, and
+// moved in depth) leave the focal length undetermined; refused, saying why.
+TEST(Intrinsics, RefusesBoardsThatAllFaceOneWay) {
+  const PinholeCamera truth = testing::kinectV2Color();
+  BoardSpec board;
+  std::mt19937 rng(4);
+  std::vector<BoardView> parallel;
+  const Eigen::Vector3d rotation(0.2, -0.1, 0.05);
+  for (const Eigen::Vector3d& t :
+       {Eigen::Vector3d(-0.3, -0.1, 0.9), Eigen::Vector3d(0.1, -0.1, 0.9),
+        Eigen::Vector3d(-0.2, 0.1, 1.0), Eigen::Vector3d(0.1, 0.05, 1.2),
+        Eigen::Vector3d(-0.1, -0.05, 1.4), Eigen::Vector3d(0.0, 0.0, 0.8)}) {
+    BoardView v;
+    v.name = "view" + std::to_string(parallel.size());
+    ASSERT_TRUE(testing::synthesizeCorners(truth, poseFromRotationVector(rotation, t), board, 0.1,
+                                           rng, &v.image_points, &v.object_points));
+    parallel.push_back(v);
+  }
+  try {
+    calibrateIntrinsics(parallel, truth.size(), {});
+    FAIL() << "parallel boards must be refused";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("coplanar or parallel"), std::string::npos) << e.what();
+  }
+  // One tilted view among them is enough to determine the camera.
+  BoardView tilted;
+  tilted.name = "tilted";
+  ASSERT_TRUE(
+      testing::synthesizeCorners(truth, poseFromRotationVector({0.6, 0.3, 0.0}, {-0.1, 0.0, 1.0}),
+                                 board, 0.1, rng, &tilted.image_points, &tilted.object_points));
+  parallel.push_back(tilted);
+  EXPECT_NO_THROW(calibrateIntrinsics(parallel, truth.size(), {}));
+}
+
 TEST(Intrinsics, WritesOpenCvSampleLayout) {
   const PinholeCamera truth = testing::kinectV2Color();
   BoardSpec board;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "calibration/calibration_steps.hpp"
 #include "calibration/motor_axis_calibration.hpp"
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
@@ -153,6 +154,20 @@ TEST(MotorAxisCalibration, RefusesASweepTooSmall) {
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("pan sweep spans"), std::string::npos) << e.what();
   }
+}
+
+// The wizard refuses such a sweep before anything is captured.
+TEST(MotorAxisCalibration, TheStepRefusesASweepPlanTooSmallUpFront) {
+  SweepPlan plan;
+  EXPECT_EQ(plan.invalidReason(), "");
+  plan.tilt_span_deg = 8.0;
+  EXPECT_NE(plan.invalidReason().find("tilt sweep spans 8.0 deg"), std::string::npos)
+      << plan.invalidReason();
+  EXPECT_THROW(makeMotorAxesStep(BoardSpec{}, plan), InvalidInput);
+  plan = SweepPlan{};
+  plan.steps = 2;
+  EXPECT_NE(plan.invalidReason().find("steps"), std::string::npos) << plan.invalidReason();
+  EXPECT_NO_THROW(makeMotorAxesStep(BoardSpec{}, SweepPlan{}));
 }
 
 TEST(MotorAxisCalibration, RefusesTooFewCaptures) {

@@ -1,0 +1,102 @@
+// air eval: the paper's evaluation (§4) on the virtual rig: checkerboard corner dislocation
+// per scene, method and rig, with a markdown table, a CSV and the paper's figure.
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "command.hpp"
+#include "geometry/errors.hpp"
+#include "runner/eval_report.hpp"
+#include "runner/sim_evaluation.hpp"
+#include "rig/rig_calibration.hpp"
+#include "sim_helpers.hpp"
+
+namespace air::app {
+
+namespace {
+
+struct EvalCliOptions {
+  std::string rig;
+  std::vector<std::string> scenes;
+  std::vector<std::string> methods;
+  bool no_true_rig = false;
+  std::string out = "out/eval";
+  bool force = false;
+  std::uint64_t seed = 1;
+  std::string json;
+};
+
+int run(const EvalCliOptions& o) {
+  sim::EvalOptions eo;
+  if (!o.scenes.empty()) eo.scenes = o.scenes;
+  if (!o.methods.empty()) {
+    eo.methods.clear();
+    for (const std::string& m : o.methods) eo.methods.push_back(sim::evalMethodFromString(m));
+  }
+  if (!o.rig.empty()) {
+    eo.calibrated = RigCalibration::load(o.rig);
+  } else if (o.no_true_rig) {
+    throw InvalidInput("--no-true-rig needs --rig FILE (a calibrated rig to evaluate)");
+  }
+  eo.true_rig = !o.no_true_rig;
+  eo.seed = o.seed;
+  prepareOutputFolder(o.out, o.force);
+  eo.on_progress = [](std::size_t done, std::size_t total, const std::string& what) {
+    std::cerr << "[" << done << "/" << total << "] " << what << "\n";
+  };
+  const std::vector<sim::EvalRecord> records = sim::runEvaluation(eo);
+  const std::vector<std::string> files = sim::writeEvalReport(records, o.out);
+  std::cout << sim::evalMarkdown(records);
+  std::cout << "eval: wrote";
+  for (const std::string& f : files) std::cout << " " << f;
+  std::cout << "\n";
+
+  nlohmann::json list = nlohmann::json::array();
+  for (const sim::EvalRecord& r : records) {
+    nlohmann::json rec = {{"rig", r.rig},
+                          {"method", sim::toString(r.method)},
+                          {"scene", r.scene},
+                          {"mean_px", r.dislocation.mean_px},
+                          {"max_px", r.dislocation.max_px},
+                          {"corners_found", r.dislocation.corners_found},
+                          {"corners_total", r.dislocation.corners_total},
+                          {"failed", r.dislocation.failed}};
+    if (r.method == sim::EvalMethod::Tracked) rec["eye_error_m"] = r.eye_error_m;
+    if (!r.status.empty()) rec["status"] = r.status;
+    list.push_back(rec);
+  }
+  writeJson(o.json, list);
+  return 0;
+}
+
+void attach(CLI::App& sub, Action& chosen) {
+  auto o = std::make_shared<EvalCliOptions>();
+  sub.add_option("--rig", o->rig,
+                 "A calibrated rig.yaml (e.g. from `air calibrate all --sim`): rows `calibrated`")
+      ->type_name("FILE");
+  sub.add_flag("--no-true-rig", o->no_true_rig, "Only the calibrated rig's rows");
+  sub.add_option("--scenes", o->scenes, "Scenes to run (default: the paper's six)")->delimiter(',');
+  sub.add_option("--methods", o->methods,
+                 "Methods: none, raw, filled, fused, tracked (default: all)")
+      ->delimiter(',');
+  sub.add_option("--out", o->out, "Folder for eval.md, eval.csv and the figures")
+      ->capture_default_str();
+  sub.add_flag("--force", o->force, "Write into a folder that is not empty");
+  sub.add_option("--seed", o->seed, "Noise seed")->capture_default_str();
+  addJsonOption(sub, o->json);
+  sub.footer(
+      "The observer stands at each scene's eye; the base is where the corners of the "
+      "checkerboard on the virtual screen should appear in its 1920x1080 view. A scene where "
+      "fewer than 90% of the corners are found is reported as failed. --json FILE: a list of "
+      "records {rig, method, scene, mean_px, corners_found, corners_total, ...}.");
+  sub.callback([o, &chosen] { chosen = [o] { return run(*o); }; });
+}
+
+}  // namespace
+
+Command evalCommand() {
+  return {"eval", "The paper's evaluation on the virtual rig: corner dislocation per scene",
+          attach};
+}
+
+}  // namespace air::app

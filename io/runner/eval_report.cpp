@@ -1,0 +1,192 @@
+#include "runner/eval_report.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "geometry/errors.hpp"
+#include "report/plot.hpp"
+
+namespace air::sim {
+
+namespace {
+
+std::string fixed(double v, int digits) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.*f", digits, v);
+  return text;
+}
+
+std::string cell(const EvalRecord& r) {
+  if (r.dislocation.failed)
+    return "failed (" + std::to_string(r.dislocation.corners_found) + "/" +
+           std::to_string(r.dislocation.corners_total) + ")";
+  return fixed(r.dislocation.mean_px, 2);
+}
+
+std::vector<std::string> uniqueInOrder(const std::vector<EvalRecord>& records,
+                                       std::string (*key)(const EvalRecord&)) {
+  std::vector<std::string> out;
+  for (const EvalRecord& r : records)
+    if (std::find(out.begin(), out.end(), key(r)) == out.end()) out.push_back(key(r));
+  return out;
+}
+
+std::string sceneOf(const EvalRecord& r) {
+  return r.scene;
+}
+std::string rigOf(const EvalRecord& r) {
+  return r.rig;
+}
+std::string methodOf(const EvalRecord& r) {
+  return toString(r.method);
+}
+
+void writeText(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  if (!f) throw FileError(path, "", "could not be written");
+}
+
+}  // namespace
+
+std::string evalMarkdown(const std::vector<EvalRecord>& records) {
+  const auto scenes = uniqueInOrder(records, sceneOf);
+  const auto rigs = uniqueInOrder(records, rigOf);
+  const auto methods = uniqueInOrder(records, methodOf);
+  std::ostringstream md;
+  md << "# Distortion-correction evaluation (paper §4)\n\n"
+     << "Mean dislocation, in pixels of the 1920x1080 observer view, of the projected "
+        "checkerboard's corners from where the user should see them. `failed`: fewer than 90% "
+        "of the corners were found (found/total).\n\n| scene |";
+  for (const auto& rig : rigs)
+    for (const auto& m : methods) md << " " << rig << " " << m << " |";
+  md << "\n|---|";
+  for (std::size_t i = 0; i < rigs.size() * methods.size(); ++i) md << "---:|";
+  md << "\n";
+  for (const auto& scene : scenes) {
+    md << "| " << scene << " |";
+    for (const auto& rig : rigs)
+      for (const auto& m : methods) {
+        const auto it = std::find_if(records.begin(), records.end(), [&](const EvalRecord& r) {
+          return r.scene == scene && r.rig == rig && m == toString(r.method);
+        });
+        md << " " << (it == records.end() ? std::string("-") : cell(*it)) << " |";
+      }
+    md << "\n";
+  }
+  md << "\nMethods: `none` the eye's image shown as it is; `raw` correction on raw depth (the "
+        "paper's pipeline); `filled` with hole filling; `fused` with hole filling and views "
+        "from other pan angles; `tracked` as filled, the eye from the head tracker.\n";
+  return md.str();
+}
+
+std::string evalCsv(const std::vector<EvalRecord>& records) {
+  std::ostringstream csv;
+  csv << "rig,method,scene,mean_px,max_px,corners_found,corners_total,failed,eye_error_m\n";
+  for (const EvalRecord& r : records)
+    csv << r.rig << "," << toString(r.method) << "," << r.scene << ","
+        << fixed(r.dislocation.mean_px, 4) << "," << fixed(r.dislocation.max_px, 4) << ","
+        << r.dislocation.corners_found << "," << r.dislocation.corners_total << ","
+        << (r.dislocation.failed ? 1 : 0) << "," << fixed(r.eye_error_m, 4) << "\n";
+  return csv.str();
+}
+
+cv::Mat evalFigure(const std::vector<EvalRecord>& records, const std::string& rig,
+                   EvalMethod method) {
+  constexpr int kTile = 640, kCols = 3;
+  std::vector<cv::Mat> tiles;
+  for (const EvalRecord& r : records) {
+    if (r.rig != rig || r.method != method || r.observer_view.empty()) continue;
+    // The projection region: the base corners' box, grown by two squares.
+    const cv::Rect box = cv::boundingRect(r.base);
+    const double square =
+        r.base.size() > 1 ? cv::norm(r.base[1] - r.base[0]) : 0.1 * r.observer_view.cols;
+    const int pad = static_cast<int>(2.0 * square);
+    const cv::Rect crop =
+        cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
+        cv::Rect(0, 0, r.observer_view.cols, r.observer_view.rows);
+    cv::Mat tile = r.observer_view(crop).clone();
+    const double s = static_cast<double>(kTile) / tile.cols;
+    cv::resize(tile, tile, cv::Size(kTile, static_cast<int>(tile.rows * s)), 0, 0, cv::INTER_AREA);
+    auto at = [&](cv::Point2f p) {
+      return cv::Point(cvRound((static_cast<double>(p.x) - crop.x) * s),
+                       cvRound((static_cast<double>(p.y) - crop.y) * s));
+    };
+    for (const cv::Point2f& b : r.base)
+      cv::drawMarker(tile, at(b), cv::Scalar(0, 200, 0), cv::MARKER_CROSS, 9, 1);
+    for (std::size_t i = 0; i < r.base.size(); ++i)
+      if (r.measured.found[i])
+        cv::circle(tile, at(r.measured.points[i]), 4, cv::Scalar(0, 0, 255), cv::FILLED,
+                   cv::LINE_AA);
+    const std::string caption = r.scene + ": " + cell(r) + (r.dislocation.failed ? "" : " px");
+    cv::rectangle(tile, cv::Rect(0, 0, kTile, 26), cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::putText(tile, caption, cv::Point(6, 19), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0),
+                1, cv::LINE_AA);
+    tiles.push_back(tile);
+  }
+  if (tiles.empty()) return {};
+  int tile_h = 0;
+  for (const cv::Mat& t : tiles) tile_h = std::max(tile_h, t.rows);
+  const int rows = (static_cast<int>(tiles.size()) + kCols - 1) / kCols;
+  cv::Mat figure(rows * tile_h + 40, kCols * kTile, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(figure,
+              "rig: " + rig + ", method: " + toString(method) +
+                  "   (red: corners found, green: where they belong)",
+              cv::Point(8, 27), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  for (std::size_t i = 0; i < tiles.size(); ++i) {
+    const int r = static_cast<int>(i) / kCols, c = static_cast<int>(i) % kCols;
+    tiles[i].copyTo(figure(cv::Rect(c * kTile, 40 + r * tile_h, kTile, tiles[i].rows)));
+  }
+  return figure;
+}
+
+std::vector<std::string> writeEvalReport(const std::vector<EvalRecord>& records,
+                                         const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw FileError(dir, "", "could not be created (" + ec.message() + ")");
+  std::vector<std::string> written;
+  const auto path = [&](const std::string& name) { return (fs::path(dir) / name).string(); };
+  writeText(path("eval.md"), evalMarkdown(records));
+  written.push_back(path("eval.md"));
+  writeText(path("eval.csv"), evalCsv(records));
+  written.push_back(path("eval.csv"));
+  const auto scenes = uniqueInOrder(records, sceneOf);
+  for (const std::string& rig : uniqueInOrder(records, rigOf)) {
+    std::vector<report::Series> series;
+    const cv::Scalar colors[] = {
+        {60, 60, 200}, {30, 140, 230}, {40, 160, 60}, {200, 120, 40}, {160, 60, 160}};
+    int k = 0;
+    for (const std::string& m : uniqueInOrder(records, methodOf)) {
+      report::Series s;
+      s.name = m;
+      s.color = colors[k++ % 5];
+      for (const std::string& scene : scenes) {
+        const auto it = std::find_if(records.begin(), records.end(), [&](const EvalRecord& r) {
+          return r.scene == scene && r.rig == rig && m == toString(r.method);
+        });
+        s.values.push_back(it == records.end() || it->dislocation.failed ? 0.0
+                                                                         : it->dislocation.mean_px);
+      }
+      series.push_back(s);
+      const cv::Mat figure = evalFigure(records, rig, evalMethodFromString(m));
+      if (!figure.empty()) {
+        report::savePng(path("eval_" + rig + "_" + m + ".png"), figure);
+        written.push_back(path("eval_" + rig + "_" + m + ".png"));
+      }
+    }
+    report::savePng(path("eval_chart_" + rig + ".png"),
+                    report::barChart("Mean corner dislocation, " + rig + " rig (failed: 0)",
+                                     "pixels", scenes, series, 1.0, "1 px"));
+    written.push_back(path("eval_chart_" + rig + ".png"));
+  }
+  return written;
+}
+
+}  // namespace air::sim

@@ -1,0 +1,216 @@
+#include "runner/sim_evaluation.hpp"
+
+#include <cmath>
+#include <memory>
+
+#include "geometry/errors.hpp"
+#include "geometry/pose.hpp"
+#include "runner/sim_run.hpp"
+#include "ports/device_ports.hpp"
+#include "sim/scene.hpp"
+#include "sim/virtual_rig.hpp"
+
+namespace air::sim {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+/// Advances the rig until its servos settle (bounded), feeding the motor track.
+void settle(VirtualRig& rig, MotorTrack& motors) {
+  for (int i = 0; i < 200; ++i) {
+    const MotorReading r = rig.motors().read();
+    motors.push(r);
+    if (!r.moving) return;
+    rig.advance(0.02);
+  }
+}
+
+/// A person standing so that their eye is at `eye` (the user of the `tracked` row).
+Person userAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& up, const std::string& material) {
+  Person p;
+  p.name = "evaluation_user";
+  p.height = 1.75;
+  p.eye_below_top = 0.11;
+  p.path = {eye - up * (p.height - p.eye_below_top)};
+  p.speed = 0.0;
+  p.material = material;
+  return p;
+}
+
+struct SceneRun {
+  FrameOutput out;
+  cv::Mat view;
+  double eye_error = 0.0;
+};
+
+}  // namespace
+
+const char* toString(EvalMethod m) {
+  switch (m) {
+    case EvalMethod::None:
+      return "none";
+    case EvalMethod::Raw:
+      return "raw";
+    case EvalMethod::Filled:
+      return "filled";
+    case EvalMethod::Fused:
+      return "fused";
+    case EvalMethod::Tracked:
+      return "tracked";
+  }
+  return "?";
+}
+
+EvalMethod evalMethodFromString(const std::string& name) {
+  for (EvalMethod m : {EvalMethod::None, EvalMethod::Raw, EvalMethod::Filled, EvalMethod::Fused,
+                       EvalMethod::Tracked})
+    if (name == toString(m)) return m;
+  throw InvalidInput("unknown evaluation method '" + name +
+                     "' (known: none, raw, filled, fused, tracked)");
+}
+
+std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
+  if (options.scenes.empty() || options.methods.empty())
+    throw InvalidInput("evaluation: no scenes or no methods to run");
+  if (options.warmup_frames < 0 || options.tracking_frames < 1)
+    throw InvalidInput("evaluation: warmup_frames must be >= 0 and tracking_frames >= 1");
+  if (const std::string why = options.corners.invalidReason(); !why.empty())
+    throw InvalidInput("evaluation corner search." + why);
+
+  // The base geometry, from the flat wall with the true rig: the eye, the observer camera, the
+  // virtual screen, and where the corners should appear.
+  const SceneDescription base_scene =
+      loadScene(options.scenes.front() == "eval_flat_wall" ? options.scenes.front()
+                                                           : std::string("eval_flat_wall"));
+  const Eigen::Vector3d eye = base_scene.observer.eye;
+  const Eigen::Isometry3d world_from_eye = lookAt(eye, base_scene.observer.target);
+  const double fov_deg =
+      2.0 * std::atan(0.5 * base_scene.observer.camera.width / base_scene.observer.camera.fx) /
+      kDeg;
+  const PinholeCamera observer =
+      PinholeCamera::fromFov(options.observer_width, options.observer_height, fov_deg);
+
+  FramePipelineOptions fit_options = options.pipeline;
+  fit_options.fixed_eye = eye;
+  fit_options.content = ContentKind::Checker;
+  fit_options.fixed_screen.reset();
+  VirtualScreen screen;
+  std::vector<cv::Point2f> base;
+  {
+    VirtualRig rig(base_scene, options.seed);
+    rig.setColorEnabled(false, false);
+    FramePipeline pipeline(rig.truth(), fit_options, makeCorrectionRenderer(false));
+    MotorTrack motors;
+    motors.push(rig.motors().read());
+    const std::optional<RgbdFrame> front = rig.front().grab();
+    motors.push(rig.motors().read());
+    const FrameOutput out = pipeline.process(*front, motors, nullptr, front->depth_time);
+    if (!out.status.empty())
+      throw InvalidInput("evaluation: the flat wall gives no projection: " + out.status);
+    screen = out.screen;
+    const Eigen::Isometry3d eye_from_world = world_from_eye.inverse();
+    for (const Eigen::Vector3d& c : out.checker_corners) {
+      const Eigen::Vector2d px = observer.project(eye_from_world * c);
+      base.emplace_back(static_cast<float>(px.x()), static_cast<float>(px.y()));
+    }
+  }
+  CornerSearchOptions corner_options = options.corners;
+  corner_options.inner_cols = options.pipeline.content_options.checker.inner_cols;
+  corner_options.inner_rows = options.pipeline.content_options.checker.inner_rows;
+
+  std::vector<std::pair<std::string, const RigCalibration*>> rigs;
+  if (options.calibrated) rigs.emplace_back("calibrated", &*options.calibrated);
+  const bool with_true = options.true_rig || !options.calibrated;
+
+  std::vector<EvalRecord> records;
+  const std::size_t total =
+      (rigs.size() + (with_true ? 1 : 0)) * options.scenes.size() * options.methods.size();
+  for (const std::string& scene_name : options.scenes) {
+    const SceneDescription scene_file = loadScene(scene_name);
+    std::vector<std::pair<std::string, const RigCalibration*>> these = rigs;
+    if (with_true) these.emplace_back("true", &scene_file.truth);
+    for (const auto& [rig_name, believed] : these) {
+      for (const EvalMethod method : options.methods) {
+        SceneDescription scene = scene_file;
+        const bool tracked = method == EvalMethod::Tracked;
+        if (tracked) {
+          scene.materials.push_back(Material{});
+          scene.materials.back().name = "evaluation_user_skin";
+          scene.materials.back().albedo = Eigen::Vector3f(0.55f, 0.42f, 0.36f);
+          scene.people.push_back(userAt(eye, scene.truth.world_up, "evaluation_user_skin"));
+        }
+        FramePipelineOptions po = options.pipeline;
+        po.content = ContentKind::Checker;
+        po.fixed_screen = screen;
+        po.correct = method != EvalMethod::None;
+        po.surface.fill = method != EvalMethod::Raw;
+        po.surface.fusion = method == EvalMethod::Fused;
+        if (tracked)
+          po.fixed_eye.reset();
+        else
+          po.fixed_eye = eye;
+        po.apply_fade = false;  // the figure is geometric; a fading image is not what is measured
+
+        VirtualRig rig(scene, options.seed);
+        rig.setColorEnabled(false, false);
+        rig.setObserver(world_from_eye, observer);
+        FramePipeline pipeline(*believed, po, makeCorrectionRenderer(false));
+        MotorTrack motors;
+
+        if (method == EvalMethod::Fused) {
+          // Views from other pan angles, then back to the evaluation pose.
+          for (const double pan : options.fusion_pans_deg) {
+            rig.motors().command(pan * kDeg, 0.0);
+            settle(rig, motors);
+            for (int k = 0; k < 2; ++k) {
+              const std::optional<RgbdFrame> f = rig.front().grab();
+              motors.push(rig.motors().read());
+              pipeline.process(*f, motors, nullptr, f->depth_time);
+            }
+          }
+          rig.motors().command(0.0, 0.0);
+          settle(rig, motors);
+        }
+        if (tracked) {
+          // The background is learned from the same room without the user.
+          VirtualRig empty(scene_file, options.seed + 1);
+          empty.setColorEnabled(false, false);
+          for (int k = 0; k < pipeline.options().head.background.learning_frames + 2; ++k)
+            pipeline.learnBackground(*empty.rear().grab());
+        }
+        const int frames = options.warmup_frames + 1 + (tracked ? options.tracking_frames : 0);
+        SceneRun run;
+        for (int k = 0; k < frames; ++k) {
+          motors.push(rig.motors().read());
+          const std::optional<RgbdFrame> front = rig.front().grab();
+          motors.push(rig.motors().read());
+          std::optional<RgbdFrame> rear;
+          if (tracked) rear = rig.rear().grab();
+          run.out = pipeline.process(*front, motors, rear ? &*rear : nullptr, front->depth_time);
+        }
+        rig.projector().show(run.out.projector_image, rig.now());
+        run.view = rig.renderObserver();
+        if (tracked) run.eye_error = (run.out.eye - eye).norm();
+
+        EvalRecord rec;
+        rec.rig = rig_name;
+        rec.method = method;
+        rec.scene = scene_file.name;
+        rec.observer_view = run.view;
+        rec.base = base;
+        rec.measured = measureCorners(run.view, base, corner_options);
+        rec.dislocation = cornerDislocation(base, rec.measured);
+        rec.eye_error_m = run.eye_error;
+        rec.status = run.out.status;
+        records.push_back(std::move(rec));
+        if (options.on_progress)
+          options.on_progress(records.size(), total,
+                              scene_file.name + " / " + toString(method) + " / " + rig_name);
+      }
+    }
+  }
+  return records;
+}
+
+}  // namespace air::sim

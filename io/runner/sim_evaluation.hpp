@@ -1,0 +1,74 @@
+#pragma once
+// The paper's evaluation (§4) on the virtual rig (`air eval`): for each scene — the flat wall
+// (the base), the tilted rigid box, the curved obstacle, two complex arrangements, the deforming
+// sheet — project the checkerboard through the pipeline, render the observer's view at the eye
+// (1920x1080, as the paper's images), find the corners with OpenCV and report their mean
+// dislocation from the base, by method and by rig.
+//
+// The base: where the user should see the corners, the checkerboard's corners on the virtual
+// screen projected into the observer's camera at the eye. The eye, the screen (fitted once, on
+// the flat wall with the true rig) and the platform pose are the same in every scene, so a
+// perfect correction shows every scene exactly like the base and the figure is the paper's
+// (1/N) sum |P_base - P_i|; on the flat wall it measures the pipeline's own error.
+//
+// Methods: `none` (the eye's image shown as it is), `raw` (correction on raw depth: the paper's
+// pipeline), `filled` (with hole filling), `fused` (hole filling and fusion of views the platform
+// took at other pan/tilt angles), `tracked` (as `filled`, with the eye from the head tracker
+// watching a person who stands at the eye, instead of the eye given).
+#include <functional>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "eval/corner_dislocation.hpp"
+#include "live/frame_pipeline.hpp"
+#include "rig/rig_calibration.hpp"
+
+namespace air::sim {
+
+enum class EvalMethod { None, Raw, Filled, Fused, Tracked };
+const char* toString(EvalMethod m);  ///< "none", "raw", "filled", "fused", "tracked"
+/// Throws InvalidInput naming the known methods.
+EvalMethod evalMethodFromString(const std::string& name);
+
+struct EvalOptions {
+  std::vector<std::string> scenes = {"eval_flat_wall", "eval_tilted_box", "eval_curved",
+                                     "eval_complex_1", "eval_complex_2",  "eval_sheet"};
+  std::vector<EvalMethod> methods = {EvalMethod::None, EvalMethod::Raw, EvalMethod::Filled,
+                                     EvalMethod::Fused, EvalMethod::Tracked};
+  /// A calibrated rig (rows `calibrated`); the true rig's rows are always made.
+  std::optional<RigCalibration> calibrated;
+  bool true_rig = true;  ///< also the rows with the scene's true rig
+  std::uint64_t seed = 1;
+  /// Frames through the pipeline before the measured one (the temporal filter settles).
+  int warmup_frames = 4;
+  /// Fusion: pan angles (degrees) the platform visits before returning to 0.
+  std::vector<double> fusion_pans_deg = {-8.0, 8.0};
+  /// Frames the tracker watches the person before the measured one (learning + confirmation).
+  int tracking_frames = 40;
+  int observer_width = 1920;
+  int observer_height = 1080;
+  FramePipelineOptions pipeline;  ///< base options; each method changes what it is about
+  CornerSearchOptions corners;
+  /// Called when a record is done (progress).
+  std::function<void(std::size_t done, std::size_t total, const std::string& what)> on_progress;
+};
+
+struct EvalRecord {
+  std::string rig;  ///< "calibrated" or "true"
+  EvalMethod method = EvalMethod::None;
+  std::string scene;
+  Dislocation dislocation;
+  cv::Mat observer_view;          ///< the measured view (BGR)
+  std::vector<cv::Point2f> base;  ///< base corners in the view
+  CornerMeasurement measured;     ///< the corners found
+  double eye_error_m = 0.0;       ///< `tracked`: the tracker's eye against the true eye
+  std::string status;             ///< the pipeline's status line, when not empty
+};
+
+/// Runs every scene x method x rig. Throws InvalidInput / FileError for a missing scene or
+/// bad options, naming them.
+std::vector<EvalRecord> runEvaluation(const EvalOptions& options);
+
+}  // namespace air::sim

@@ -1,0 +1,605 @@
+#include "depth/hole_filler.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+#include <utility>
+#include <vector>
+
+#include "depth/depth_checks.hpp"
+#include "geometry/errors.hpp"
+
+namespace air {
+
+const char* toString(DiscontinuityFill f) {
+  switch (f) {
+    case DiscontinuityFill::Background:
+      return "background";
+    case DiscontinuityFill::Foreground:
+      return "foreground";
+    case DiscontinuityFill::LeaveEmpty:
+      return "leave_empty";
+  }
+  return "?";
+}
+
+std::string HoleFillerOptions::invalidReason() const {
+  if (max_hole_area < 1) return "max_hole_area: must be at least 1";
+  if (!(max_hole_radius_px > 0.0)) return "max_hole_radius_px: must be positive";
+  if (std::string r = edges.invalidReason(); !r.empty()) return "edges." + r;
+  if (min_border_pixels < 1) return "min_border_pixels: must be at least 1";
+  if (!(tolerance > 0.0)) return "tolerance: must be positive";
+  if (max_iterations < 0) return "max_iterations: must not be negative";
+  return {};
+}
+
+HoleFiller::HoleFiller(std::shared_ptr<const DepthRays> rays, HoleFillerOptions options)
+    : rays_(std::move(rays)), options_(options) {
+  if (!rays_) throw InvalidInput("HoleFiller: no depth camera rays");
+  const std::string reason = options_.invalidReason();
+  if (!reason.empty()) throw InvalidInput("HoleFillerOptions: " + reason);
+}
+
+HoleFiller::HoleFiller(const PinholeCamera& camera, HoleFillerOptions options)
+    : HoleFiller(std::make_shared<const DepthRays>(camera), options) {}
+
+namespace {
+
+enum class Outcome : std::uint8_t { None, Filled, Empty, Local };
+
+// One hole's solve, with buffers reused from hole to hole.
+struct HoleSolver {
+  const DepthRays& rays;
+  const HoleFillerOptions& options;
+  const cv::Mat& clean;  // CV_32F input, 0 = no measurement
+  const cv::Mat& local;  // CV_32S index of a hole pixel within its hole
+
+  std::vector<int> border;
+  std::vector<float> sorted;
+  std::vector<std::uint8_t> dirichlet;
+  std::vector<double> residual;  // of the border pixels against the fitted plane of w
+  std::vector<std::array<int, 4>> neighbours;
+  std::vector<double> constant;
+  std::vector<int> weight;
+  std::vector<double> r;
+  std::vector<int> colour[2];
+  struct Sample {
+    int index;
+    float z;
+    int du;
+    int dv;
+  };
+  std::vector<Sample> samples;
+  // exp(-d^2 / (r^2 / 2)) against the squared distance d^2, per window radius r: the local
+  // fits weigh the nearer measurements more, so that the fill changes smoothly from pixel to
+  // pixel as the windows move.
+  std::vector<std::vector<double>> gaussians;
+  const std::vector<double>& gaussian(int radius) {
+    const auto ri = static_cast<std::size_t>(radius);
+    if (gaussians.size() <= ri) gaussians.resize(ri + 1);
+    std::vector<double>& g = gaussians[ri];
+    if (g.empty()) {
+      g.resize(2 * ri * ri + 1);
+      for (std::size_t d2 = 0; d2 < g.size(); ++d2)
+        g[d2] = std::exp(-static_cast<double>(d2) / (0.5 * radius * radius));
+    }
+    return g;
+  }
+
+  struct Result {
+    Outcome outcome = Outcome::None;
+    bool discontinuity = false;
+    // At a discontinuity: the depths of the side filled from, and what a fill must stay beyond
+    // (the other side's nearest depth towards it).
+    float keep_lo = 0.0f;
+    float keep_hi = std::numeric_limits<float>::max();
+    float bound_lo = 0.0f;
+    float bound_hi = std::numeric_limits<float>::max();
+  };
+
+  // A hole at an occlusion edge, pixel by pixel: the plane of w fitted to the measurements
+  // around the pixel on the side at_discontinuity names (the hole's border split at its depth
+  // gap), the window growing until it holds enough of them, nearer ones weighing more. A
+  // slope's dropouts are thus filled from the slope's own surviving pixels around each one, and
+  // a shadow beside an object from the background around it. Inside the window the same split
+  // is made again, for a third surface the hole's border did not show.
+  bool fillLocally(int p, int max_radius, const Result& hole, cv::Mat& depth_out,
+                   cv::Mat& filled_out) {
+    const int width = clean.cols;
+    const int height = clean.rows;
+    const float* z = clean.ptr<float>();
+    float* out = depth_out.ptr<float>();
+    std::uint8_t* filled = filled_out.ptr<std::uint8_t>();
+    const bool foreground = options.at_discontinuity == DiscontinuityFill::Foreground;
+    constexpr std::size_t kEnough = 8;  // samples on the chosen side: a plane and some averaging
+    {
+      const int u = p % width;
+      const int v = p / width;
+      samples.clear();
+      float value = 0.0f;
+      for (int radius = 1; radius <= max_radius; ++radius) {
+        // The ring at this radius.
+        for (int dv = -radius; dv <= radius; ++dv) {
+          const int vv = v + dv;
+          if (vv < 0 || vv >= height) continue;
+          const bool edge_row = dv == -radius || dv == radius;
+          for (int du = -radius; du <= radius; du += edge_row ? 1 : 2 * radius) {
+            const int uu = u + du;
+            if (uu < 0 || uu >= width) continue;
+            const int q = vv * width + uu;
+            // Measurements of the hole's chosen side only.
+            if (z[q] > 0.0f && z[q] >= hole.keep_lo && z[q] <= hole.keep_hi)
+              samples.push_back({q, z[q], du, dv});
+          }
+        }
+        if (samples.size() < kEnough || radius < 2) continue;
+        // The chosen side: below the first separating gap, or above the last (sorting only when
+        // the window's depth range could hold a gap at all).
+        float lo = samples.front().z;
+        float hi = lo;
+        for (const Sample& sample : samples) {
+          lo = std::min(lo, sample.z);
+          hi = std::max(hi, sample.z);
+        }
+        float bound_lo = hole.bound_lo;
+        float bound_hi = hole.bound_hi;
+        if (options.edges.separates(lo, hi)) {
+          sorted.resize(samples.size());
+          for (std::size_t i = 0; i < samples.size(); ++i) sorted[i] = samples[i].z;
+          std::sort(sorted.begin(), sorted.end());
+          for (std::size_t i = 0; i + 1 < sorted.size(); ++i)
+            if (options.edges.separates(sorted[i], sorted[i + 1])) {
+              if (foreground) {
+                hi = sorted[i];
+                bound_hi = sorted[i + 1];
+                break;
+              }
+              lo = sorted[i + 1];
+              bound_lo = sorted[i];
+            }
+        }
+        // Weighted least squares of w = w0 + a (x - xp) + b (y - yp), about the pixel itself
+        // (well conditioned, and w0 is the answer).
+        const auto i = static_cast<std::size_t>(p);
+        const auto xp = static_cast<double>(rays.x(i));
+        const auto yp = static_cast<double>(rays.y(i));
+        double s0 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sw = 0, sxw = 0, syw = 0;
+        std::size_t used = 0;
+        const std::vector<double>& gauss = gaussian(radius);
+        for (const Sample& s : samples) {
+          if (s.z < lo || s.z > hi) continue;
+          ++used;
+          const auto qi = static_cast<std::size_t>(s.index);
+          const double g =
+              gauss[static_cast<std::size_t>(s.du * s.du) + static_cast<std::size_t>(s.dv * s.dv)];
+          const double x = static_cast<double>(rays.x(qi)) - xp;
+          const double y = static_cast<double>(rays.y(qi)) - yp;
+          const double w = 1.0 / static_cast<double>(s.z);
+          s0 += g;
+          sx += g * x;
+          sy += g * y;
+          sxx += g * x * x;
+          sxy += g * x * y;
+          syy += g * y * y;
+          sw += g * w;
+          sxw += g * x * w;
+          syw += g * y * w;
+        }
+        if (used < kEnough && radius < max_radius) continue;
+        if (used < 3) break;
+        // A tiny ridge on the slopes: samples on one line leave the slope across it open, and
+        // flat is the least surprising guess there.
+        const double ridge = 1e-9 * s0;
+        const double mxx = sxx + ridge;
+        const double myy = syy + ridge;
+        // w0 of the 3x3 normal equations by Cramer's rule (the slopes are not needed).
+        const double det =
+            s0 * (mxx * myy - sxy * sxy) - sx * (sx * myy - sxy * sy) + sy * (sx * sxy - mxx * sy);
+        const double det0 = sw * (mxx * myy - sxy * sxy) - sx * (sxw * myy - sxy * syw) +
+                            sy * (sxw * sxy - mxx * syw);
+        const double w = det > 1e-30 ? det0 / det : sw / s0;
+        if (w > 1e-3) {
+          const auto zf = static_cast<float>(1.0 / w);
+          if (zf > bound_lo && zf < bound_hi) value = zf;
+        }
+        break;
+      }
+      if (value > 0.0f) {
+        out[p] = value;
+        filled[p] = 1;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  /// The window radius fillLocally() may grow to for a hole whose farthest pixel is max_dist
+  /// from a measurement.
+  static int localRadius(double max_dist) {
+    return std::min(32, static_cast<int>(std::ceil(2.0 * max_dist)) + 2);
+  }
+
+  // Fills the hole of pixels pix[0..n) (indices v * width + u), into depth_out / filled_out.
+  Result solve(const int* pix, int n, double max_dist, cv::Mat& depth_out, cv::Mat& filled_out) {
+    Result result;
+    const int width = clean.cols;
+    const int height = clean.rows;
+    const float* z = clean.ptr<float>();
+    const int* loc = local.ptr<int>();
+
+    border.clear();
+    bool touches_image_border = false;
+    for (int k = 0; k < n; ++k) {
+      const int p = pix[k];
+      const int u = p % width;
+      const int v = p / width;
+      auto consider = [&](int uu, int vv) {
+        if (uu < 0 || vv < 0 || uu >= width || vv >= height) {
+          touches_image_border = true;
+          return;
+        }
+        const int q = vv * width + uu;
+        if (z[q] > 0.0f) border.push_back(q);
+      };
+      consider(u - 1, v);
+      consider(u + 1, v);
+      consider(u, v - 1);
+      consider(u, v + 1);
+    }
+    std::sort(border.begin(), border.end());
+    border.erase(std::unique(border.begin(), border.end()), border.end());
+    if (static_cast<int>(border.size()) < options.min_border_pixels) {
+      result.outcome = Outcome::Empty;
+      return result;
+    }
+
+    // Two surfaces on the border: a gap in its sorted depths that separates them.
+    sorted.resize(border.size());
+    for (std::size_t b = 0; b < border.size(); ++b)
+      sorted[b] = z[static_cast<std::size_t>(border[b])];
+    std::sort(sorted.begin(), sorted.end());
+    for (std::size_t b = 0; b + 1 < sorted.size(); ++b) {
+      if (!options.edges.separates(sorted[b], sorted[b + 1])) continue;
+      // The side filled from: the border below the first gap (foreground) or above the last.
+      if (!result.discontinuity && options.at_discontinuity == DiscontinuityFill::Foreground) {
+        result.keep_hi = sorted[b];
+        result.bound_hi = sorted[b + 1];
+      }
+      if (options.at_discontinuity == DiscontinuityFill::Background) {
+        result.keep_lo = sorted[b + 1];
+        result.bound_lo = sorted[b];
+      }
+      result.discontinuity = true;
+    }
+    if (result.discontinuity) {
+      if (options.at_discontinuity == DiscontinuityFill::LeaveEmpty) {
+        result.outcome = Outcome::Empty;
+        return result;
+      }
+      result.outcome = Outcome::Local;  // pixel by pixel, see fillLocally()
+      return result;
+    }
+
+    // The plane of w = 1/z over the border pixels kept: w = a x + b y + c.
+    dirichlet.assign(border.size(), 0);
+    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    int kept = 0;
+    double z_max = 0.0;
+    for (std::size_t b = 0; b < border.size(); ++b) {
+      const float zb = z[static_cast<std::size_t>(border[b])];
+      dirichlet[b] = 1;
+      ++kept;
+      z_max = std::max(z_max, static_cast<double>(zb));
+      const auto i = static_cast<std::size_t>(border[b]);
+      const Eigen::Vector3d row(static_cast<double>(rays.x(i)), static_cast<double>(rays.y(i)),
+                                1.0);
+      normal += row * row.transpose();
+      rhs += row / static_cast<double>(zb);
+    }
+    if (kept < options.min_border_pixels) {
+      result.outcome = Outcome::Empty;
+      return result;
+    }
+    // A tiny ridge on the slopes: a border on one line (a hole along the image border) leaves
+    // the slope across it undetermined, and flat is the least surprising guess.
+    const double ridge = 1e-9 * kept;
+    normal(0, 0) += ridge;
+    normal(1, 1) += ridge;
+    const Eigen::Vector3d plane = normal.ldlt().solve(rhs);
+    auto planeAt = [&](std::size_t i) {
+      return plane(0) * static_cast<double>(rays.x(i)) + plane(1) * static_cast<double>(rays.y(i)) +
+             plane(2);
+    };
+    residual.assign(border.size(), 0.0);
+    for (std::size_t b = 0; b < border.size(); ++b)
+      if (dirichlet[b]) {
+        const auto i = static_cast<std::size_t>(border[b]);
+        residual[b] = 1.0 / static_cast<double>(z[i]) - planeAt(i);
+      }
+
+    // The membrane of the residuals: each hole pixel the mean of its 4 neighbours, kept border
+    // pixels fixed, other neighbours (the other surface, outside the image) free edges.
+    neighbours.assign(static_cast<std::size_t>(n), {-1, -1, -1, -1});
+    constant.assign(static_cast<std::size_t>(n), 0.0);
+    weight.assign(static_cast<std::size_t>(n), 0);
+    colour[0].clear();
+    colour[1].clear();
+    bool free_edges = touches_image_border;
+    for (int k = 0; k < n; ++k) {
+      const int p = pix[k];
+      const int u = p % width;
+      const int v = p / width;
+      int slot = 0;
+      auto link = [&](int uu, int vv) {
+        if (uu < 0 || vv < 0 || uu >= width || vv >= height) return;
+        const int q = vv * width + uu;
+        if (z[q] <= 0.0f) {  // unmeasured: 4-connected, so part of this hole
+          neighbours[static_cast<std::size_t>(k)][static_cast<std::size_t>(slot++)] = loc[q];
+          ++weight[static_cast<std::size_t>(k)];
+          return;
+        }
+        const auto it = std::lower_bound(border.begin(), border.end(), q);
+        const auto b = static_cast<std::size_t>(it - border.begin());
+        if (dirichlet[b]) {
+          constant[static_cast<std::size_t>(k)] += residual[b];
+          ++weight[static_cast<std::size_t>(k)];
+        } else {
+          free_edges = true;
+        }
+      };
+      link(u - 1, v);
+      link(u + 1, v);
+      link(u, v - 1);
+      link(u, v + 1);
+      colour[(u + v) & 1].push_back(k);
+    }
+    // Over-relaxation for a strip as wide as the hole (twice that with free edges): the slowest
+    // mode of the Jacobi iteration there has spectral radius cos(pi / W).
+    const double strip = (free_edges ? 4.0 : 2.0) * std::max(1.0, max_dist) + 1.0;
+    const double omega = 2.0 / (1.0 + std::sin(3.14159265358979323846 / strip));
+    const double tolerance_w = options.tolerance / (z_max * z_max);
+    r.assign(static_cast<std::size_t>(n), 0.0);
+    for (int it = 0; it < options.max_iterations; ++it) {
+      double largest = 0.0;
+      for (const std::vector<int>& list : colour)
+        for (int k : list) {
+          const auto ks = static_cast<std::size_t>(k);
+          if (weight[ks] == 0) continue;
+          double s = constant[ks];
+          for (int j : neighbours[ks])
+            if (j >= 0) s += r[static_cast<std::size_t>(j)];
+          const double step = omega * (s / weight[ks] - r[ks]);
+          r[ks] += step;
+          largest = std::max(largest, std::abs(step));
+        }
+      if (largest < tolerance_w) break;
+    }
+
+    float* out = depth_out.ptr<float>();
+    std::uint8_t* filled = filled_out.ptr<std::uint8_t>();
+    int written = 0;
+    for (int k = 0; k < n; ++k) {
+      const auto i = static_cast<std::size_t>(pix[k]);
+      const double w = planeAt(i) + r[static_cast<std::size_t>(k)];
+      if (!(w > 1e-3)) continue;  // behind the camera or beyond 1 km: the plane is useless here
+      out[i] = static_cast<float>(1.0 / w);
+      filled[i] = 1;
+      ++written;
+    }
+    result.outcome = written > 0 ? Outcome::Filled : Outcome::Empty;
+    return result;
+  }
+};
+
+}  // namespace
+
+HoleFillResult HoleFiller::fill(const cv::Mat& depth) {
+  HoleFillResult result;
+  fill(depth, result);
+  return result;
+}
+
+void HoleFiller::fill(const cv::Mat& depth, HoleFillResult& result) {
+  depth_detail::requireDepthImage(depth, "hole filler input", rays_->camera().size());
+  const int width = depth.cols;
+  const int height = depth.rows;
+  result.holes = result.holes_filled = result.holes_too_large = 0;
+  result.holes_at_discontinuity = result.pixels_filled = 0;
+  cv::Mat& clean = clean_;
+  cv::Mat& invalid = invalid_;
+  clean.create(depth.size(), CV_32FC1);
+  invalid.create(depth.size(), CV_8UC1);
+  result.depth.create(depth.size(), CV_32FC1);
+  result.filled.create(depth.size(), CV_8UC1);
+  cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      const float* in = depth.ptr<float>(v);
+      float* c = clean.ptr<float>(v);
+      float* o = result.depth.ptr<float>(v);
+      std::uint8_t* m = invalid.ptr<std::uint8_t>(v);
+      std::uint8_t* f = result.filled.ptr<std::uint8_t>(v);
+      for (int u = 0; u < width; ++u) {
+        const bool ok = depth_detail::measured(in[u]);
+        c[u] = ok ? in[u] : 0.0f;
+        o[u] = c[u];
+        m[u] = ok ? 0 : 255;
+        f[u] = 0;
+      }
+    }
+  });
+
+  // The holes: runs of unmeasured pixels per row, joined with the overlapping runs of the row
+  // above (4-connectivity) by union-find. Holes are few and small next to the image, so this
+  // touches far less memory than labelling every pixel.
+  runs_.clear();
+  std::vector<int>& row_start = row_start_;
+  row_start.assign(static_cast<std::size_t>(height) + 1, 0);
+  for (int v = 0; v < height; ++v) {
+    row_start[static_cast<std::size_t>(v)] = static_cast<int>(runs_.size());
+    const std::uint8_t* m = invalid.ptr<std::uint8_t>(v);
+    for (int u = 0; u < width;) {
+      if (!m[u]) {
+        ++u;
+        continue;
+      }
+      const int u0 = u;
+      while (u < width && m[u]) ++u;
+      runs_.push_back({v, u0, u, static_cast<int>(runs_.size())});
+    }
+  }
+  row_start[static_cast<std::size_t>(height)] = static_cast<int>(runs_.size());
+  auto root = [&](int i) {
+    while (runs_[static_cast<std::size_t>(i)].parent != i) {
+      Run& r = runs_[static_cast<std::size_t>(i)];
+      r.parent = runs_[static_cast<std::size_t>(r.parent)].parent;  // path halving
+      i = r.parent;
+    }
+    return i;
+  };
+  for (int v = 1; v < height; ++v) {
+    int above = row_start[static_cast<std::size_t>(v) - 1];
+    const int above_end = row_start[static_cast<std::size_t>(v)];
+    for (int i = row_start[static_cast<std::size_t>(v)];
+         i < row_start[static_cast<std::size_t>(v) + 1]; ++i) {
+      const Run& run = runs_[static_cast<std::size_t>(i)];
+      while (above < above_end && runs_[static_cast<std::size_t>(above)].u1 <= run.u0) ++above;
+      for (int j = above; j < above_end && runs_[static_cast<std::size_t>(j)].u0 < run.u1; ++j) {
+        const int ri = root(i);
+        const int rj = root(j);
+        if (ri != rj) runs_[static_cast<std::size_t>(std::max(ri, rj))].parent = std::min(ri, rj);
+      }
+    }
+  }
+  // Holes numbered by their first run (scan order), with area and whether they touch the image
+  // border.
+  std::vector<int>& hole_of_run = hole_of_run_;
+  hole_of_run.resize(runs_.size());
+  std::vector<int> area;
+  std::vector<std::uint8_t> at_border;
+  for (std::size_t i = 0; i < runs_.size(); ++i) {
+    const int r = root(static_cast<int>(i));
+    int hole;
+    if (r == static_cast<int>(i)) {
+      hole = static_cast<int>(area.size());
+      area.push_back(0);
+      at_border.push_back(0);
+    } else {
+      hole = hole_of_run[static_cast<std::size_t>(r)];
+    }
+    hole_of_run[i] = hole;
+    const Run& run = runs_[i];
+    area[static_cast<std::size_t>(hole)] += run.u1 - run.u0;
+    if (run.u0 == 0 || run.u1 == width || run.v == 0 || run.v == height - 1)
+      at_border[static_cast<std::size_t>(hole)] = 1;
+  }
+  const int count = static_cast<int>(area.size());
+  result.holes = count;
+  if (count == 0) return;
+
+  // Candidates by area and by the image border, then their pixels bucketed by hole.
+  std::vector<int> start(static_cast<std::size_t>(count) + 1, 0);
+  std::vector<std::uint8_t> candidate(static_cast<std::size_t>(count), 0);
+  bool any = false;
+  for (int l = 0; l < count; ++l) {
+    const auto ls = static_cast<std::size_t>(l);
+    if (area[ls] > options_.max_hole_area) {
+      ++result.holes_too_large;
+    } else if (!at_border[ls] || options_.fill_at_image_border) {
+      candidate[ls] = 1;
+      any = true;
+    }
+    start[ls + 1] = start[ls] + (candidate[ls] ? area[ls] : 0);
+  }
+  if (!any) return;
+  cv::Mat& distance = distance_;
+  cv::distanceTransform(invalid, distance, cv::DIST_L2, cv::DIST_MASK_3);
+  std::vector<int> pixels(static_cast<std::size_t>(start.back()));
+  std::vector<int> next(start.begin(), start.end() - 1);
+  std::vector<float> max_dist(static_cast<std::size_t>(count), 0.0f);
+  // Only hole pixels' entries are written and read.
+  cv::Mat& local = local_;
+  local.create(depth.size(), CV_32SC1);
+  for (std::size_t i = 0; i < runs_.size(); ++i) {
+    const auto l = static_cast<std::size_t>(hole_of_run[i]);
+    if (!candidate[l]) continue;
+    const Run& run = runs_[i];
+    const float* dist = distance.ptr<float>(run.v);
+    int* loc = local.ptr<int>(run.v);
+    for (int u = run.u0; u < run.u1; ++u) {
+      const int slot = next[l]++;
+      pixels[static_cast<std::size_t>(slot)] = run.v * width + u;
+      loc[u] = slot - start[l];
+      max_dist[l] = std::max(max_dist[l], dist[u]);
+    }
+  }
+  std::vector<int> accepted;
+  for (int l = 0; l < count; ++l) {
+    const auto ls = static_cast<std::size_t>(l);
+    if (!candidate[ls]) continue;
+    if (static_cast<double>(max_dist[ls]) > options_.max_hole_radius_px) {
+      ++result.holes_too_large;
+    } else {
+      accepted.push_back(l);
+    }
+  }
+
+  // Holes are independent (each writes its own pixels, reads only measured ones), so solving
+  // them in parallel gives the same image whatever the split.
+  std::vector<HoleSolver::Result> outcomes(accepted.size());
+  cv::parallel_for_(cv::Range(0, static_cast<int>(accepted.size())), [&](const cv::Range& range) {
+    HoleSolver solver{*rays_, options_, clean, local, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}};
+    for (int a = range.start; a < range.end; ++a) {
+      const int l = accepted[static_cast<std::size_t>(a)];
+      const auto ls = static_cast<std::size_t>(l);
+      outcomes[static_cast<std::size_t>(a)] =
+          solver.solve(pixels.data() + start[ls], start[ls + 1] - start[ls],
+                       static_cast<double>(max_dist[ls]), result.depth, result.filled);
+    }
+  });
+  // The holes at a discontinuity, pixel by pixel: independent too (each reads measurements
+  // only), and one hole can be most of the work (a slope's dropouts joined into one region).
+  struct LocalWork {
+    int pixel;
+    int radius;
+    int hole;  // index into accepted / outcomes
+  };
+  std::vector<LocalWork> work;
+  for (std::size_t a = 0; a < accepted.size(); ++a) {
+    if (outcomes[a].outcome != Outcome::Local) continue;
+    const auto ls = static_cast<std::size_t>(accepted[a]);
+    const int radius = HoleSolver::localRadius(static_cast<double>(max_dist[ls]));
+    for (int k = start[ls]; k < start[ls + 1]; ++k)
+      work.push_back({pixels[static_cast<std::size_t>(k)], radius, static_cast<int>(a)});
+  }
+  cv::parallel_for_(cv::Range(0, static_cast<int>(work.size())), [&](const cv::Range& range) {
+    HoleSolver solver{*rays_, options_, clean, local, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}};
+    for (int k = range.start; k < range.end; ++k) {
+      const LocalWork& w = work[static_cast<std::size_t>(k)];
+      solver.fillLocally(w.pixel, w.radius, outcomes[static_cast<std::size_t>(w.hole)],
+                         result.depth, result.filled);
+    }
+  });
+  const std::uint8_t* filled = result.filled.ptr<std::uint8_t>();
+  for (std::size_t a = 0; a < accepted.size(); ++a) {
+    HoleSolver::Result& o = outcomes[a];
+    if (o.outcome == Outcome::Local) {
+      const auto ls = static_cast<std::size_t>(accepted[a]);
+      o.outcome = Outcome::Empty;
+      for (int k = start[ls]; k < start[ls + 1]; ++k)
+        if (filled[pixels[static_cast<std::size_t>(k)]]) {
+          o.outcome = Outcome::Filled;
+          break;
+        }
+    }
+    result.holes_filled += o.outcome == Outcome::Filled;
+    result.holes_at_discontinuity += o.discontinuity;
+  }
+  result.pixels_filled = cv::countNonZero(result.filled);
+}
+
+}  // namespace air

@@ -1,0 +1,104 @@
+#include "rig/motor_track.hpp"
+
+#include <algorithm>
+#include <iterator>
+
+#include "geometry/errors.hpp"
+
+namespace air {
+
+namespace {
+
+PanTilt lerp(const MotorReading& a, const MotorReading& b, Timestamp t) {
+  const double s = static_cast<double>(t - a.time) / static_cast<double>(b.time - a.time);
+  return {a.pan + s * (b.pan - a.pan), a.tilt + s * (b.tilt - a.tilt)};
+}
+
+}  // namespace
+
+std::string MotorTrackOptions::invalidReason() const {
+  if (capacity < 2) return "capacity: must be at least 2 (interpolation needs two readings)";
+  if (max_extrapolation < 0) return "max_extrapolation: must not be negative";
+  if (max_gap <= 0) return "max_gap: must be positive";
+  return {};
+}
+
+MotorTrack::MotorTrack(MotorTrackOptions options) : options_(options) {
+  const std::string reason = options_.invalidReason();
+  if (!reason.empty()) throw InvalidInput("MotorTrackOptions: " + reason);
+}
+
+void MotorTrack::push(const MotorReading& reading) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (readings_.empty() || reading.time > readings_.back().time) {
+    readings_.push_back(reading);
+  } else {
+    const auto it = std::lower_bound(readings_.begin(), readings_.end(), reading.time,
+                                     [](const MotorReading& r, Timestamp t) { return r.time < t; });
+    if (it != readings_.end() && it->time == reading.time) {
+      *it = reading;
+    } else {
+      readings_.insert(it, reading);
+    }
+  }
+  while (readings_.size() > options_.capacity) readings_.pop_front();
+}
+
+std::optional<PanTilt> MotorTrack::at(Timestamp t) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (readings_.empty()) return std::nullopt;
+  const MotorReading& first = readings_.front();
+  const MotorReading& last = readings_.back();
+  if (t <= first.time) {
+    if (first.time - t > options_.max_extrapolation) return std::nullopt;
+    return PanTilt{first.pan, first.tilt};
+  }
+  if (t >= last.time) {
+    if (t - last.time > options_.max_extrapolation) return std::nullopt;
+    // Extrapolate only a moving platform, with the velocity of the last two readings.
+    if (last.moving && readings_.size() >= 2) {
+      const MotorReading& before = readings_[readings_.size() - 2];
+      if (last.time - before.time <= options_.max_gap) return lerp(before, last, t);
+    }
+    return PanTilt{last.pan, last.tilt};
+  }
+  const auto after =
+      std::upper_bound(readings_.begin(), readings_.end(), t,
+                       [](Timestamp time, const MotorReading& r) { return time < r.time; });
+  const MotorReading& b = *after;
+  const MotorReading& a = *std::prev(after);
+  if (b.time - a.time <= options_.max_gap) return lerp(a, b, t);
+  // A gap in the readings: only near one of its ends.
+  if (t - a.time <= options_.max_extrapolation) return PanTilt{a.pan, a.tilt};
+  if (b.time - t <= options_.max_extrapolation) return PanTilt{b.pan, b.tilt};
+  return std::nullopt;
+}
+
+bool MotorTrack::movingAt(Timestamp t) const {
+  if (!at(t)) return true;
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto after =
+      std::upper_bound(readings_.begin(), readings_.end(), t,
+                       [](Timestamp time, const MotorReading& r) { return time < r.time; });
+  const MotorReading& b = after == readings_.end() ? readings_.back() : *after;
+  const MotorReading& a = after == readings_.begin() ? readings_.front() : *std::prev(after);
+  return a.moving || b.moving || a.pan != b.pan || a.tilt != b.tilt;
+}
+
+std::optional<MotorReading> MotorTrack::latest() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (readings_.empty()) return std::nullopt;
+  return readings_.back();
+}
+
+std::size_t MotorTrack::size() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return readings_.size();
+}
+
+void MotorTrack::clear() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  readings_.clear();
+}
+
+}  // namespace air

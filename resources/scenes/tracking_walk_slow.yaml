@@ -1,0 +1,98 @@
+# tracking_walk_slow: head tracking (pipeline/tracking). A plain room 5 m wide, the rig 1.1 m above the floor
+# (floor at y = 1.1), its rear camera 0.95 m above the floor looking backwards, tilted up 22 deg.
+# One person (1.75 m, head radius 0.10 m) walks at 0.5 m/s on a straight diagonal line from 1.0 m
+# to 3.0 m (horizontal distance) from the rear camera, drifting 0.6 m sideways, and back.
+name: tracking_walk_slow
+description: "Head tracking: one person walking at 0.5 m/s from 1 m to 3 m from the rear camera"
+ambient: 0.3
+color_noise: 2.0
+materials:
+  - {name: wall, albedo: [0.78, 0.76, 0.72]}
+  - {name: floor, albedo: [0.42, 0.36, 0.30]}
+  - {name: ceiling, albedo: [0.85, 0.85, 0.85]}
+  - {name: clothes, albedo: [0.35, 0.30, 0.28]}
+  - {name: clothes_blue, albedo: [0.15, 0.22, 0.40]}
+
+shapes:
+  - name: front_wall
+    type: plane
+    size: [5.0, 2.6]
+    position: [0.0, -0.2, 2.2]
+    material: wall
+  - name: floor
+    type: plane
+    size: [5.0, 6.2]
+    position: [0.0, 1.1, -0.9]
+    rotation_deg: [-90.0, 0.0, 0.0]   # faces up (-y); the plane's height runs along world z
+    material: floor
+  - name: left_wall
+    type: plane
+    size: [6.2, 2.6]
+    position: [-2.5, -0.2, -0.9]
+    rotation_deg: [0.0, -90.0, 0.0]   # faces +x, into the room
+    material: wall
+  - name: right_wall
+    type: plane
+    size: [6.2, 2.6]
+    position: [2.5, -0.2, -0.9]
+    rotation_deg: [0.0, 90.0, 0.0]    # faces -x
+    material: wall
+  - name: back_wall
+    type: plane
+    size: [5.0, 2.6]
+    position: [0.0, -0.2, -4.0]
+    rotation_deg: [0.0, 180.0, 0.0]   # faces +z, towards the rig's back
+    material: wall
+  - name: ceiling
+    type: plane
+    size: [5.0, 6.2]
+    position: [0.0, -1.5, -0.9]
+    rotation_deg: [90.0, 0.0, 0.0]    # faces down (+y)
+    material: ceiling
+
+people:
+  - name: user
+    path: [[0.25, 1.1, -1.05], [-0.35, 1.1, -3.05]]   # floor points, 1.0-3.0 m from the rear camera
+    speed: 0.5
+    height: 1.75
+    body_radius: 0.2
+    head_radius: 0.10
+    material: clothes
+
+front_sensor: {model: kinect_v2, noise_scale: 1.0, rate_hz: 30}
+rear_sensor: {model: kinect_360, noise_scale: 1.0, rate_hz: 30}
+projector_light: {brightness: 1.0, blur_px: 0.6, gamma: 2.2}
+servos: {quantization_deg: 0.1, max_speed_deg_s: 300, settle_time_s: 0.15}
+observer: {eye: [0.0, -0.6, -2.0], target: [0.0, -0.2, 2.2], width: 1280, height: 720, fov_deg: 60}
+
+# The TRUE rig, deliberately imperfect (what a perfect calibration would find). The rear camera
+# is tilted up 22 deg (more than in `room`) so that a 1.75 m person's whole head is in view from
+# 1 m to 3 m away.
+rig:
+  front:
+    model: kinect_v2
+  rear:
+    model: kinect_360
+  pan:                                  # ~1.1 deg off vertical, axis a few cm behind the camera
+    direction: [0.0175, -0.9998, 0.0087]
+    point: [0.010, 0.030, -0.025]
+    gain: 1.03
+    offset_deg: 1.5
+  tilt:                                 # ~1.3 deg off horizontal, axis below the camera
+    direction: [0.9997, 0.0157, -0.0175]
+    point: [0.000, 0.045, -0.015]
+    gain: 0.97
+    offset_deg: -1.2
+  chain_order: pan_outer
+  projector:
+    width: 1280
+    height: 800
+    throw_ratio: 1.5
+    cy: 790                            # lens shift: principal point near the bottom edge
+  front_from_projector:
+    position: [0.012, -0.070, 0.005]
+    rotation_deg: [-1.0, 0.6, 0.3]
+  world_from_rear:                      # on the base, looking backwards, tilted up 22 deg
+    position: [0.010, 0.150, -0.050]
+    rotation_deg: [22.0, 180.8, 0.4]
+  world_up: [0.0, -1.0, 0.0]

@@ -60,7 +60,8 @@ int run(const EvalCliOptions& o) {
                           {"max_px", r.dislocation.max_px},
                           {"corners_found", r.dislocation.corners_found},
                           {"corners_total", r.dislocation.corners_total},
-                          {"failed", r.dislocation.failed}};
+                          {"failed", r.dislocation.failed},
+                          {"corners_reachable", r.reachableCount()}};
     if (r.method == sim::EvalMethod::Tracked) rec["eye_error_m"] = r.eye_error_m;
     if (!r.status.empty()) rec["status"] = r.status;
     list.push_back(rec);

@@ -82,17 +82,34 @@ std::string evalMarkdown(const std::vector<EvalRecord>& records) {
   md << "\nMethods: `none` the eye's image shown as it is; `raw` correction on raw depth (the "
         "paper's pipeline); `filled` with hole filling; `fused` with hole filling and views "
         "from other pan angles; `tracked` as filled, the eye from the head tracker.\n";
+  // Corners no correction can draw (in the projector's shadow as the eye sees it) still count
+  // as missing; a scene that has them is an unfair test of the correction, and says so.
+  bool header = false;
+  for (const auto& scene : scenes) {
+    const auto it = std::find_if(records.begin(), records.end(),
+                                 [&](const EvalRecord& r) { return r.scene == scene; });
+    if (it == records.end() || it->reachable.empty()) continue;
+    const int unreachable = static_cast<int>(it->reachable.size()) - it->reachableCount();
+    if (unreachable == 0) continue;
+    if (!header)
+      md << "\nCorners in the projector's shadow as the eye sees it (no correction can draw "
+            "them; they count as missing):\n";
+    header = true;
+    md << "- " << scene << ": " << unreachable << " of " << it->reachable.size() << "\n";
+  }
   return md.str();
 }
 
 std::string evalCsv(const std::vector<EvalRecord>& records) {
   std::ostringstream csv;
-  csv << "rig,method,scene,mean_px,max_px,corners_found,corners_total,failed,eye_error_m\n";
+  csv << "rig,method,scene,mean_px,max_px,corners_found,corners_total,failed,eye_error_m,"
+         "corners_reachable\n";
   for (const EvalRecord& r : records)
     csv << r.rig << "," << toString(r.method) << "," << r.scene << ","
         << fixed(r.dislocation.mean_px, 4) << "," << fixed(r.dislocation.max_px, 4) << ","
         << r.dislocation.corners_found << "," << r.dislocation.corners_total << ","
-        << (r.dislocation.failed ? 1 : 0) << "," << fixed(r.eye_error_m, 4) << "\n";
+        << (r.dislocation.failed ? 1 : 0) << "," << fixed(r.eye_error_m, 4) << ","
+        << r.reachableCount() << "\n";
   return csv.str();
 }
 
@@ -157,6 +174,24 @@ std::vector<std::string> writeEvalReport(const std::vector<EvalRecord>& records,
   written.push_back(path("eval.md"));
   writeText(path("eval.csv"), evalCsv(records));
   written.push_back(path("eval.csv"));
+  // Each observer view at full resolution, for a closer look at single corners.
+  fs::create_directories(fs::path(dir) / "views", ec);
+  if (ec) throw FileError(path("views"), "", "could not be created (" + ec.message() + ")");
+  for (const EvalRecord& r : records) {
+    if (r.observer_view.empty()) continue;
+    cv::Mat view = r.observer_view.clone();
+    for (std::size_t i = 0; i < r.base.size(); ++i) {
+      // Green cross: where the corner belongs; blue X: there, but in the projector's shadow.
+      const bool reachable = r.reachable.empty() || r.reachable[i];
+      cv::drawMarker(view, r.base[i], reachable ? cv::Scalar(0, 200, 0) : cv::Scalar(255, 60, 0),
+                     reachable ? cv::MARKER_CROSS : cv::MARKER_TILTED_CROSS, 11, 1);
+      if (r.measured.found[i])
+        cv::circle(view, r.measured.points[i], 3, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_AA);
+    }
+    const std::string name = "views/" + r.rig + "_" + toString(r.method) + "_" + r.scene + ".png";
+    report::savePng(path(name), view);
+    written.push_back(path(name));
+  }
   const auto scenes = uniqueInOrder(records, sceneOf);
   for (const std::string& rig : uniqueInOrder(records, rigOf)) {
     std::vector<report::Series> series;

@@ -18,7 +18,8 @@ std::string evalCsv(const std::vector<EvalRecord>& records);
 cv::Mat evalFigure(const std::vector<EvalRecord>& records, const std::string& rig,
                    EvalMethod method);
 
-/// Writes eval.md, eval.csv, eval_<rig>_<method>.png and eval_chart_<rig>.png into `dir`
+/// Writes eval.md, eval.csv, eval_<rig>_<method>.png, eval_chart_<rig>.png and
+/// views/<rig>_<method>_<scene>.png (each observer view at full size, marked) into `dir`
 /// (created). Returns the files written. Throws FileError naming a file it cannot write.
 std::vector<std::string> writeEvalReport(const std::vector<EvalRecord>& records,
                                          const std::string& dir);

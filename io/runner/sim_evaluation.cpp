@@ -1,5 +1,6 @@
 #include "runner/sim_evaluation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -9,6 +10,7 @@
 #include "ports/device_ports.hpp"
 #include "sim/scene.hpp"
 #include "sim/virtual_rig.hpp"
+#include "sim/world.hpp"
 
 namespace air::sim {
 
@@ -45,6 +47,58 @@ struct SceneRun {
 };
 
 }  // namespace
+
+int EvalRecord::reachableCount() const {
+  return static_cast<int>(std::count(reachable.begin(), reachable.end(), true));
+}
+
+std::vector<bool> reachableCorners(VirtualRig& rig, const Eigen::Isometry3d& world_from_eye,
+                                   const PinholeCamera& eye_camera,
+                                   const std::vector<cv::Point2f>& base, double ring_px) {
+  const PinholeCamera& projector = rig.truth().projector;
+  const Eigen::Isometry3d world_from_projector =
+      rig.trueWorldFromFront() * rig.truth().front_from_projector;
+  const Eigen::Isometry3d projector_from_world = world_from_projector.inverse();
+  const Eigen::Vector3f projector_centre = world_from_projector.translation().cast<float>();
+  constexpr int kRing = 8;
+  std::vector<Ray> rays;
+  for (const cv::Point2f& c : base)
+    for (int k = 0; k <= kRing; ++k) {
+      const double a = 2.0 * M_PI * k / kRing;
+      const double r = k == 0 ? 0.0 : ring_px;
+      const Eigen::Vector2d px(double(c.x) + r * std::cos(a), double(c.y) + r * std::sin(a));
+      Ray ray;
+      ray.origin = world_from_eye.translation().cast<float>();
+      ray.tnear = 0.2f;  // as the observer: the eye sees past its own head
+      ray.direction =
+          (world_from_eye.linear() * eye_camera.unproject(px, 1.0)).normalized().cast<float>();
+      rays.push_back(ray);
+    }
+  std::vector<Hit> hits(rays.size());
+  World& world = rig.world();
+  world.intersectGeometry(rays.data(), hits.data(), rays.size());
+  // From each surface point back to the projector: blocked, or outside its image?
+  std::vector<Ray> to_projector(rays.size());
+  std::vector<std::uint8_t> inside(rays.size(), 0);
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    if (!hits[i].valid) continue;
+    const Eigen::Vector3d q = projector_from_world * hits[i].point.cast<double>();
+    if (q.z() <= 0.0) continue;
+    const Eigen::Vector2d uv = projector.project(q);
+    inside[i] = uv.x() >= 0.0 && uv.y() >= 0.0 && uv.x() < projector.width &&
+                uv.y() < projector.height;
+    const Eigen::Vector3f d = projector_centre - hits[i].point;
+    to_projector[i].origin = hits[i].point + 1e-4f * hits[i].normal;
+    to_projector[i].direction = d;
+    to_projector[i].tfar = 1.0f - 1e-4f;
+  }
+  std::vector<std::uint8_t> blocked(rays.size(), 1);
+  world.occluded(to_projector.data(), blocked.data(), to_projector.size());
+  std::vector<bool> out(base.size(), true);
+  for (std::size_t i = 0; i < rays.size(); ++i)
+    if (!hits[i].valid || !inside[i] || blocked[i]) out[i / (kRing + 1)] = false;
+  return out;
+}
 
 const char* toString(EvalMethod m) {
   switch (m) {
@@ -202,6 +256,9 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
         rec.measured = measureCorners(run.view, base, corner_options);
         rec.dislocation = cornerDislocation(base, rec.measured);
         rec.eye_error_m = run.eye_error;
+        // Where the corner detector looks: its saddle test's arm (0.2 square) and a margin.
+        const double square = base.size() > 1 ? cv::norm(base[1] - base[0]) : 0.0;
+        rec.reachable = reachableCorners(rig, world_from_eye, observer, base, 0.25 * square);
         rec.status = run.out.status;
         records.push_back(std::move(rec));
         if (options.on_progress)

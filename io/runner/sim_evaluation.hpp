@@ -65,7 +65,23 @@ struct EvalRecord {
   CornerMeasurement measured;     ///< the corners found
   double eye_error_m = 0.0;       ///< `tracked`: the tracker's eye against the true eye
   std::string status;             ///< the pipeline's status line, when not empty
+  /// Per base corner: whether any correction could draw it (reachableCorners); a corner that
+  /// is not still counts as missing when it is not found.
+  std::vector<bool> reachable;
+  int reachableCount() const;
 };
+
+class VirtualRig;
+
+/// Which corners of the base the projector can light where the eye sees them, in the rig's
+/// world as it is now: the eye's ray through the corner's pixel, and through points around it
+/// as far as `ring_px` (where the corner detector looks), each meets a surface inside the
+/// projector's image with nothing between it and the projector. A corner that fails lies in the
+/// projector's shadow as the eye sees it (beside an obstacle, when the eye is not where the
+/// projector is): no correction can draw it. Tells a fair evaluation scene from an unfair one.
+std::vector<bool> reachableCorners(VirtualRig& rig, const Eigen::Isometry3d& world_from_eye,
+                                   const PinholeCamera& eye_camera,
+                                   const std::vector<cv::Point2f>& base, double ring_px);
 
 /// Runs every scene x method x rig. Throws InvalidInput / FileError for a missing scene or
 /// bad options, naming them.

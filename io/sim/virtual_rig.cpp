@@ -47,6 +47,9 @@ struct VirtualRig::Impl {
   /// Moves world, servos and projector image to time t. Caller holds `mutex`.
   void moveTo(Timestamp t);
   void applyShows(Timestamp t);
+  /// The light of the image shown now, linearised and blurred: made only when a colour image
+  /// is rendered (the depth-only live loop never pays for it).
+  const ProjectorLight* litLight();
   PanTilt servoAt(Timestamp t) const { return {pan.position(t), tilt.position(t)}; }
   std::string sceneTag() const { return "(scene " + scene.name + ")"; }
 
@@ -61,6 +64,7 @@ struct VirtualRig::Impl {
   VirtualServo tilt;
 
   ProjectorLight light;
+  bool light_stale = false;  // `shown` changed since light.setImage()
   cv::Mat shown;                                       // what the projector shows now (BGR)
   std::vector<std::pair<Timestamp, cv::Mat>> pending;  // shows from a later time, sorted
 
@@ -121,7 +125,7 @@ class VirtualRig::Impl::Camera final : public RgbdSource {
       options.noise_sigma = rig_.scene.color_noise * std::max(0.0, config_.noise_scale);
       frame.color =
           color_->render(rig_.world, world_from_depth * intrinsics_.color_from_depth.inverse(),
-                         &rig_.light, options, &noise);
+                         rig_.litLight(), options, &noise);
     }
     last_slot_ = slot;
     ++sequence_;
@@ -249,7 +253,13 @@ void VirtualRig::Impl::applyShows(Timestamp t) {
     changed = true;
   }
   pending.erase(pending.begin(), pending.begin() + static_cast<std::ptrdiff_t>(used));
-  if (changed) light.setImage(shown);  // linearise and blur once per image shown
+  if (changed) light_stale = true;
+}
+
+const ProjectorLight* VirtualRig::Impl::litLight() {
+  if (light_stale) light.setImage(shown);  // linearise and blur once per image shown
+  light_stale = false;
+  return &light;
 }
 
 void VirtualRig::Impl::moveTo(Timestamp t) {
@@ -323,7 +333,7 @@ cv::Mat VirtualRig::renderObserver() {
   options.ambient = impl_->scene.ambient;
   options.noise_sigma = 0.0;  // the observer is an ideal camera
   options.near_clip = 0.2f;   // an eye sees past its own head (the person it belongs to)
-  return impl_->observer->render(impl_->world, impl_->world_from_observer, &impl_->light, options,
+  return impl_->observer->render(impl_->world, impl_->world_from_observer, impl_->litLight(), options,
                                  nullptr);
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "geometry/errors.hpp"
@@ -99,13 +100,10 @@ class IntrinsicsStep final : public WizardStep {
       ++rejected_;
       return v;
     }
-    const double diag = std::hypot(f->color.cols, f->color.rows);
+    const std::vector<cv::Point3f> object = board_.objectPoints();
     for (size_t k = 0; k < views_.size(); ++k) {
-      double shift = 0.0;
-      for (size_t i = 0; i < d.corners.size(); ++i)
-        shift += cv::norm(d.corners[i] - views_[k].image_points[i]);
-      shift /= static_cast<double>(d.corners.size()) * diag;
-      if (shift < q_.min_pose_change) {
+      if (views_[k].image_points.size() != d.corners.size()) continue;
+      if (!poseChange(object, views_[k].image_points, d.corners, f->color.size()).distinct(q_)) {
         v.reason = "pose too close to capture " + std::to_string(k + 1) +
                    ": move or tilt the board further";
         ++rejected_;
@@ -506,6 +504,30 @@ class ProjectorStep final : public WizardStep {
 };
 
 }  // namespace
+
+PoseChange poseChange(const std::vector<cv::Point3f>& object, const std::vector<cv::Point2f>& a,
+                      const std::vector<cv::Point2f>& b, cv::Size image) {
+  PoseChange c;
+  if (a.size() != b.size() || a.empty()) return c;
+  for (size_t i = 0; i < a.size(); ++i) c.shift += cv::norm(a[i] - b[i]);
+  c.shift /= static_cast<double>(a.size()) * std::hypot(image.width, image.height);
+  if (object.size() != a.size() || a.size() < 4) return c;
+  const double f = 0.6 * image.width;
+  const cv::Matx33d k(f, 0, 0.5 * image.width, 0, f, 0.5 * image.height, 0, 0, 1);
+  cv::Matx33d r[2];
+  const std::vector<cv::Point2f>* views[2] = {&a, &b};
+  for (int v = 0; v < 2; ++v) {
+    cv::Vec3d rvec;
+    cv::Vec3d tvec;
+    if (!cv::solvePnP(object, *views[v], k, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE))
+      return c;
+    cv::Rodrigues(rvec, r[v]);
+  }
+  const cv::Matx33d rel = r[0].t() * r[1];
+  const double cos_turn = std::clamp((rel(0, 0) + rel(1, 1) + rel(2, 2) - 1.0) / 2.0, -1.0, 1.0);
+  c.turn_deg = std::acos(cos_turn) * 180.0 / M_PI;
+  return c;
+}
 
 CaptureQuality fixedBoardQuality() {
   CaptureQuality q;

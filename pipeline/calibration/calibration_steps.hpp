@@ -17,7 +17,25 @@ struct CaptureQuality {
   double min_sharpness = 30.0;    ///< variance of the Laplacian over the board
   double min_coverage = 0.01;     ///< board bounding box over the image area
   double min_pose_change = 0.02;  ///< mean corner shift over the image diagonal
+  /// ...or at least this turn of the board (a board tilted the other way about its centre moves
+  /// its corners little, yet is the view a calibration needs most)
+  double min_pose_turn_deg = 8.0;
 };
+
+/// How far apart two views of one planar board are: the mean corner shift over the image
+/// diagonal, and the angle between the board's two orientations as a nominal pinhole camera
+/// (focal length 0.6 x image width, centred) sees them from the corners alone. Both views hold
+/// the same corners in the same order as `object` (metres or any unit, z = 0).
+struct PoseChange {
+  double shift = 0.0;     ///< mean corner shift / image diagonal
+  double turn_deg = 0.0;  ///< rotation between the two board orientations
+  /// Whether the second view is new enough next to the first under `q`.
+  bool distinct(const CaptureQuality& q) const {
+    return shift >= q.min_pose_change || turn_deg >= q.min_pose_turn_deg;
+  }
+};
+PoseChange poseChange(const std::vector<cv::Point3f>& object, const std::vector<cv::Point2f>& a,
+                      const std::vector<cv::Point2f>& b, cv::Size image);
 
 enum class WhichCamera { FrontColor, RearColor };
 

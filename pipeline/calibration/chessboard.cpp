@@ -168,16 +168,13 @@ void canonicalOrder(const cv::Mat& gray, const BoardSpec& spec, std::vector<cv::
   if (g_first >= 0 && g_last >= 0 && g_last < g_first) std::reverse(c->begin(), c->end());
 }
 
-// Every board's corners get the same final step: the gradient-based refinement (Foerstner,
-// cornerSubPix) in a window inside the neighbouring squares, which sees only the corner's own
-// saddle. Chessboards: the sector-based detector's own sub-pixel step is biased by what lies
-// around the board (on the virtual rig's renders its corners sit up to 0.02 px too close to the
-// board's centre, a scale error of 1-2e-4 that changes with where the board is in the image:
-// enough to move a motor axis fitted from a 2 m board by a millimetre). ChArUco: OpenCV 4.6's
-// interpolateCornersCharuco returns corners shifted by +0.5 px (opencv/opencv#25539; its own
-// cornerSubPix call converts coordinates twice). The window grows with the corners' spacing in
-// the image (more pixels, less noise) and stays within half a square, so no other corner enters
-// (ChArUco: within the white gap between the corner and the markers of its two white squares).
+// The gradient-based refinement (Foerstner, cornerSubPix) in a window inside the neighbouring
+// squares, which sees only the corner's own saddle: for the classic detector's corners, and for
+// ChArUco, where OpenCV 4.6's interpolateCornersCharuco returns corners shifted by +0.5 px
+// (opencv/opencv#25539; its own cornerSubPix call converts coordinates twice). The window grows
+// with the corners' spacing in the image (more pixels, less noise) and stays within half a
+// square, so no other corner enters (ChArUco: within the white gap between the corner and the
+// markers of its two white squares).
 void refineCorners(const cv::Mat& gray, const BoardSpec& spec, std::vector<cv::Point2f>* c) {
   if (c->size() < 2) return;
   double nearest = 1e30;  // ~ one square in the image
@@ -211,12 +208,36 @@ BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec) {
   if (spec.kind == BoardSpec::Kind::Chessboard) {
     const cv::Size pattern(spec.cols, spec.rows);
     std::vector<cv::Point2f> corners;
-    bool ok = cv::findChessboardCornersSB(gray, pattern, corners,
-                                          cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
-    if (!ok)
-      ok = cv::findChessboardCorners(gray, pattern, corners,
-                                     cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
-    if (ok) refineCorners(gray, spec, &corners);
+    // Finding the board runs on an image whose long side is at most kDetectLongSide: the
+    // detectors' cost grows with the pixels, and on a 1080p image without a board the classic
+    // detector alone can search for minutes. A board found there is located again on the full
+    // image by the sector-based detector with its own sub-pixel step (CALIB_CB_ACCURACY): on the
+    // virtual rig's renders that is several times more accurate than cornerSubPix (front
+    // intrinsics 0.006% against 0.05% focal error, end to end 0.25 px against 1.7 px).
+    constexpr int kDetectLongSide = 1280;
+    const int long_side = std::max(gray.cols, gray.rows);
+    const double scale = long_side > kDetectLongSide ? double(kDetectLongSide) / long_side : 1.0;
+    cv::Mat small = gray;
+    if (scale < 1.0) cv::resize(gray, small, cv::Size(), scale, scale, cv::INTER_AREA);
+    bool ok = false;
+    if (cv::findChessboardCornersSB(small, pattern, corners,
+                                    cv::CALIB_CB_EXHAUSTIVE |
+                                        (scale < 1.0 ? 0 : cv::CALIB_CB_ACCURACY))) {
+      ok = scale == 1.0 || cv::findChessboardCornersSB(
+                               gray, pattern, corners,
+                               cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
+    }
+    if (!ok) {
+      // The classic detector, for boards the sector-based one misses (strong blur, glare).
+      ok = cv::findChessboardCorners(small, pattern, corners,
+                                     cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE |
+                                         cv::CALIB_CB_FAST_CHECK);
+      if (ok && scale < 1.0)
+        for (cv::Point2f& c : corners)  // pixel centres: x_full + 0.5 = (x_small + 0.5) / scale
+          c = cv::Point2f(static_cast<float>((double(c.x) + 0.5) / scale - 0.5),
+                          static_cast<float>((double(c.y) + 0.5) / scale - 0.5));
+      if (ok) refineCorners(gray, spec, &corners);
+    }
     if (!ok) {
       d.reason = "board not found (" + std::to_string(spec.cols) + "x" + std::to_string(spec.rows) +
                  " inner corners)";

@@ -135,14 +135,11 @@ CaptureVerdict GrayCodeProjectorStep::capture(const CaptureInput& /*input*/) {
     return refuse(why);
   }
   const cv::Size size = pose.images.front().size();
-  const double diag = std::hypot(size.width, size.height);
+  const std::vector<cv::Point3f> object = options_.calibration.board.objectPoints();
   for (size_t k = 0; k < accepted_corners_.size(); ++k) {
     const std::vector<cv::Point2f>& earlier = accepted_corners_[k];
     if (earlier.size() != d.corners.size()) continue;
-    double shift = 0.0;
-    for (size_t i = 0; i < d.corners.size(); ++i) shift += cv::norm(d.corners[i] - earlier[i]);
-    shift /= static_cast<double>(d.corners.size()) * diag;
-    if (shift < q.min_pose_change)
+    if (!poseChange(object, earlier, d.corners, size).distinct(q))
       return refuse("pose too close to accepted pose " + std::to_string(k + 1) +
                     ": move or tilt the board further");
   }

@@ -11,6 +11,9 @@ namespace air {
 
 namespace {
 
+/// How far off its base (in squares) a whole board is still looked for and taken.
+constexpr double kWholeBoardReach = 4.0;
+
 cv::Mat toGrey(const cv::Mat& image) {
   if (image.channels() == 1) return image;
   cv::Mat grey;
@@ -82,10 +85,11 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
   square /= static_cast<double>(options.inner_rows * (options.inner_cols - 1));
 
   if (options.try_whole_board) {
-    // Only where the board can be: the base corners' box plus the outer squares and the search
-    // radius (the detector's cost grows with the area it searches).
+    // Only where the board can be: the base corners' box plus the outer squares and as much
+    // again, for an uncorrected board that lies well off its base (the detector's cost grows
+    // with the area it searches).
     const cv::Rect box = cv::boundingRect(base);
-    const int pad = static_cast<int>(std::ceil(2.0 * square + options.search_radius_px));
+    const int pad = static_cast<int>(std::ceil(kWholeBoardReach * square + options.search_radius_px));
     const cv::Rect roi =
         cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
         cv::Rect(0, 0, grey.cols, grey.rows);
@@ -100,9 +104,11 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
       std::vector<cv::Point2f> reversed(corners.rbegin(), corners.rend());
       const std::vector<cv::Point2f>& best =
           meanDistance(corners, base) <= meanDistance(reversed, base) ? corners : reversed;
-      // Accept only a board that lies where the base says (else a corner-by-corner search
-      // below decides which corners are really there).
-      if (meanDistance(best, base) <= options.search_radius_px) {
+      // A whole board found is the board, wherever it lies (its grid leaves no doubt which
+      // corner is which, only from which end it is listed): its dislocation is measured even
+      // when large, as for an uncorrected projection. Only a board further off than the
+      // search reach is taken as some other pattern.
+      if (meanDistance(best, base) <= kWholeBoardReach * square + options.search_radius_px) {
         m.points = best;
         m.found.assign(total, true);
         m.whole_board = true;

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "calibration/calibration_steps.hpp"
@@ -105,6 +106,57 @@ TEST(Wizard, IntrinsicsStepRefusesWithReasons) {
   const CaptureVerdict again = step->capture(in);
   EXPECT_FALSE(again.accepted);
   EXPECT_NE(again.reason.find("too close"), std::string::npos) << again.reason;
+}
+
+}  // namespace
+}  // namespace air
+
+namespace air {
+namespace {
+
+// The pose-change measure of the capture checks, on a 9x6 board seen by a known camera (not the
+// nominal one poseChange assumes, so the turn it measures is only approximately the true one).
+std::vector<cv::Point2f> seen(const std::vector<cv::Point3f>& object, double turn_about_x_deg,
+                              const cv::Vec3d& centre) {
+  const cv::Matx33d k(1050, 0, 960, 0, 1050, 540, 0, 0, 1);
+  cv::Vec3d rvec(turn_about_x_deg * M_PI / 180.0, 0, 0);
+  cv::Matx33d r;
+  cv::Rodrigues(rvec, r);
+  // The board's own centre stays at `centre`: t = centre - R * board centre.
+  const cv::Vec3d board_centre(4 * 0.03, 2.5 * 0.03, 0);
+  const cv::Vec3d t = centre - r * board_centre;
+  std::vector<cv::Point2f> px;
+  cv::projectPoints(object, rvec, t, k, cv::noArray(), px);
+  return px;
+}
+
+TEST(PoseChange, ATurnAboutTheBoardsCentreIsNewThoughItsCornersHardlyMove) {
+  BoardSpec board;
+  board.cols = 9;
+  board.rows = 6;
+  board.square = 0.03;
+  const std::vector<cv::Point3f> object = board.objectPoints();
+  const cv::Size image(1920, 1080);
+  const CaptureQuality q;
+  const auto up = seen(object, 25, {0, 0, 0.85});
+  const auto down = seen(object, -25, {0, 0, 0.85});
+  const PoseChange turned = poseChange(object, up, down, image);
+  // The corners move less than the shift check asks for (the case it used to refuse) ...
+  EXPECT_LT(turned.shift, q.min_pose_change);
+  // ... yet the board turned by 50 degrees; the nominal focal length (0.6 x 1920 = 1152 against
+  // the true 1050) changes the measured angle by a few degrees at most.
+  EXPECT_NEAR(turned.turn_deg, 50.0, 5.0);
+  EXPECT_TRUE(turned.distinct(q));
+  // The same pose again, with detection noise of 0.2 px: not new.
+  auto noisy = up;
+  for (size_t i = 0; i < noisy.size(); ++i) noisy[i] += cv::Point2f(i % 2 ? 0.2f : -0.2f, 0.1f);
+  const PoseChange same = poseChange(object, up, noisy, image);
+  EXPECT_LT(same.turn_deg, 1.0);
+  EXPECT_FALSE(same.distinct(q));
+  // A board moved sideways by a quarter of the image without turning: new by its shift.
+  const PoseChange moved = poseChange(object, up, seen(object, 25, {0.2, 0, 0.85}), image);
+  EXPECT_LT(moved.turn_deg, 2.0);
+  EXPECT_TRUE(moved.distinct(q));
 }
 
 }  // namespace

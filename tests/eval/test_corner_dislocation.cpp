@@ -73,6 +73,24 @@ TEST(CornerDislocation, ShiftedBoardReportsTheShift) {
   EXPECT_NEAR(d.mean_px, 5.0, 0.05);  // the detector's own error, as above
 }
 
+// An uncorrected projection: the whole board lies most of a square off its base. It is the
+// board (its grid says which corner is which), so the large dislocation is measured, not failed.
+TEST(CornerDislocation, AWholeBoardFarOffItsBaseIsMeasured) {
+  std::vector<cv::Point2f> base, moved;
+  drawBoard(frontal(70.0, 260.0, 110.0), &base);
+  const cv::Mat image = drawBoard(frontal(72.0, 320.0, 100.0), &moved);  // scaled and shifted
+  const CornerMeasurement m = measureCorners(image, base);
+  EXPECT_TRUE(m.whole_board);
+  const Dislocation d = cornerDislocation(base, m);
+  EXPECT_FALSE(d.failed);
+  double truth = 0.0;
+  for (std::size_t i = 0; i < base.size(); ++i) truth += cv::norm(moved[i] - base[i]);
+  truth /= static_cast<double>(base.size());
+  EXPECT_GT(truth, 50.0);  // far beyond the corner-by-corner search radius (12 px)
+  // The detector's own error on each of the two drawn boards (a few hundredths, as above).
+  EXPECT_NEAR(d.mean_px, truth, 0.1);
+}
+
 TEST(CornerDislocation, PerspectiveWarpIsMeasuredCornerByCorner) {
   std::vector<cv::Point2f> base, warped;
   drawBoard(frontal(70.0, 260.0, 110.0), &base);

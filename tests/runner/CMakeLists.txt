@@ -1,0 +1,4 @@
+# The live loop and the paper's evaluation on the virtual rig (io/runner), as a library.
+air_add_test(air_test_runner LABEL integration
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_run.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_evaluation.cpp
+  LIBS air::runner air::sim)

@@ -1,0 +1,125 @@
+// The paper's evaluation (`air eval`) as a library, with the scene's true rig: the figures
+// per scene and method, and the fairness of the shipped evaluation scenes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+
+#include "geometry/errors.hpp"
+#include "geometry/pose.hpp"
+#include "runner/sim_evaluation.hpp"
+#include "sim/scene.hpp"
+#include "sim/virtual_rig.hpp"
+
+namespace air::sim {
+namespace {
+
+class SimEvaluation : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0); }
+};
+
+// Every scene with correction on filled depth, and without correction: the must-show on
+// the true rig (the calibrated rig's rows are checked through the CLI, after `air calibrate all`).
+TEST_F(SimEvaluation, FilledCorrectionMeetsTheTargetsAndNoCorrectionIsFarWorse) {
+  EvalOptions o;
+  o.methods = {EvalMethod::None, EvalMethod::Raw, EvalMethod::Filled};
+  const std::vector<EvalRecord> records = runEvaluation(o);
+  ASSERT_EQ(records.size(), 6u * 3u);
+  std::map<std::string, std::map<EvalMethod, const EvalRecord*>> by;
+  for (const EvalRecord& r : records) {
+    EXPECT_EQ(r.rig, "true");
+    EXPECT_EQ(r.observer_view.cols, 1920);
+    EXPECT_EQ(r.observer_view.rows, 1080);
+    by[r.scene][r.method] = &r;
+  }
+  ASSERT_EQ(by.size(), 6u);
+  for (const auto& [scene, m] : by) {
+    const EvalRecord& filled = *m.at(EvalMethod::Filled);
+    // A fair scene: the projector can light every corner where the eye sees it.
+    EXPECT_EQ(filled.reachableCount(), 54) << scene;
+    ASSERT_FALSE(filled.dislocation.failed)
+        << scene << ": " << filled.dislocation.corners_found << " of 54 corners found";
+    EXPECT_LE(filled.dislocation.mean_px, scene == "eval_flat_wall" ? 0.5 : 1.0) << scene;
+    EXPECT_FALSE(m.at(EvalMethod::Raw)->dislocation.failed) << scene;
+    if (scene == "eval_flat_wall") continue;
+    // No correction: at least 10x worse, or the board is broken beyond finding (failed).
+    const Dislocation& none = m.at(EvalMethod::None)->dislocation;
+    if (!none.failed) {
+      EXPECT_GE(none.mean_px, 10.0 * filled.dislocation.mean_px) << scene;
+    }
+  }
+  // The paper's finding: on raw depth the tilted box and the curved obstacle are the worst.
+  auto raw = [&](const char* s) { return by.at(s).at(EvalMethod::Raw)->dislocation.mean_px; };
+  for (const char* other : {"eval_flat_wall", "eval_complex_1", "eval_complex_2", "eval_sheet"})
+    EXPECT_GT(std::min(raw("eval_tilted_box"), raw("eval_curved")), raw(other)) << other;
+}
+
+// A thin pole between the projector and the wall: the wall right behind it, as the projector
+// sees it, is in its shadow; the eye, standing to the side, sees that strip of wall past the pole.
+// A corner there is unreachable; one beside it, and one outside the projector's image, are told
+// apart correctly.
+TEST_F(SimEvaluation, ACornerInTheProjectorsShadowIsUnreachable) {
+  SceneDescription scene = loadScene("eval_flat_wall");
+  Shape pole;
+  pole.kind = Shape::Kind::Box;
+  pole.name = "pole";
+  pole.size = Eigen::Vector3d(0.02, 2.0, 0.02);
+  pole.world_from_object.translation() = Eigen::Vector3d(0.0, -0.3, 1.5);
+  pole.material = scene.shapes.front().material;
+  scene.shapes.push_back(pole);
+  VirtualRig rig(scene, 1);
+  const Eigen::Isometry3d world_from_eye = lookAt(scene.observer.eye, scene.observer.target);
+  const PinholeCamera eye = PinholeCamera::fromFov(1920, 1080, 60.0);
+  const Eigen::Isometry3d eye_from_world = world_from_eye.inverse();
+  // Where the wall is (its plane, from the scene), and the projector at the platform's pose.
+  const Eigen::Isometry3d world_from_projector =
+      rig.trueWorldFromFront() * rig.truth().front_from_projector;
+  const Eigen::Vector3d c = world_from_projector.translation();
+  const double wall_z = scene.shapes.front().world_from_object.translation().z();
+  auto onWall = [&](const Eigen::Vector3d& through) {  // the wall point behind `through`
+    const Eigen::Vector3d d = through - c;
+    return Eigen::Vector3d(c + d * ((wall_z - c.z()) / d.z()));
+  };
+  auto pixel = [&](const Eigen::Vector3d& w) {
+    const Eigen::Vector2d px = eye.project(eye_from_world * w);
+    return cv::Point2f(static_cast<float>(px.x()), static_cast<float>(px.y()));
+  };
+  const Eigen::Vector3d shadowed = onWall(Eigen::Vector3d(0.0, -0.1, 1.5));  // behind the pole
+  const Eigen::Vector3d lit = onWall(Eigen::Vector3d(0.1, -0.1, 1.5));
+  // On the wall (4 m wide) but beside the projector's image (1.3 m wide there).
+  const Eigen::Vector3d outside(1.5, -0.1, wall_z);
+  const std::vector<bool> r =
+      reachableCorners(rig, world_from_eye, eye, {pixel(shadowed), pixel(lit), pixel(outside)}, 0.0);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_FALSE(r[0]);
+  EXPECT_TRUE(r[1]);
+  EXPECT_FALSE(r[2]);
+  // The detector looks around a corner: a ring that reaches into the shadow makes the lit corner
+  // unreachable too (the strip is ~3 cm wide, the lit point 13 cm from its centre: a ring of 5 cm
+  // stays clear of it, one of 16 cm reaches in; the pixel scale is the mean over the oblique wall).
+  const double px_per_m =
+      std::abs(static_cast<double>((pixel(lit) - pixel(shadowed)).x) / (lit - shadowed).x());
+  EXPECT_TRUE(reachableCorners(rig, world_from_eye, eye, {pixel(lit)}, 0.05 * px_per_m)[0]);
+  EXPECT_FALSE(reachableCorners(rig, world_from_eye, eye, {pixel(lit)}, 0.16 * px_per_m)[0]);
+}
+
+TEST_F(SimEvaluation, BadOptionsAreRefused) {
+  EvalOptions o;
+  o.methods.clear();
+  EXPECT_THROW(runEvaluation(o), InvalidInput);
+  EXPECT_THROW(evalMethodFromString("sideways"), InvalidInput);
+  EvalOptions s;
+  s.scenes = {"no_such_scene"};
+  s.methods = {EvalMethod::Filled};
+  try {
+    runEvaluation(s);
+    FAIL() << "an unknown scene accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_scene"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace air::sim

@@ -48,6 +48,12 @@ struct SceneRun {
 
 }  // namespace
 
+FramePipelineOptions evalPipelineOptions() {
+  FramePipelineOptions o;
+  o.content_options.checker.margin_squares = 2.0;
+  return o;
+}
+
 int EvalRecord::reachableCount() const {
   return static_cast<int>(std::count(reachable.begin(), reachable.end(), true));
 }

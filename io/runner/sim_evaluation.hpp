@@ -32,6 +32,10 @@ const char* toString(EvalMethod m);  ///< "none", "raw", "filled", "fused", "tra
 /// Throws InvalidInput naming the known methods.
 EvalMethod evalMethodFromString(const std::string& name);
 
+/// The pipeline options the evaluation starts from: the defaults, with the checkerboard's margin
+/// two squares wide.
+FramePipelineOptions evalPipelineOptions();
+
 struct EvalOptions {
   std::vector<std::string> scenes = {"eval_flat_wall", "eval_tilted_box", "eval_curved",
                                      "eval_complex_1", "eval_complex_2",  "eval_sheet"};
@@ -49,7 +53,10 @@ struct EvalOptions {
   int tracking_frames = 40;
   int observer_width = 1920;
   int observer_height = 1080;
-  FramePipelineOptions pipeline;  ///< base options; each method changes what it is about
+  /// Base options; each method changes what it is about. The checkerboard leaves two squares of
+  /// margin inside the projection (evalPipelineOptions), so that on obstacles nearer than the
+  /// wall, where the projection is smaller, every corner is still lit.
+  FramePipelineOptions pipeline = evalPipelineOptions();
   CornerSearchOptions corners;
   /// Called when a record is done (progress).
   std::function<void(std::size_t done, std::size_t total, const std::string& what)> on_progress;

@@ -48,9 +48,9 @@ shapes:
     material: ceramic
   - name: pipe
     type: cylinder
-    radius: 0.12
-    height: 1.4
-    position: [0.05, 0.3, 1.8]
+    radius: 0.085
+    height: 2.2
+    position: [0.02, 0.3, 1.8]
     material: white
   - name: ball
     type: sphere

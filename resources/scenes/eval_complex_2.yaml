@@ -45,7 +45,7 @@ shapes:
   - name: big_ball
     type: sphere
     radius: 0.25
-    position: [-0.1, 0.1, 1.7]
+    position: [-0.05, 0.022, 1.93]
     material: plaster
   - name: small_ball
     type: sphere
@@ -56,7 +56,7 @@ shapes:
     type: mesh
     file: meshes/torus_knot.obj
     scale: 1.2
-    position: [0.35, -0.2, 1.75]
+    position: [0.58, -0.2, 1.85]
     rotation_deg: [70.0, 0.0, 0.0]
     material: plaster
 

@@ -18,7 +18,7 @@ shapes:
     type: cylinder
     radius: 0.4               # metres
     height: 1.8               # metres, along the cylinder's axis (object y = world vertical)
-    position: [0.1, 0.1, 1.5]
+    position: [0.07, 0.1, 1.5]
     material: column
 
 front_sensor: {model: kinect_v2, noise_scale: 1.0, rate_hz: 30}

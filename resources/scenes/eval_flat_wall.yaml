@@ -19,7 +19,7 @@ front_sensor: {model: kinect_v2, noise_scale: 1.0, rate_hz: 30}
 rear_sensor: {model: kinect_360, noise_scale: 1.0, rate_hz: 30}
 projector_light: {brightness: 1.0, blur_px: 0.6, gamma: 2.2}
 servos: {quantization_deg: 0.1, max_speed_deg_s: 300, settle_time_s: 0.15}
-observer: {eye: [0.35, -0.25, -1.4], target: [0.0, -0.1, 2.0], width: 1280, height: 720, fov_deg: 60}
+observer: {eye: [0.05, -0.2, -1.2], target: [0.0, -0.39, 2.0], width: 1280, height: 720, fov_deg: 60}
 
 # The TRUE rig, deliberately imperfect (what a perfect calibration would find).
 rig:

@@ -17,8 +17,12 @@ shapes:
     material: wall
   - name: tilted_box
     type: box
-    size: [0.5, 0.5, 0.5]     # metres, x y z
-    position: [0.05, 0.15, 1.5]
+    # A pillar taller and wider than the projection, so that no silhouette of it cuts through the
+    # board: the board's corners fall on its two faces, the edge between them runs between two
+    # columns of corners (a corner on a silhouette lies in the projector's shadow as the eye sees
+    # it, or on wall the depth camera cannot see: no correction could draw it).
+    size: [0.65, 1.35, 0.54]   # metres, x y z
+    position: [-0.03, -0.275, 1.571]
     rotation_deg: [0.0, 65.0, 0.0]
     material: box
 

@@ -4,5 +4,5 @@ air_add_library(air_runner
   INCLUDE "${CMAKE_CURRENT_SOURCE_DIR}/.."
   SOURCES sim_run.cpp sim_evaluation.cpp eval_report.cpp projector_window.cpp
   PUBLIC air::live air::eval air::sim
-  PRIVATE air::projection_gl air::report glfw PkgConfig::EPOXY OpenGL::GL opencv_imgcodecs
+  PRIVATE air::calibration air::projection_gl air::report glfw PkgConfig::EPOXY OpenGL::GL opencv_imgcodecs
     opencv_imgproc)

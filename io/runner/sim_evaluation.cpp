@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "geometry/errors.hpp"
+#include "calibration/motor_axis_calibration.hpp"
 #include "geometry/pose.hpp"
 #include "runner/sim_run.hpp"
 #include "ports/device_ports.hpp"
@@ -200,16 +201,29 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
           scene.materials.back().albedo = Eigen::Vector3f(0.55f, 0.42f, 0.36f);
           scene.people.push_back(userAt(eye, scene.truth.world_up, "evaluation_user_skin"));
         }
+        // A calibrated rig has its own world: the front camera's frame at commanded pan = tilt = 0
+        // (the calibration's gauge). The eye and the screen, given in the scene's world, are
+        // handed to its pipeline in that frame; the true rig's world is the scene's own.
+        Eigen::Isometry3d believed_from_scene = Eigen::Isometry3d::Identity();
+        if (rig_name != "true") {
+          Eigen::Isometry3d scene_from_gauge = Eigen::Isometry3d::Identity();
+          toCommandedZeroGauge(scene_file.truth.motors, &scene_from_gauge);
+          believed_from_scene = scene_from_gauge.inverse();
+        }
+        VirtualScreen believed_screen = screen;
+        believed_screen.lower_left = believed_from_scene * screen.lower_left;
+        believed_screen.lower_right = believed_from_scene * screen.lower_right;
+        believed_screen.upper_left = believed_from_scene * screen.upper_left;
         FramePipelineOptions po = options.pipeline;
         po.content = ContentKind::Checker;
-        po.fixed_screen = screen;
+        po.fixed_screen = believed_screen;
         po.correct = method != EvalMethod::None;
         po.surface.fill = method != EvalMethod::Raw;
         po.surface.fusion = method == EvalMethod::Fused;
         if (tracked)
           po.fixed_eye.reset();
         else
-          po.fixed_eye = eye;
+          po.fixed_eye = believed_from_scene * eye;
         po.apply_fade = false;  // the figure is geometric; a fading image is not what is measured
 
         VirtualRig rig(scene, options.seed);
@@ -251,7 +265,7 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
         }
         rig.projector().show(run.out.projector_image, rig.now());
         run.view = rig.renderObserver();
-        if (tracked) run.eye_error = (run.out.eye - eye).norm();
+        if (tracked) run.eye_error = (run.out.eye - believed_from_scene * eye).norm();
 
         EvalRecord rec;
         rec.rig = rig_name;

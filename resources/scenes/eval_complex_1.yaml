@@ -65,31 +65,33 @@ servos: {quantization_deg: 0.1, max_speed_deg_s: 300, settle_time_s: 0.15}
 observer: {eye: [0.3, -0.3, -1.4], target: [0.0, 0.2, 1.8], width: 1280, height: 720, fov_deg: 60}
 
 # The TRUE rig, deliberately imperfect (what a perfect calibration would find).
+# The same physical rig as every evaluation scene and the calibration scene, so that a rig
+# calibrated there (`air calibrate all --sim`) is the rig here.
 rig:
   front:
     model: kinect_v2
   rear:
     model: kinect_360
   pan:                                  # ~1.1 deg off vertical, axis a few cm behind the camera
-    direction: [-0.0140, -0.9998, 0.0120]
-    point: [-0.008, 0.025, -0.030]
-    gain: 0.975
-    offset_deg: -1.8
+    direction: [0.0175, -0.9998, 0.0087]
+    point: [0.010, 0.030, -0.025]
+    gain: 1.03
+    offset_deg: 1.5
   tilt:                                 # ~1.3 deg off horizontal, axis below the camera
-    direction: [0.9998, -0.0120, 0.0150]
-    point: [0.004, 0.050, -0.010]
-    gain: 1.025
-    offset_deg: 1.4
+    direction: [0.9997, 0.0157, -0.0175]
+    point: [0.000, 0.045, -0.015]
+    gain: 0.97
+    offset_deg: -1.2
   chain_order: pan_outer
   projector:
     width: 1280
     height: 800
     throw_ratio: 1.5
-    cy: 820                            # lens shift: principal point near the bottom edge
+    cy: 790                            # lens shift: principal point near the bottom edge
   front_from_projector:
-    position: [-0.010, -0.065, 0.008]
-    rotation_deg: [-1.5, -0.4, 0.2]
+    position: [0.012, -0.070, 0.005]
+    rotation_deg: [-1.0, 0.6, 0.3]
   world_from_rear:                      # on the base, looking backwards, tilted up a little
-    position: [0.010, 0.150, -0.050]
-    rotation_deg: [10.0, 181.2, -0.6]
+    position: [0.000, 0.160, -0.060]
+    rotation_deg: [12.0, 178.5, 0.5]
   world_up: [0.0, -1.0, 0.0]

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -266,6 +267,33 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   EXPECT_GT(axes.at("paper model RMS (px)").get<double>(),
             3.0 * axes.at("full model RMS (px)").get<double>());
   EXPECT_LE(j.at("solve_seconds").at("total").get<double>(), 5.0);
+
+  // The pipeline issue's must-show with this calibrated rig: `air eval --rig`. Correction on
+  // filled depth within 0.5 px on the flat wall and 1 px on every obstacle scene; no correction
+  // at least 10x worse (or the board too broken to be found at all).
+  const Result ev = air("eval --rig " + q(dir / "rig.yaml") +
+                        " --no-true-rig --methods none filled --out " + q(dir / "eval") +
+                        " --json " + q(dir / "eval.json"));
+  ASSERT_EQ(ev.rc, 0) << ev.err;
+  EXPECT_TRUE(fs::exists(dir / "eval/eval.md"));
+  EXPECT_TRUE(fs::exists(dir / "eval/eval_calibrated_filled.png"));
+  std::map<std::string, std::map<std::string, nlohmann::json>> by;
+  for (const nlohmann::json& rec : readJson(dir / "eval.json")) {
+    EXPECT_EQ(rec.at("rig"), "calibrated");
+    EXPECT_EQ(rec.at("corners_total"), 54);
+    by[rec.at("scene").get<std::string>()][rec.at("method").get<std::string>()] = rec;
+  }
+  ASSERT_EQ(by.size(), 6u);
+  for (const auto& [scene, m] : by) {
+    const nlohmann::json& filled = m.at("filled");
+    ASSERT_FALSE(filled.at("failed").get<bool>()) << scene << ": " << filled.at("corners_found");
+    const double px = filled.at("mean_px").get<double>();
+    EXPECT_LE(px, scene == "eval_flat_wall" ? 0.5 : 1.0) << scene;
+    const nlohmann::json& none = m.at("none");
+    if (scene != "eval_flat_wall" && !none.at("failed").get<bool>()) {
+      EXPECT_GE(none.at("mean_px").get<double>(), 10.0 * px) << scene;
+    }
+  }
 }
 
 // A refused calibration names why and leaves the good rig.yaml exactly as it was.

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <future>
 #include <limits>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
@@ -119,22 +120,49 @@ SimRunReport runSimulation(const SimRunOptions& options) {
   std::vector<double> sensors, surface, head, content, correction, observer, total;
   double eye_sq = 0.0;
   int eye_n = 0;
-  const auto run_start = WallClock::now();
-  for (int i = 0; i < options.frames; ++i) {
+
+  // One frame of the sensors: the platform command of the run's sweep, the motor readings around
+  // the front frame, both cameras.
+  struct Sensed {
+    std::vector<MotorReading> readings;
+    std::optional<RgbdFrame> front, rear;
+    double ms = 0.0;
+  };
+  auto sense = [&](int i) {
     const auto t0 = WallClock::now();
+    Sensed s;
     if (options.pan_sweep_deg > 0.0) {
       const double phase = options.frames > 1 ? static_cast<double>(i) / (options.frames - 1) : 0;
       const double pan = (phase - 0.5) * options.pan_sweep_deg * M_PI / 180.0;
       rig.motors().command(pan, rig.motors().read().tilt);
     }
-    motors.push(rig.motors().read());
-    std::optional<RgbdFrame> front = rig.front().grab();
-    motors.push(rig.motors().read());
-    std::optional<RgbdFrame> rear = rig.rear().grab();
-    if (!front || !rear) throw DeviceError("virtual rig: a camera returned no frame");
-    sensors.push_back(msSince(t0));
+    s.readings.push_back(rig.motors().read());
+    s.front = rig.front().grab();
+    s.readings.push_back(rig.motors().read());
+    s.rear = rig.rear().grab();
+    if (!s.front || !s.rear) throw DeviceError("virtual rig: a camera returned no frame");
+    s.ms = msSince(t0);
+    return s;
+  };
+  // The sensors run beside the pipeline, as a rig's cameras do: the next frame is simulated while
+  // this one is processed. The virtual rig serialises its ports; its depth cameras do not see the
+  // projector, so the order of a show and the next grab changes no depth frame. With the
+  // observer on, the loop is sequential: the observer's view must show this frame's projection.
+  const bool overlap = !options.observer;
+  std::future<Sensed> next;
+  const auto run_start = WallClock::now();
+  Sensed current = sense(0);
+  for (int i = 0; i < options.frames; ++i) {
+    const auto t0 = WallClock::now();
+    if (i > 0) current = overlap ? next.get() : sense(i);
+    for (const MotorReading& r : current.readings) motors.push(r);
+    if (overlap && i + 1 < options.frames)
+      next = std::async(std::launch::async, sense, i + 1);
+    sensors.push_back(current.ms);
+    const RgbdFrame* front = &*current.front;
+    const RgbdFrame* rear = &*current.rear;
 
-    const FrameOutput out = pipeline.process(*front, motors, &*rear, front->depth_time);
+    const FrameOutput out = pipeline.process(*front, motors, rear, front->depth_time);
     rig.projector().show(out.projector_image, rig.now());
     surface.push_back(out.timings.surface_ms);
     head.push_back(out.timings.head_ms);

@@ -132,6 +132,10 @@ void CpuCorrectionRenderer::renderPass1Into(const ContentScene& content, const O
     Eigen::Vector3i v(0, 0, 0);
     Eigen::Vector3d plane_s = Eigen::Vector3d::Zero(), plane_tx = plane_s, plane_ty = plane_s;
     bool fast = false;
+    // One colour over the whole triangle, unlit (the checkerboard's squares, flat pipe colours):
+    // its bytes are made once per triangle instead of three powf per pixel.
+    bool flat = false;
+    std::uint8_t flat_bgr[3] = {0, 0, 0};
     auto shadeOne = [&](int x, int y, std::int32_t id, std::uint8_t* o) {
       const Eigen::Matrix3d& mi = inverse_[id];
       const Eigen::Vector3d e = mi.row(0) * x + mi.row(1) * y + mi.row(2);
@@ -202,6 +206,24 @@ void CpuCorrectionRenderer::renderPass1Into(const ContentScene& content, const O
             plane_tx = tex->cols * (mi * us) - 0.5 * plane_s;
             plane_ty = tex->rows * (mi * vs) - 0.5 * plane_s;
           }
+          flat = tex == nullptr && mesh->normals.empty() && !mesh->colors.empty() &&
+                 mesh->colors[v[0]] == mesh->colors[v[1]] && mesh->colors[v[0]] == mesh->colors[v[2]];
+          if (flat) {
+            const Eigen::Vector3f& c = mesh->colors[v[0]];
+            for (int k = 0; k < 3; ++k)
+              flat_bgr[2 - k] =
+                  projection_detail::toByte(255.0f * std::pow(std::max(c[k], 0.0f), kInvGamma));
+          }
+        }
+        if (flat) {
+          int end = x + 1;
+          while (end < w && ids[end] == id) ++end;
+          for (; x < end; ++x, o += 3) {
+            o[0] = flat_bgr[0];
+            o[1] = flat_bgr[1];
+            o[2] = flat_bgr[2];
+          }
+          continue;
         }
         if (!fast) {
           shadeOne(x, y, id, o);

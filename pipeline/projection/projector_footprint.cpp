@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <opencv2/core/utility.hpp>
 
 namespace air {
 
@@ -45,7 +46,8 @@ std::vector<Eigen::Vector3d> projectorFootprint(const SurfaceMesh& mesh,
                                                 const PinholeCamera& projector,
                                                 const Eigen::Isometry3d& world_from_projector,
                                                 double near) {
-  const auto [x0, x1, y0, y1] = idealBounds(projector);
+  const std::array<double, 4> bounds = idealBounds(projector);
+  const double x0 = bounds[0], x1 = bounds[1], y0 = bounds[2], y1 = bounds[3];
   const std::array<Plane, 5> planes = {Plane(0, 0, 1, -near), Plane(1, 0, -x0, 0),
                                        Plane(-1, 0, x1, 0), Plane(0, 1, -y0, 0),
                                        Plane(0, -1, y1, 0)};
@@ -53,39 +55,63 @@ std::vector<Eigen::Vector3d> projectorFootprint(const SurfaceMesh& mesh,
   const std::size_t nv = mesh.vertices.size();
   std::vector<Eigen::Vector3d> local(nv);
   std::vector<std::uint8_t> code(nv, 0);
-  for (std::size_t i = 0; i < nv; ++i) {
-    local[i] = projector_from_world * mesh.vertices[i].cast<double>();
-    std::uint8_t c = 0;
-    for (std::size_t k = 0; k < planes.size(); ++k)
-      if (planes[k].dot(local[i].homogeneous()) < 0.0) c |= static_cast<std::uint8_t>(1u << k);
-    code[i] = c;
-  }
-
-  std::vector<Eigen::Vector3d> points;
-  std::vector<std::uint8_t> used(nv, 0);
-  std::vector<Eigen::Vector3d> poly, next;
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    const std::uint8_t c0 = code[t[0]], c1 = code[t[1]], c2 = code[t[2]];
-    if ((c0 & c1 & c2) != 0) continue;  // wholly outside one plane
-    for (int k = 0; k < 3; ++k) used[t[k]] = 1;
-    if ((c0 | c1 | c2) == 0) continue;  // wholly inside: its vertices are added below
-    // Sutherland-Hodgman against the planes the triangle crosses.
-    poly = {local[t[0]], local[t[1]], local[t[2]]};
-    for (std::size_t k = 0; k < planes.size() && !poly.empty(); ++k) {
-      if (((c0 | c1 | c2) & (1u << k)) == 0) continue;
-      next.clear();
-      for (std::size_t i = 0; i < poly.size(); ++i) {
-        const Eigen::Vector3d& a = poly[i];
-        const Eigen::Vector3d& b = poly[(i + 1) % poly.size()];
-        const double da = planes[k].dot(a.homogeneous());
-        const double db = planes[k].dot(b.homogeneous());
-        if (da >= 0.0) next.push_back(a);
-        if ((da >= 0.0) != (db >= 0.0)) next.emplace_back(a + (da / (da - db)) * (b - a));
+  // Fixed chunks, each with its own output, joined in chunk order: the same points in the same
+  // order whatever the number of threads.
+  constexpr int kChunks = 32;
+  auto chunk = [](std::size_t n, int k) { return n * static_cast<std::size_t>(k) / kChunks; };
+  cv::parallel_for_(cv::Range(0, kChunks), [&](const cv::Range& r) {
+    for (int k = r.start; k < r.end; ++k)
+      for (std::size_t i = chunk(nv, k); i < chunk(nv, k + 1); ++i) {
+        const Eigen::Vector3d l = projector_from_world * mesh.vertices[i].cast<double>();
+        local[i] = l;
+        // The five planes written out (as planes[] above): a loop over Vector4d dot products
+        // stalls on store forwarding and cost 10 ms per Kinect v2 frame.
+        const double x = l.x(), y = l.y(), z = l.z();
+        code[i] = static_cast<std::uint8_t>((z - near < 0.0 ? 1u : 0u) |
+                                            (x - x0 * z < 0.0 ? 2u : 0u) |
+                                            (x1 * z - x < 0.0 ? 4u : 0u) |
+                                            (y - y0 * z < 0.0 ? 8u : 0u) |
+                                            (y1 * z - y < 0.0 ? 16u : 0u));
       }
-      poly.swap(next);
+  });
+
+  const std::size_t nt = mesh.triangles.size();
+  std::vector<std::uint8_t> used(nv, 0);  // written 1 only: concurrent writes agree
+  std::vector<std::vector<Eigen::Vector3d>> clipped(kChunks);
+  cv::parallel_for_(cv::Range(0, kChunks), [&](const cv::Range& r) {
+    std::vector<Eigen::Vector3d> poly, next;
+    for (int k = r.start; k < r.end; ++k) {
+      std::vector<Eigen::Vector3d>& out = clipped[static_cast<std::size_t>(k)];
+      for (std::size_t ti = chunk(nt, k); ti < chunk(nt, k + 1); ++ti) {
+        const Eigen::Vector3i& t = mesh.triangles[ti];
+        const std::uint8_t c0 = code[t[0]], c1 = code[t[1]], c2 = code[t[2]];
+        if ((c0 & c1 & c2) != 0) continue;  // wholly outside one plane
+        for (int j = 0; j < 3; ++j) used[t[j]] = 1;
+        if ((c0 | c1 | c2) == 0) continue;  // wholly inside: its vertices are added below
+        // Sutherland-Hodgman against the planes the triangle crosses.
+        poly = {local[t[0]], local[t[1]], local[t[2]]};
+        for (std::size_t p = 0; p < planes.size() && !poly.empty(); ++p) {
+          if (((c0 | c1 | c2) & (1u << p)) == 0) continue;
+          next.clear();
+          for (std::size_t i = 0; i < poly.size(); ++i) {
+            const Eigen::Vector3d& a = poly[i];
+            const Eigen::Vector3d& b = poly[(i + 1) % poly.size()];
+            const double da = planes[p].dot(a.homogeneous());
+            const double db = planes[p].dot(b.homogeneous());
+            if (da >= 0.0) next.push_back(a);
+            if ((da >= 0.0) != (db >= 0.0)) next.emplace_back(a + (da / (da - db)) * (b - a));
+          }
+          poly.swap(next);
+        }
+        for (const Eigen::Vector3d& p : poly) out.push_back(world_from_projector * p);
+      }
     }
-    for (const Eigen::Vector3d& p : poly) points.push_back(world_from_projector * p);
-  }
+  });
+  std::vector<Eigen::Vector3d> points;
+  std::size_t total = 0;
+  for (const auto& c : clipped) total += c.size();
+  points.reserve(total + nv);
+  for (const auto& c : clipped) points.insert(points.end(), c.begin(), c.end());
   for (std::size_t i = 0; i < nv; ++i)
     if (used[i] && code[i] == 0) points.emplace_back(mesh.vertices[i].cast<double>());
   return points;

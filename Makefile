@@ -24,14 +24,21 @@ bench: build
 	scripts/run-benchmarks $(BUILD)
 
 # The main job on the virtual rig: render every sensor of the living-room scene, record a second
-# of it while the platform pans, describe what was written, and calibrate the whole rig hands-free.
+# of it while the platform pans, describe what was written, calibrate the whole rig hands-free,
+# run the live loop with that rig (windowed when there is a display), and evaluate it.
 demo: build
 	$(AIR) sim render --scene living_room --out $(DEMO_OUT)/render --frames 3 --force --json $(DEMO_OUT)/render.json
 	$(AIR) record --sim --scene living_room --frames 30 --pan-sweep-deg 40 --force --out $(DEMO_OUT)/recording
 	$(AIR) info $(DEMO_OUT)/recording
 	$(AIR) info $(DEMO_OUT)/render/rig.yaml
 	$(AIR) calibrate all --sim --out $(DEMO_OUT)/calibration/rig.yaml --report $(DEMO_OUT)/calibration --json $(DEMO_OUT)/calibration/calibration.json
-	@echo "demo: pictures in $(DEMO_OUT)/render, a recording in $(DEMO_OUT)/recording, a calibrated rig and its report in $(DEMO_OUT)/calibration"
+	@if [ -n "$$DISPLAY" ]; then \
+	  $(AIR) run --sim --scene living_room --app pipes --rig $(DEMO_OUT)/calibration/rig.yaml --json $(DEMO_OUT)/run.json; \
+	else \
+	  $(AIR) run --sim --scene living_room --app pipes --rig $(DEMO_OUT)/calibration/rig.yaml --headless --frames 90 --out $(DEMO_OUT)/run --force --json $(DEMO_OUT)/run.json; \
+	fi
+	$(AIR) eval --rig $(DEMO_OUT)/calibration/rig.yaml --out $(DEMO_OUT)/eval --force --json $(DEMO_OUT)/eval.json
+	@echo "demo: pictures in $(DEMO_OUT)/render, a recording in $(DEMO_OUT)/recording, a calibrated rig and its report in $(DEMO_OUT)/calibration, the live loop's frames in $(DEMO_OUT)/run, the evaluation in $(DEMO_OUT)/eval"
 
 format:
 	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i

@@ -549,5 +549,49 @@ TEST_F(Cli, CalibrateProjectorByGrayCodeOnTheVirtualRigAndFromItsCaptures) {
   EXPECT_FALSE(fs::exists(dir / "never.yaml"));
 }
 
+// `air run` and `air eval` as a user runs them: files, JSON keys, refusals.
+TEST_F(Cli, RunAndEvalWriteTheirFilesAndJson) {
+  TempDir dir("cli_run");
+  const Result run = air("run --sim --headless --frames 3 --out " + q(dir / "run") + " --json " +
+                         q(dir / "run.json"));
+  ASSERT_EQ(run.rc, 0) << run.err;
+  EXPECT_NE(run.out.find("frames per second"), std::string::npos) << run.out;
+  const nlohmann::json j = readJson(dir / "run.json");
+  EXPECT_EQ(j.at("frames"), 3);
+  EXPECT_EQ(j.at("scene"), "living_room");
+  EXPECT_GT(j.at("frames_per_second").get<double>(), 0.0);
+  for (const char* stage : {"sensors", "surface", "head", "content", "correction", "total"})
+    EXPECT_GT(j.at("stages").at(stage).at("median_ms").get<double>(), 0.0) << stage;
+  int frames = 0;
+  for (const auto& f : fs::directory_iterator(dir.path() / "run/projector"))
+    frames += f.is_regular_file();
+  EXPECT_EQ(frames, 3);
+  // The folder is not empty now: refused without --force, and nothing is lost.
+  const Result again = air("run --sim --headless --frames 1 --out " + q(dir / "run"));
+  expectOneLineFailure(again);
+  EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
+  const Result scene = air("run --sim --headless --frames 1 --scene no_such_scene");
+  expectOneLineFailure(scene);
+  EXPECT_NE(scene.err.find("no_such_scene"), std::string::npos) << scene.err;
+
+  const Result ev = air("eval --scenes eval_flat_wall --methods none filled --out " +
+                        q(dir / "eval") + " --json " + q(dir / "eval.json"));
+  ASSERT_EQ(ev.rc, 0) << ev.err;
+  const nlohmann::json e = readJson(dir / "eval.json");
+  ASSERT_EQ(e.size(), 2u);
+  for (const nlohmann::json& rec : e)
+    for (const char* key : {"rig", "method", "scene", "mean_px", "corners_found", "corners_total"})
+      EXPECT_TRUE(rec.contains(key)) << key;
+  EXPECT_EQ(e.at(0).at("rig"), "true");
+  EXPECT_EQ(e.at(1).at("method"), "filled");
+  EXPECT_LE(e.at(1).at("mean_px").get<double>(), 0.5);
+  for (const char* f : {"eval.md", "eval.csv", "eval_true_filled.png", "eval_chart_true.png",
+                        "views/true_filled_eval_flat_wall.png"})
+    EXPECT_TRUE(fs::exists(dir.path() / "eval" / f)) << f;
+  const Result bad = air("eval --methods sideways --out " + q(dir / "eval2"));
+  expectOneLineFailure(bad);
+  EXPECT_NE(bad.err.find("sideways"), std::string::npos) << bad.err;
+}
+
 }  // namespace
 }  // namespace air

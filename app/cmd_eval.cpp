@@ -6,9 +6,9 @@
 
 #include "command.hpp"
 #include "geometry/errors.hpp"
+#include "rig/rig_calibration.hpp"
 #include "runner/eval_report.hpp"
 #include "runner/sim_evaluation.hpp"
-#include "rig/rig_calibration.hpp"
 #include "sim_helpers.hpp"
 
 namespace air::app {

@@ -9,9 +9,9 @@
 #include "command.hpp"
 #include "content_files/content_loader.hpp"
 #include "geometry/errors.hpp"
+#include "rig/rig_calibration.hpp"
 #include "runner/projector_window.hpp"
 #include "runner/sim_run.hpp"
-#include "rig/rig_calibration.hpp"
 #include "sim/scene.hpp"
 #include "sim_helpers.hpp"
 

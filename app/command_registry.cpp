@@ -22,8 +22,8 @@ Command doctorCommand();
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> all = {
-      simCommand(),  recordCommand(), calibrateCommand(), runCommand(),
-      evalCommand(), playCommand(),   infoCommand(), devicesCommand(), doctorCommand(),
+      simCommand(),  recordCommand(), calibrateCommand(), runCommand(),    evalCommand(),
+      playCommand(), infoCommand(),   devicesCommand(),   doctorCommand(),
   };
   return all;
 }

@@ -212,8 +212,13 @@ std::vector<std::string> writeEvalReport(const std::vector<EvalRecord>& records,
       series.push_back(s);
       const cv::Mat figure = evalFigure(records, rig, evalMethodFromString(m));
       if (!figure.empty()) {
-        report::savePng(path("eval_" + rig + "_" + m + ".png"), figure);
-        written.push_back(path("eval_" + rig + "_" + m + ".png"));
+        std::string name = "eval_";
+        name += rig;
+        name += "_";
+        name += m;
+        name += ".png";
+        report::savePng(path(name), figure);
+        written.push_back(path(name));
       }
     }
     report::savePng(path("eval_chart_" + rig + ".png"),

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <memory>
 
-#include "geometry/errors.hpp"
 #include "calibration/motor_axis_calibration.hpp"
+#include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
-#include "runner/sim_run.hpp"
 #include "ports/device_ports.hpp"
+#include "runner/sim_run.hpp"
 #include "sim/scene.hpp"
 #include "sim/virtual_rig.hpp"
 #include "sim/world.hpp"
@@ -92,8 +92,8 @@ std::vector<bool> reachableCorners(VirtualRig& rig, const Eigen::Isometry3d& wor
     const Eigen::Vector3d q = projector_from_world * hits[i].point.cast<double>();
     if (q.z() <= 0.0) continue;
     const Eigen::Vector2d uv = projector.project(q);
-    inside[i] = uv.x() >= 0.0 && uv.y() >= 0.0 && uv.x() < projector.width &&
-                uv.y() < projector.height;
+    inside[i] =
+        uv.x() >= 0.0 && uv.y() >= 0.0 && uv.x() < projector.width && uv.y() < projector.height;
     const Eigen::Vector3f d = projector_centre - hits[i].point;
     to_projector[i].origin = hits[i].point + 1e-4f * hits[i].normal;
     to_projector[i].direction = d;

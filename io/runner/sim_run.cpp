@@ -156,8 +156,7 @@ SimRunReport runSimulation(const SimRunOptions& options) {
     const auto t0 = WallClock::now();
     if (i > 0) current = overlap ? next.get() : sense(i);
     for (const MotorReading& r : current.readings) motors.push(r);
-    if (overlap && i + 1 < options.frames)
-      next = std::async(std::launch::async, sense, i + 1);
+    if (overlap && i + 1 < options.frames) next = std::async(std::launch::async, sense, i + 1);
     sensors.push_back(current.ms);
     const RgbdFrame* front = &*current.front;
     const RgbdFrame* rear = &*current.rear;

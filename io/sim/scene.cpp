@@ -38,7 +38,7 @@ const Material* SceneDescription::findMaterial(const std::string& material_name)
 
 std::vector<Eigen::Vector3d> Board::cornerPoints() const {
   std::vector<Eigen::Vector3d> pts;
-  pts.reserve(static_cast<std::size_t>(rows * cols));
+  pts.reserve(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols));
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) pts.emplace_back(c * square, r * square, 0.0);
   return pts;
@@ -116,8 +116,8 @@ namespace {
 // (e.g. "shapes[2].size") and the line.
 class Field {
  public:
-  Field(const std::string* file, YAML::Node node, std::string path, int line)
-      : file_(file), node_(std::move(node)), path_(std::move(path)), line_(line) {
+  Field(const std::string* file, const YAML::Node& node, std::string path, int line)
+      : file_(file), node_(node), path_(std::move(path)), line_(line) {
     if (node_.IsDefined() && node_.Mark().line >= 0) line_ = node_.Mark().line;
   }
 
@@ -552,7 +552,14 @@ Shape readShape(const Field& f, std::size_t index, const fs::path& scene_dir) {
     for (const auto& k : keys) list += (list.empty() ? "" : ", ") + k;
     for (const char* k : {"name", "type", "material", "position", "rotation_deg", "look_at",
                           "face_towards", "size", "motion", "radius", "height", "file", "scale"})
-      if (f.has(k) && !known.count(k)) f[k].fail("not a key of a " + t + " (known: " + list + ")");
+      if (f.has(k) && !known.count(k)) {
+        std::string why = "not a key of a ";
+        why += t;
+        why += " (known: ";
+        why += list;
+        why += ")";
+        f[k].fail(why);
+      }
     f.allowOnly({"name", "type", "material", "position", "rotation_deg", "look_at", "face_towards",
                  "size", "motion", "radius", "height", "file", "scale"});
   }

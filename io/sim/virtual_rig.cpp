@@ -64,7 +64,7 @@ struct VirtualRig::Impl {
   VirtualServo tilt;
 
   ProjectorLight light;
-  bool light_stale = false;  // `shown` changed since light.setImage()
+  bool light_stale = false;                            // `shown` changed since light.setImage()
   cv::Mat shown;                                       // what the projector shows now (BGR)
   std::vector<std::pair<Timestamp, cv::Mat>> pending;  // shows from a later time, sorted
 
@@ -155,11 +155,11 @@ class VirtualRig::Impl::Drive final : public PanTiltDrive {
   explicit Drive(Impl& rig) : rig_(rig) {}
   std::string name() const override { return "virtual pan/tilt servos " + rig_.sceneTag(); }
   PanTiltLimits limits() const override { return rig_.limits; }
-  void command(double pan, double tilt) override {
+  void command(double pan_rad, double tilt_rad) override {
     std::lock_guard<std::mutex> lock(rig_.mutex);
     const Timestamp now = rig_.clock.now();
-    rig_.pan.command(pan, now);
-    rig_.tilt.command(tilt, now);
+    rig_.pan.command(pan_rad, now);
+    rig_.tilt.command(tilt_rad, now);
   }
   /// Where the servos are now, in commanded units: what a driver that ramps its commands at the
   /// servos' speed knows (hobby servos report nothing back).
@@ -333,8 +333,8 @@ cv::Mat VirtualRig::renderObserver() {
   options.ambient = impl_->scene.ambient;
   options.noise_sigma = 0.0;  // the observer is an ideal camera
   options.near_clip = 0.2f;   // an eye sees past its own head (the person it belongs to)
-  return impl_->observer->render(impl_->world, impl_->world_from_observer, impl_->litLight(), options,
-                                 nullptr);
+  return impl_->observer->render(impl_->world, impl_->world_from_observer, impl_->litLight(),
+                                 options, nullptr);
 }
 
 void VirtualRig::setObserver(const Eigen::Isometry3d& world_from_eye, const PinholeCamera& camera) {

@@ -548,9 +548,10 @@ std::string SweepPlan::invalidReason(const MotorCalibrationOptions& o) const {
   for (const auto& [name, span] : {std::pair<const char*, double>{"pan", pan_span_deg},
                                    std::pair<const char*, double>{"tilt", tilt_span_deg}})
     if (!(gridded(span) >= o.min_sweep_deg))
-      return fmt("%s_span_deg: the %s sweep spans %.1f deg, at least %.1f deg needed for a "
-                 "well-determined axis",
-                 name, name, gridded(span), o.min_sweep_deg);
+      return fmt(
+          "%s_span_deg: the %s sweep spans %.1f deg, at least %.1f deg needed for a "
+          "well-determined axis",
+          name, name, gridded(span), o.min_sweep_deg);
   return {};
 }
 
@@ -566,9 +567,9 @@ std::unique_ptr<WizardStep> makeRearCameraStep(const BoardSpec& board, std::vect
   return std::make_unique<RearCameraStep>(board, std::move(poses), quality);
 }
 
-std::unique_ptr<WizardStep> makeProjectorStep(cv::Size projector, std::vector<PanTilt> poses,
+std::unique_ptr<WizardStep> makeProjectorStep(cv::Size projector, const std::vector<PanTilt>& poses,
                                               const CaptureQuality& quality) {
-  return std::make_unique<ProjectorStep>(projector, std::move(poses), quality);
+  return std::make_unique<ProjectorStep>(projector, poses, quality);
 }
 
 cv::Mat projectorChessboard(cv::Size projector, int cols, int rows,

@@ -71,7 +71,7 @@ std::unique_ptr<WizardStep> makeRearCameraStep(const BoardSpec& board, std::vect
 
 /// Projector (Kimura): projected chessboards of several sizes on whatever surface is in front,
 /// at several platform poses (non-coplanar views of one wall).
-std::unique_ptr<WizardStep> makeProjectorStep(cv::Size projector, std::vector<PanTilt> poses,
+std::unique_ptr<WizardStep> makeProjectorStep(cv::Size projector, const std::vector<PanTilt>& poses,
                                               const CaptureQuality& quality = fixedBoardQuality());
 
 /// A chessboard pattern for the projector: `cols` x `rows` inner corners, squares of integer size

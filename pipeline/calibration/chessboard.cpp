@@ -220,18 +220,18 @@ BoardDetection detectBoard(const cv::Mat& image, const BoardSpec& spec) {
     cv::Mat small = gray;
     if (scale < 1.0) cv::resize(gray, small, cv::Size(), scale, scale, cv::INTER_AREA);
     bool ok = false;
-    if (cv::findChessboardCornersSB(small, pattern, corners,
-                                    cv::CALIB_CB_EXHAUSTIVE |
-                                        (scale < 1.0 ? 0 : cv::CALIB_CB_ACCURACY))) {
-      ok = scale == 1.0 || cv::findChessboardCornersSB(
-                               gray, pattern, corners,
-                               cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
+    if (cv::findChessboardCornersSB(
+            small, pattern, corners,
+            cv::CALIB_CB_EXHAUSTIVE | (scale < 1.0 ? 0 : cv::CALIB_CB_ACCURACY))) {
+      ok = scale == 1.0 ||
+           cv::findChessboardCornersSB(gray, pattern, corners,
+                                       cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
     }
     if (!ok) {
       // The classic detector, for boards the sector-based one misses (strong blur, glare).
-      ok = cv::findChessboardCorners(small, pattern, corners,
-                                     cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE |
-                                         cv::CALIB_CB_FAST_CHECK);
+      ok = cv::findChessboardCorners(
+          small, pattern, corners,
+          cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK);
       if (ok && scale < 1.0)
         for (cv::Point2f& c : corners)  // pixel centres: x_full + 0.5 = (x_small + 0.5) / scale
           c = cv::Point2f(static_cast<float>((double(c.x) + 0.5) / scale - 0.5),

@@ -297,7 +297,7 @@ void GrayCodeCalibrator::refuseParallelPoses(const std::vector<size_t>& usable,
     std::vector<cv::Point3f> obj;
     for (int id : c.ids) obj.push_back(board_points[static_cast<size_t>(id)]);
     if (const auto pose = cameraFromBoard(obj, c.camera, camera))
-      normals.push_back(pose->linear().col(2));
+      normals.emplace_back(pose->linear().col(2));
   }
   double spread = 0.0;
   for (size_t i = 0; i < normals.size(); ++i)

@@ -37,10 +37,10 @@ float greyAt(const cv::Mat& grey, cv::Point2f p) {
 /// Contrast of a checkerboard X-junction at p: the two diagonal quadrant pairs differ, each pair
 /// agrees. `arm` is the sampling distance along the diagonals (pixels).
 double saddleContrast(const cv::Mat& grey, cv::Point2f p, float arm) {
-  const double a = greyAt(grey, p + cv::Point2f(-arm, -arm));
-  const double b = greyAt(grey, p + cv::Point2f(arm, -arm));
-  const double c = greyAt(grey, p + cv::Point2f(arm, arm));
-  const double d = greyAt(grey, p + cv::Point2f(-arm, arm));
+  const auto a = static_cast<double>(greyAt(grey, p + cv::Point2f(-arm, -arm)));
+  const auto b = static_cast<double>(greyAt(grey, p + cv::Point2f(arm, -arm)));
+  const auto c = static_cast<double>(greyAt(grey, p + cv::Point2f(arm, arm)));
+  const auto d = static_cast<double>(greyAt(grey, p + cv::Point2f(-arm, arm)));
   const double between = std::abs(0.5 * (a + c) - 0.5 * (b + d));
   const double within = std::max(std::abs(a - c), std::abs(b - d));
   return between - within;
@@ -65,7 +65,8 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
     throw InvalidInput("corner search options." + why);
   if (image.empty() || image.depth() != CV_8U)
     throw InvalidInput("corner search: the image is empty or not 8-bit");
-  const auto total = static_cast<std::size_t>(options.inner_cols * options.inner_rows);
+  const auto total =
+      static_cast<std::size_t>(options.inner_cols) * static_cast<std::size_t>(options.inner_rows);
   if (base.size() != total)
     throw InvalidInput("corner search: " + std::to_string(base.size()) + " base corners for a " +
                        std::to_string(options.inner_cols) + "x" +
@@ -79,7 +80,9 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
   double square = 0.0;
   for (int r = 0; r < options.inner_rows; ++r)
     for (int c = 0; c + 1 < options.inner_cols; ++c) {
-      const auto i = static_cast<std::size_t>(r * options.inner_cols + c);
+      const std::size_t i =
+          static_cast<std::size_t>(r) * static_cast<std::size_t>(options.inner_cols) +
+          static_cast<std::size_t>(c);
       square += cv::norm(base[i + 1] - base[i]);
     }
   square /= static_cast<double>(options.inner_rows * (options.inner_cols - 1));
@@ -89,7 +92,8 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
     // again, for an uncorrected board that lies well off its base (the detector's cost grows
     // with the area it searches).
     const cv::Rect box = cv::boundingRect(base);
-    const int pad = static_cast<int>(std::ceil(kWholeBoardReach * square + options.search_radius_px));
+    const int pad =
+        static_cast<int>(std::ceil(kWholeBoardReach * square + options.search_radius_px));
     const cv::Rect roi =
         cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
         cv::Rect(0, 0, grey.cols, grey.rows);

@@ -207,7 +207,8 @@ void CpuCorrectionRenderer::renderPass1Into(const ContentScene& content, const O
             plane_ty = tex->rows * (mi * vs) - 0.5 * plane_s;
           }
           flat = tex == nullptr && mesh->normals.empty() && !mesh->colors.empty() &&
-                 mesh->colors[v[0]] == mesh->colors[v[1]] && mesh->colors[v[0]] == mesh->colors[v[2]];
+                 mesh->colors[v[0]] == mesh->colors[v[1]] &&
+                 mesh->colors[v[0]] == mesh->colors[v[2]];
           if (flat) {
             const Eigen::Vector3f& c = mesh->colors[v[0]];
             for (int k = 0; k < 3; ++k)

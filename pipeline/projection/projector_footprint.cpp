@@ -67,11 +67,10 @@ std::vector<Eigen::Vector3d> projectorFootprint(const SurfaceMesh& mesh,
         // The five planes written out (as planes[] above): a loop over Vector4d dot products
         // stalls on store forwarding and cost 10 ms per Kinect v2 frame.
         const double x = l.x(), y = l.y(), z = l.z();
-        code[i] = static_cast<std::uint8_t>((z - near < 0.0 ? 1u : 0u) |
-                                            (x - x0 * z < 0.0 ? 2u : 0u) |
-                                            (x1 * z - x < 0.0 ? 4u : 0u) |
-                                            (y - y0 * z < 0.0 ? 8u : 0u) |
-                                            (y1 * z - y < 0.0 ? 16u : 0u));
+        code[i] =
+            static_cast<std::uint8_t>((z - near < 0.0 ? 1u : 0u) | (x - x0 * z < 0.0 ? 2u : 0u) |
+                                      (x1 * z - x < 0.0 ? 4u : 0u) | (y - y0 * z < 0.0 ? 8u : 0u) |
+                                      (y1 * z - y < 0.0 ? 16u : 0u));
       }
   });
 

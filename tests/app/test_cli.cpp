@@ -271,9 +271,9 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   // The pipeline issue's must-show with this calibrated rig: `air eval --rig`. Correction on
   // filled depth within 0.5 px on the flat wall and 1 px on every obstacle scene; no correction
   // at least 10x worse (or the board too broken to be found at all).
-  const Result ev = air("eval --rig " + q(dir / "rig.yaml") +
-                        " --no-true-rig --methods none filled --out " + q(dir / "eval") +
-                        " --json " + q(dir / "eval.json"));
+  const Result ev =
+      air("eval --rig " + q(dir / "rig.yaml") + " --no-true-rig --methods none filled --out " +
+          q(dir / "eval") + " --json " + q(dir / "eval.json"));
   ASSERT_EQ(ev.rc, 0) << ev.err;
   EXPECT_TRUE(fs::exists(dir / "eval/eval.md"));
   EXPECT_TRUE(fs::exists(dir / "eval/eval_calibrated_filled.png"));

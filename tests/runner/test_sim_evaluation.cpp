@@ -60,8 +60,8 @@ TEST_F(SimEvaluation, FilledCorrectionMeetsTheTargetsAndNoCorrectionIsFarWorse) 
   // dislocation breaks ties.
   auto badness = [&](const std::string& scene) {
     const EvalRecord& r = *by.at(scene).at(EvalMethod::Raw);
-    const double lost = 1.0 - static_cast<double>(r.dislocation.corners_found) /
-                                  std::max(1, r.reachableCount());
+    const double lost =
+        1.0 - static_cast<double>(r.dislocation.corners_found) / std::max(1, r.reachableCount());
     return lost + 1e-3 * r.dislocation.mean_px;
   };
   for (const char* other :
@@ -106,8 +106,8 @@ TEST_F(SimEvaluation, ACornerInTheProjectorsShadowIsUnreachable) {
   const Eigen::Vector3d lit = onWall(Eigen::Vector3d(0.1, -0.1, 1.5));
   // On the wall (4 m wide) but beside the projector's image (1.3 m wide there).
   const Eigen::Vector3d outside(1.5, -0.1, wall_z);
-  const std::vector<bool> r =
-      reachableCorners(rig, world_from_eye, eye, {pixel(shadowed), pixel(lit), pixel(outside)}, 0.0);
+  const std::vector<bool> r = reachableCorners(rig, world_from_eye, eye,
+                                               {pixel(shadowed), pixel(lit), pixel(outside)}, 0.0);
   ASSERT_EQ(r.size(), 3u);
   EXPECT_FALSE(r[0]);
   EXPECT_TRUE(r[1]);

@@ -1,5 +1,6 @@
-# eval_curved: the flat wall plus a large vertical cylinder (radius 0.4 m) standing 1.1 m from the
-# rig, so the projection wraps around a curved surface.
+# eval_curved: the flat wall plus a vertical cylinder (radius 0.3 m, its front 1.38 m from the
+# rig), so the projection wraps around a curved surface; its silhouettes fall between columns of
+# the board's corners.
 name: eval_curved
 description: Wall at 2.0 m and a large cylinder (r 0.4 m) in front of it (scene 3)
 ambient: 0.3

@@ -1,6 +1,8 @@
 # eval_flat_wall: the paper's first evaluation scene. A flat wall alone, 2.0 m in front of the
 # rig, square to the front depth camera. Projected content should look undistorted from any eye;
-# residual errors come from calibration and depth noise only.
+# residual errors come from calibration and depth noise only. Its observer is the evaluation's
+# eye for every scene (`air eval`): nearly behind the projector, 1.2 m back and 20 cm up, so the
+# strips beside obstacles that the eye sees and the projector cannot light stay narrow.
 name: eval_flat_wall
 description: Flat wall 2.0 m in front of the rig (paper evaluation, scene 1)
 ambient: 0.3

@@ -1,6 +1,7 @@
-# eval_tilted_box: the flat wall of eval_flat_wall plus a rigid 0.5 m box in front of it, turned
-# 65 deg about the vertical so that one visible face is frontal and the other is seen at a grazing
-# ~18 deg to the depth camera's rays (where a Kinect v2 loses most pixels, Sarbolandi et al.).
+# eval_tilted_box: the flat wall of eval_flat_wall plus a rigid box (a pillar, 0.65 x 1.35 x
+# 0.54 m) in front of it, turned 65 deg about the vertical so that one visible face is nearly
+# frontal and the other is seen at a grazing angle by the depth camera (where a Kinect v2 loses
+# most pixels, Sarbolandi et al.). The board's corners all fall on its two faces.
 name: eval_tilted_box
 description: Wall at 2.0 m and a box with one face at ~18 deg to the depth rays (scene 2)
 ambient: 0.3

@@ -560,6 +560,8 @@ struct World::Impl {
                         std::size_t end, bool with_albedo) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
+    // Sensor rays: a packet is 16 neighbouring pixels of one camera, as coherent as rays get.
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     alignas(64) RTCRayHit16 rh;
     alignas(64) int valid[kPacket];
     for (int i = 0; i < kPacket; ++i) {  // what Embree reads but never writes
@@ -616,6 +618,8 @@ struct World::Impl {
                        std::size_t end) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
+    // Shadow rays of neighbouring pixels towards one projector: coherent too.
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     alignas(64) RTCRay16 ray;
     alignas(64) int valid[kPacket];
     for (int i = 0; i < kPacket; ++i) {

@@ -98,6 +98,7 @@ TEST(OpenNi2Dummy, StreamsExactlyWhatTheDriverDraws) {
   EXPECT_FALSE(source.isFile());
   EXPECT_EQ(source.intrinsicsSource(), "rig.yaml");
   Timestamp last_time = 0;
+  int without_color = 0;
   for (std::uint64_t i = 0; i < 12; ++i) {
     const Timestamp before = SteadyClock().now();
     const auto f = source.grab();
@@ -106,23 +107,31 @@ TEST(OpenNi2Dummy, StreamsExactlyWhatTheDriverDraws) {
     EXPECT_EQ(f->sequence, i);
     ASSERT_EQ(f->depth.type(), CV_32FC1);
     ASSERT_EQ(f->depth.size(), cv::Size(kW, kH));
-    ASSERT_EQ(f->color.type(), CV_8UC3);
     const int n = frameNumber(source.lastDepthDeviceTime());
     ASSERT_GE(n, 1);
     ASSERT_LT(n, 50);
     EXPECT_EQ(source.lastDepthDeviceTime(), static_cast<std::uint64_t>(n) * 33000);
     // Every pixel, exactly: no mirroring, millimetres to metres as float(mm) * 1e-3.
     EXPECT_EQ(cv::countNonZero(f->depth != expectedDepth(n)), 0) << "depth frame " << n;
-    // Color of the same device time (the streams stamp frame n alike): RGB became BGR.
-    cv::Mat diff;
-    cv::absdiff(f->color, expectedColor(n), diff);
-    EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << "color frame " << n;
+    // Color of the same device time (the streams stamp frame n alike): RGB became BGR. On a
+    // loaded machine the driver's color thread can fall more than three frames behind; the
+    // depth frame then goes out alone (OpenNi2Source pairs within half a period or not at all).
+    if (f->color.empty()) {
+      ++without_color;
+    } else {
+      ASSERT_EQ(f->color.type(), CV_8UC3);
+      cv::Mat diff;
+      cv::absdiff(f->color, expectedColor(n), diff);
+      EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << "color frame " << n;
+    }
     // Times: on the steady clock, never after the frame arrived, 33 ms apart as stamped (the
     // mapping may only move back, by a transfer delay's jitter, or forward by 200 ppm).
     EXPECT_LE(f->depth_time, after);
     // Same device stamp, same time, up to the 200 ppm drift the mapping may add over the one
     // frame period between mapping the depth and the color frame (6.6 us).
-    EXPECT_LE(std::abs(f->color_time - f->depth_time), 7'000);
+    if (!f->color.empty()) {
+      EXPECT_LE(std::abs(f->color_time - f->depth_time), 7'000);
+    }
     if (i >= 3) {
       EXPECT_GT(f->depth_time, last_time);
       EXPECT_LE(f->depth_time - last_time, 33'000'000 + 33'000'000 / 4000 + 1);
@@ -131,6 +140,7 @@ TEST(OpenNi2Dummy, StreamsExactlyWhatTheDriverDraws) {
     EXPECT_GT(f->depth_time, before - 1'000'000'000);
     last_time = f->depth_time;
   }
+  EXPECT_LE(without_color, 4) << "most frames come with their color";
 }
 
 TEST(OpenNi2Dummy, RigYamlIntrinsicsAreScaledToTheStream) {

@@ -28,16 +28,6 @@ double msSince(WallClock::time_point t0) {
   return std::chrono::duration<double, std::milli>(WallClock::now() - t0).count();
 }
 
-StageStats statsOf(std::vector<double> v) {
-  StageStats s;
-  if (v.empty()) return s;
-  s.mean_ms = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-  s.max_ms = *std::max_element(v.begin(), v.end());
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  s.median_ms = v[v.size() / 2];
-  return s;
-}
-
 /// A GL correction renderer with a hidden GLFW window of its own for its context.
 class OwnedGlRenderer final : public CorrectionRenderer {
  public:
@@ -90,6 +80,16 @@ std::string frameName(int i) {
 }
 
 }  // namespace
+
+StageStats stageStats(std::vector<double> v) {
+  StageStats s;
+  if (v.empty()) return s;
+  s.mean_ms = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  s.max_ms = *std::max_element(v.begin(), v.end());
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  s.median_ms = v[v.size() / 2];
+  return s;
+}
 
 std::unique_ptr<CorrectionRenderer> makeCorrectionRenderer(bool opengl) {
   if (opengl) return std::make_unique<OwnedGlRenderer>();
@@ -209,13 +209,13 @@ SimRunReport runSimulation(const SimRunOptions& options) {
   // A 30 Hz sensor delivers a frame every 33.3 ms; a loop slower than that misses the rest.
   const double period_ms = 1000.0 / std::max(1.0, rig.scene().front_sensor.rate_hz);
   for (double t : total) report.dropped_frames += std::max(0, static_cast<int>(t / period_ms));
-  report.stages = {{"sensors", statsOf(sensors)},
-                   {"surface", statsOf(surface)},
-                   {"head", statsOf(head)},
-                   {"content", statsOf(content)},
-                   {"correction", statsOf(correction)},
-                   {"observer", statsOf(observer)},
-                   {"total", statsOf(total)}};
+  report.stages = {{"sensors", stageStats(sensors)},
+                   {"surface", stageStats(surface)},
+                   {"head", stageStats(head)},
+                   {"content", stageStats(content)},
+                   {"correction", stageStats(correction)},
+                   {"observer", stageStats(observer)},
+                   {"total", stageStats(total)}};
   report.eye_rms_m = eye_n > 0 ? std::sqrt(eye_sq / eye_n) : std::nan("");
   return report;
 }

@@ -51,6 +51,9 @@ struct StageStats {
   double max_ms = 0.0;
 };
 
+/// The figures of one stage's milliseconds (an empty list gives zeros).
+StageStats stageStats(std::vector<double> ms);
+
 struct SimRunReport {
   std::string scene;
   std::string renderer;  ///< "cpu" or "opengl"

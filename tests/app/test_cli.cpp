@@ -593,5 +593,35 @@ TEST_F(Cli, RunAndEvalWriteTheirFilesAndJson) {
   EXPECT_NE(bad.err.find("sideways"), std::string::npos) << bad.err;
 }
 
+// `air run` on a real rig's ports: the front camera is OpenNI2's own Dummy device, through the
+// real library (it streams a small disc on an empty 320x240 depth image; the platform is fixed).
+// The loop runs, every stage reports, and the pipeline says why it projects nothing.
+TEST_F(Cli, RunOnARealRigsDevicesThroughOpenNI2) {
+  TempDir dir("cli_run_live");
+  RigCalibration rig = sim::loadScene("room").truth;
+  rig.front.depth = PinholeCamera::fromFov(640, 480, 58.0);  // the Dummy's 4:3 stream, scaled
+  rig.front.color = rig.front.depth;
+  rig.save(dir / "rig.yaml");
+  const Result r = air("run --front openni2:Dummy --rig " + q(dir / "rig.yaml") +
+                       " --headless --frames 5 --json " + q(dir / "live.json"));
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const nlohmann::json j = readJson(dir / "live.json");
+  EXPECT_EQ(j.at("frames"), 5);
+  EXPECT_NE(j.at("scene").get<std::string>().find("Dummy"), std::string::npos) << j.at("scene");
+  EXPECT_GT(j.at("stages").at("surface").at("median_ms").get<double>(), 0.0);
+  EXPECT_FALSE(j.at("statuses").empty());  // nothing to project on: it says why
+  // A real rig needs its calibration, and the virtual rig's options are refused for it.
+  const Result no_rig = air("run --front openni2:Dummy --headless --frames 1");
+  expectOneLineFailure(no_rig);
+  EXPECT_NE(no_rig.err.find("--rig"), std::string::npos) << no_rig.err;
+  const Result neither = air("run --headless --frames 1");
+  expectOneLineFailure(neither);
+  EXPECT_NE(neither.err.find("--front"), std::string::npos) << neither.err;
+  const Result missing = air("run --front openni2:NoSuchDevice --rig " + q(dir / "rig.yaml") +
+                             " --headless --frames 1");
+  expectOneLineFailure(missing);
+  EXPECT_NE(missing.err.find("NoSuchDevice"), std::string::npos) << missing.err;
+}
+
 }  // namespace
 }  // namespace air

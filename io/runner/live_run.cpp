@@ -1,0 +1,126 @@
+#include "runner/live_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <optional>
+
+#include "devices/camera_feed.hpp"
+#include "devices/device_factory.hpp"
+#include "devices/reconnecting_source.hpp"
+#include "geometry/errors.hpp"
+#include "ports/clock.hpp"
+#include "ports/device_ports.hpp"
+#include "rig/motor_track.hpp"
+
+namespace air::sim {
+
+namespace {
+
+using WallClock = std::chrono::steady_clock;
+
+double msSince(WallClock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(WallClock::now() - t0).count();
+}
+
+}  // namespace
+
+SimRunReport runLive(const LiveRunOptions& options) {
+  if (options.frames < 1) throw InvalidInput("run: --frames must be at least 1");
+  if (options.front.empty()) throw InvalidInput("run: --front names no camera");
+  if (const std::string why = options.rig.invalidReason(); !why.empty())
+    throw InvalidInput("run: --rig: " + why);
+  // Each camera on its own capture thread behind a reconnecting source: a device unplugged
+  // mid-run is reported, its last frame is held (so is the last surface), the status line says
+  // so, and frames come back when the device does.
+  auto feed = [](const std::string& spec, const RgbdIntrinsics& intrinsics, const char* label) {
+    auto source = std::make_unique<dev::ReconnectingRgbdSource>(
+        [spec, intrinsics] { return dev::openRgbdSource(spec, intrinsics); });
+    return std::make_unique<dev::CameraFeed>(std::move(source), label);
+  };
+  std::unique_ptr<dev::CameraFeed> front_feed = feed(options.front, options.rig.front, "front");
+  std::unique_ptr<dev::CameraFeed> rear_feed;
+  if (!options.rear.empty()) rear_feed = feed(options.rear, options.rig.rear, "rear");
+  RgbdSource* front = &front_feed->source();
+  RgbdSource* rear = rear_feed ? &rear_feed->source() : nullptr;
+  std::unique_ptr<PanTiltDrive> drive;
+  if (!options.drive.empty()) drive = dev::openPanTiltDrive(options.drive);
+  // The cameras as they stream: a device opened in another mode than rig.yaml's gets its
+  // intrinsics scaled to the stream (or its own, when it reports them).
+  RigCalibration rig = options.rig;
+  rig.front = front->intrinsics();
+  if (rear) rig.rear = rear->intrinsics();
+  FramePipeline pipeline(rig, options.pipeline, makeCorrectionRenderer(options.opengl),
+                         options.assets);
+
+  SimRunReport report;
+  report.scene = front->name();
+  report.renderer = pipeline.renderer().name();
+  report.rig_source = options.rig.source.empty() ? "the given rig.yaml" : options.rig.source;
+  report.eye_rms_m = std::nan("");  // no truth on a real rig
+  const SteadyClock clock;
+  auto reading = [&] {
+    if (drive) return drive->read();
+    MotorReading r;  // a fixed platform: its angles at every moment
+    r.time = clock.now();
+    r.pan = options.fixed.pan;
+    r.tilt = options.fixed.tilt;
+    return r;
+  };
+  MotorTrack motors;
+  std::vector<double> sensors, surface, head, content, correction, total;
+  const auto run_start = WallClock::now();
+  for (int i = 0; i < options.frames; ++i) {
+    const auto t0 = WallClock::now();
+    motors.push(reading());
+    // A camera that is lost: go on with its last frame after a second (the first may take longer).
+    front_feed->waitForFresh(i == 0 ? 5.0 : 1.0);
+    const dev::FeedSnapshot fs = front_feed->latest();
+    if (fs.ended || !fs.frame) {
+      if (fs.ended) break;  // a recording ended
+      throw DeviceError("run: " + front->name() + " gave no frame within 5 seconds");
+    }
+    const std::optional<RgbdFrame>& f = fs.frame;
+    motors.push(reading());
+    std::optional<RgbdFrame> r;
+    std::string camera_status = fs.status;
+    if (rear_feed) {
+      const dev::FeedSnapshot rs = rear_feed->latest();
+      r = rs.frame;
+      if (!rs.status.empty()) camera_status += (camera_status.empty() ? "" : "; ") + rs.status;
+    }
+    if (!drive) {  // the fixed platform's readings bracket the frame's time
+      MotorReading at = reading();
+      at.time = std::min(at.time, f->depth_time);
+      motors.push(at);
+    }
+    sensors.push_back(msSince(t0));
+    FrameOutput out = pipeline.process(*f, motors, r ? &*r : nullptr, f->depth_time);
+    if (!camera_status.empty())
+      out.status = camera_status + (out.status.empty() ? "" : "; " + out.status);
+    surface.push_back(out.timings.surface_ms);
+    head.push_back(out.timings.head_ms);
+    content.push_back(out.timings.content_ms);
+    correction.push_back(out.timings.correction_ms);
+    if (!out.status.empty() && std::find(report.statuses.begin(), report.statuses.end(),
+                                         out.status) == report.statuses.end())
+      report.statuses.push_back(out.status);
+    if (cv::countNonZero(out.projector_image.reshape(1)) > 0) ++report.frames_with_image;
+    total.push_back(msSince(t0));
+    ++report.frames;
+    if (options.on_frame && !options.on_frame(i, out)) break;
+  }
+  report.seconds = msSince(run_start) / 1000.0;
+  report.frames_per_second = report.frames / std::max(report.seconds, 1e-9);
+  for (double t : total) report.dropped_frames += std::max(0, static_cast<int>(t / (1000.0 / 30)));
+  report.stages = {{"sensors", stageStats(sensors)},
+                   {"surface", stageStats(surface)},
+                   {"head", stageStats(head)},
+                   {"content", stageStats(content)},
+                   {"correction", stageStats(correction)},
+                   {"total", stageStats(total)}};
+  return report;
+}
+
+}  // namespace air::sim

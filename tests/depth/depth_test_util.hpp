@@ -5,20 +5,14 @@
 #include <functional>
 #include <opencv2/core.hpp>
 
+#include "../common/kinect_cameras.hpp"
 #include "geometry/pinhole_camera.hpp"
 
 namespace air::test {
 
 /// A Kinect v2 depth camera with its typical factory distortion (as the virtual rig's).
 inline PinholeCamera kinectV2Camera() {
-  PinholeCamera c;
-  c.width = 512;
-  c.height = 424;
-  c.fx = c.fy = 365.5;
-  c.cx = 255.5;
-  c.cy = 211.5;
-  c.dist = {0.09, -0.27, 0.0, 0.0, 0.09};
-  return c;
+  return air::test::kinectV2DepthCamera();
 }
 
 /// Depth (z) where each pixel's ray, distortion included, meets the plane n . p = d; 0 where it

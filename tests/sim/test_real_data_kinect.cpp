@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/organised_cloud.hpp"
 #include "sim/virtual_rig.hpp"
 #include "sim/world.hpp"
 #include "test_sensor_scenes.hpp"
@@ -157,35 +158,6 @@ Figures measure(const DepthView& view, const cv::Mat& region, const PlaneFit& pl
   return f;
 }
 
-// Intrinsics from the organised cloud: least squares of u = fx x/z + cx and v = fy y/z + cy.
-PinholeCamera recoverIntrinsics(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
-  double su = 0, sx = 0, sxx = 0, sxu = 0, sv = 0, sy = 0, syy = 0, syv = 0;
-  double n = 0;
-  for (int v = 0; v < static_cast<int>(cloud.height); ++v)
-    for (int u = 0; u < static_cast<int>(cloud.width); ++u) {
-      const pcl::PointXYZ& p = cloud.at(u, v);
-      if (!std::isfinite(p.z) || p.z <= 0.0f) continue;
-      const double x = p.x / p.z, y = p.y / p.z;
-      n += 1;
-      su += u;
-      sx += x;
-      sxx += x * x;
-      sxu += x * u;
-      sv += v;
-      sy += y;
-      syy += y * y;
-      syv += y * v;
-    }
-  PinholeCamera c;
-  c.width = static_cast<int>(cloud.width);
-  c.height = static_cast<int>(cloud.height);
-  c.fx = (n * sxu - sx * su) / (n * sxx - sx * sx);
-  c.cx = (su - c.fx * sx) / n;
-  c.fy = (n * syv - sy * sv) / (n * syy - sy * sy);
-  c.cy = (sv - c.fy * sy) / n;
-  return c;
-}
-
 // The virtual rig's Kinect 360 looking at the same plane (world = the camera at pan = tilt = 0).
 DepthView simulate(const PinholeCamera& camera, const PlaneFit& plane, std::uint64_t seed) {
   SceneDescription scene = test::baseScene("real data twin", DepthModel::Kinect360);
@@ -240,7 +212,7 @@ TEST(RealData, Kinect360ModelMatchesRealTableFramesWithinAFactorOfTwo) {
       continue;
     }
     DepthView real;
-    real.camera = recoverIntrinsics(cloud);
+    real.camera = air::test::recoverIntrinsics(cloud);
     // A Kinect 360 has fx of about 525-590 px at 640x480 (58 degrees wide). The folder's mug
     // scene is a stereo capture (fx ~ 960): it is not what this model describes.
     if (real.camera.fx < 450.0 || real.camera.fx > 650.0) {

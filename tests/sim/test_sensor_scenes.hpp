@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
+#include "../common/kinect_cameras.hpp"
 #include "geometry/pose.hpp"
 #include "sim/scene.hpp"
 
@@ -11,14 +12,7 @@ namespace air::sim::test {
 
 /// Kinect v2 depth camera with its typical factory distortion.
 inline PinholeCamera kinectV2Depth() {
-  PinholeCamera c;
-  c.width = 512;
-  c.height = 424;
-  c.fx = c.fy = 365.5;
-  c.cx = 255.5;
-  c.cy = 211.5;
-  c.dist = {0.09, -0.27, 0.0, 0.0, 0.09};
-  return c;
+  return air::test::kinectV2DepthCamera();
 }
 
 inline PinholeCamera kinectV2Color() {

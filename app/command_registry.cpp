@@ -19,10 +19,11 @@ Command runCommand();
 Command evalCommand();
 Command devicesCommand();
 Command doctorCommand();
+Command consoleCommand();
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> all = {
-      simCommand(),  recordCommand(), calibrateCommand(), runCommand(),    evalCommand(),
+      simCommand(),  recordCommand(), calibrateCommand(), consoleCommand(), runCommand(),    evalCommand(),
       playCommand(), infoCommand(),   devicesCommand(),   doctorCommand(),
   };
   return all;

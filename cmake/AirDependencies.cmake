@@ -9,9 +9,12 @@ find_package(CLI11 REQUIRED)
 find_package(embree 3 REQUIRED)
 # Ceres: the joint nonlinear refinements of the calibrations (motor axes, rear camera, projector).
 find_package(Ceres 2.1 REQUIRED)
-# VTK: only its data model and mesh readers here (the console's rendering comes later).
-find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore FiltersGeneral
-  IOGeometry IOPLY)
+# VTK: its data model and mesh readers (the virtual rig's scenes, content meshes), and the
+# operator console (widgets/): rendering, widgets (sliders, buttons, the box widget), charts.
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonColor CommonTransforms
+  FiltersCore FiltersGeneral FiltersSources IOGeometry IOPLY IOImage RenderingCore
+  RenderingOpenGL2 RenderingFreeType InteractionStyle InteractionWidgets ChartsCore
+  RenderingContext2D RenderingContextOpenGL2 ViewsContext2D)
 
 # PCL: the surface stage's point-cloud filters and normals, and the real Kinect clouds (.pcd) the
 # tests read from ../shared/data.

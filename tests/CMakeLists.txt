@@ -22,7 +22,7 @@ endfunction()
 # One folder per module; each owns its CMakeLists.txt.
 set(modules rig calibration depth tracking projection content eval)
 if(NOT AIR_PIPELINE_ONLY)
-  list(APPEND modules sim recording app devices runner)
+  list(APPEND modules sim recording app devices runner console)
 endif()
 foreach(module ${modules})
   add_subdirectory(${module})

@@ -4,6 +4,7 @@
 // GLFW after epoxy: epoxy provides the GL declarations.
 #include <GLFW/glfw3.h>
 
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
@@ -47,7 +48,49 @@ struct ProjectorWindow::Impl {
   GLFWwindow* window = nullptr;
   GLuint program = 0, texture = 0, vao = 0;
   std::string description;
+  std::string monitor;  ///< the monitor it is fullscreen on; empty when windowed
+  int width = 0, height = 0;
+  bool have_image = false;
+  void draw();
+  void goWindowed();
 };
+
+namespace {
+
+std::vector<ProjectorWindow*>& openWindows() {
+  static std::vector<ProjectorWindow*> windows;
+  return windows;
+}
+
+void onMonitor(GLFWmonitor* monitor, int event) {
+  if (event != GLFW_DISCONNECTED) return;
+  const char* name = glfwGetMonitorName(monitor);
+  for (ProjectorWindow* w : openWindows()) w->monitorDisconnected(name != nullptr ? name : "");
+}
+
+}  // namespace
+
+void ProjectorWindow::Impl::draw() {
+  glfwMakeContextCurrent(window);
+  int w = 0, h = 0;
+  glfwGetFramebufferSize(window, &w, &h);
+  glViewport(0, 0, w, h);
+  glClearColor(0.0F, 0.0F, 0.0F, 1.0F);
+  glClear(GL_COLOR_BUFFER_BIT);
+  if (!have_image) return;
+  glUseProgram(program);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, texture);
+  glUniform1i(glGetUniformLocation(program, "image"), 0);
+  glBindVertexArray(vao);
+  glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+}
+
+void ProjectorWindow::Impl::goWindowed() {
+  glfwSetWindowMonitor(window, nullptr, 40, 40, width, height, GLFW_DONT_CARE);
+  monitor.clear();
+  description = "windowed " + std::to_string(width) + "x" + std::to_string(height);
+}
 
 ProjectorWindow::ProjectorWindow(const ProjectorWindowOptions& options)
     : impl_(std::make_unique<Impl>()) {
@@ -83,6 +126,11 @@ ProjectorWindow::ProjectorWindow(const ProjectorWindowOptions& options)
   impl_->description = fullscreen ? std::string("fullscreen on ") + glfwGetMonitorName(target)
                                   : "windowed " + std::to_string(options.width) + "x" +
                                         std::to_string(options.height);
+  impl_->monitor = fullscreen ? glfwGetMonitorName(target) : "";
+  impl_->width = options.width;
+  impl_->height = options.height;
+  openWindows().push_back(this);
+  glfwSetMonitorCallback(onMonitor);
   glfwMakeContextCurrent(impl_->window);
   glfwSwapInterval(0);
   impl_->program = glCreateProgram();
@@ -103,6 +151,8 @@ ProjectorWindow::ProjectorWindow(const ProjectorWindowOptions& options)
 }
 
 ProjectorWindow::~ProjectorWindow() {
+  auto& open = openWindows();
+  open.erase(std::remove(open.begin(), open.end(), this), open.end());
   if (impl_->window != nullptr) {
     glfwMakeContextCurrent(impl_->window);
     glDeleteTextures(1, &impl_->texture);
@@ -124,18 +174,9 @@ void ProjectorWindow::show(const cv::Mat& image) {
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, rgb.cols, rgb.rows, 0, GL_RGB, GL_UNSIGNED_BYTE,
                  rgb.data);
     glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    impl_->have_image = true;
   }
-  int w = 0, h = 0;
-  glfwGetFramebufferSize(impl_->window, &w, &h);
-  glViewport(0, 0, w, h);
-  glClearColor(0.0F, 0.0F, 0.0F, 1.0F);
-  glClear(GL_COLOR_BUFFER_BIT);
-  glUseProgram(impl_->program);
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, impl_->texture);
-  glUniform1i(glGetUniformLocation(impl_->program, "image"), 0);
-  glBindVertexArray(impl_->vao);
-  glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  impl_->draw();
   glfwSwapBuffers(impl_->window);
   glfwPollEvents();
   if (glfwGetKey(impl_->window, GLFW_KEY_ESCAPE) == GLFW_PRESS)
@@ -148,6 +189,62 @@ bool ProjectorWindow::closed() const {
 
 std::string ProjectorWindow::description() const {
   return impl_->description;
+}
+
+std::vector<std::string> ProjectorWindow::monitors() {
+  int count = 0;
+  GLFWmonitor** list = glfwGetMonitors(&count);
+  std::vector<std::string> names;
+  for (int i = 0; i < count; ++i) {
+    const char* n = glfwGetMonitorName(list[i]);
+    names.emplace_back(n != nullptr ? n : "monitor " + std::to_string(i));
+  }
+  return names;
+}
+
+void ProjectorWindow::moveToMonitor(const std::string& monitor) {
+  if (monitor.empty() || monitor == "windowed") {
+    impl_->goWindowed();
+    return;
+  }
+  int count = 0;
+  GLFWmonitor** list = glfwGetMonitors(&count);
+  for (int i = 0; i < count; ++i) {
+    const char* name = glfwGetMonitorName(list[i]);
+    if (monitor == std::to_string(i) || (name != nullptr && monitor == name)) {
+      const GLFWvidmode* mode = glfwGetVideoMode(list[i]);
+      glfwSetWindowMonitor(impl_->window, list[i], 0, 0, mode != nullptr ? mode->width : impl_->width,
+                           mode != nullptr ? mode->height : impl_->height,
+                           mode != nullptr ? mode->refreshRate : GLFW_DONT_CARE);
+      impl_->monitor = name != nullptr ? name : std::to_string(i);
+      impl_->description = "fullscreen on " + impl_->monitor;
+      return;
+    }
+  }
+  throw DeviceError("projector window: no monitor '" + monitor + "' (" + std::to_string(count) +
+                    " connected)");
+}
+
+bool ProjectorWindow::monitorDisconnected(const std::string& name) {
+  if (impl_->monitor.empty() || name != impl_->monitor) return false;
+  impl_->goWindowed();
+  impl_->description += " (monitor " + name + " was unplugged)";
+  return true;
+}
+
+cv::Mat ProjectorWindow::grab() {
+  impl_->draw();
+  int w = 0, h = 0;
+  glfwGetFramebufferSize(impl_->window, &w, &h);
+  cv::Mat rgb(h, w, CV_8UC3);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_BACK);
+  glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, rgb.data);
+  glfwSwapBuffers(impl_->window);
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  cv::flip(bgr, bgr, 0);  // GL rows run bottom-up
+  return bgr;
 }
 
 }  // namespace air

@@ -5,6 +5,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 namespace air {
 
@@ -33,6 +34,19 @@ class ProjectorWindow {
   bool closed() const;
   /// "fullscreen on <monitor>" or "windowed WxH".
   std::string description() const;
+
+  /// Moves the window while it runs: fullscreen on monitor `monitor` (index or name), or
+  /// windowed on "" / "windowed". Throws DeviceError naming the monitor (the window stays where
+  /// it was) when there is no such monitor.
+  void moveToMonitor(const std::string& monitor);
+  /// What GLFW reports when a monitor is unplugged: when it is the one the window is fullscreen
+  /// on, the window goes windowed on the operator's monitor and keeps showing. Returns whether it
+  /// moved. (Called by GLFW's monitor callback; public so the reaction can be tested.)
+  bool monitorDisconnected(const std::string& name);
+  /// The monitors now connected, by name, in GLFW's order (index 0 is the primary).
+  static std::vector<std::string> monitors();
+  /// The window's content as last drawn (BGR, the framebuffer's size): a real screenshot.
+  cv::Mat grab();
 
  private:
   struct Impl;

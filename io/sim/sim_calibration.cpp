@@ -1,6 +1,8 @@
 #include "sim/sim_calibration.hpp"
 
 #include <chrono>
+#include <functional>
+#include <utility>
 
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
@@ -30,7 +32,7 @@ PanTilt deg(double pan, double tilt) {
 
 class Driver {
  public:
-  Driver(VirtualRig& rig, const SimCalibrationOptions& o) : rig_(rig), o_(o) {}
+  explicit Driver(VirtualRig& rig) : rig_(rig) {}
 
   void hideBoards() {
     for (size_t i = 0; i < rig_.scene().boards.size(); ++i)
@@ -71,39 +73,10 @@ class Driver {
     return in;
   }
 
-  // Captures until the step has what it needs; `before` sets the scene up for capture k.
-  void run(CalibrationWizard& w, bool front, bool rear, const std::function<void(int)>& before,
-           int max_attempts, SimCalibrationResult* out) {
-    WizardStep& step = w.current();
-    int attempt = 0;
-    while (!step.readyToSolve()) {
-      if (attempt >= max_attempts)
-        throw InvalidInput("calibration step '" + step.id() + "': only " +
-                           std::to_string(step.progress().accepted) + " of " +
-                           std::to_string(step.progress().needed) + " captures passed the checks");
-      before(step.progress().accepted + step.progress().rejected);
-      if (const auto pose = step.requestedPose()) moveTo(*pose);
-      const cv::Mat pattern = step.patternToShow();
-      dark(pattern);
-      const CaptureVerdict v = w.capture(grab(front, rear));
-      ++out->captures;
-      if (!v.accepted) ++out->rejected;
-      if (o_.on_capture) o_.on_capture(step, v);
-      ++attempt;
-    }
-    if (o_.keep_captures) out->rig_before_step.push_back(w.rig());
-    const auto t0 = std::chrono::steady_clock::now();
-    const StepReport rep = w.solve();
-    const double secs =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out->solve_seconds.emplace_back(step.id(), secs);
-    if (o_.on_step) o_.on_step(rep);
-    w.accept();
-  }
+  const RgbdFrame& lastFront() const { return front_; }
 
  private:
   VirtualRig& rig_;
-  const SimCalibrationOptions& o_;
   RgbdFrame front_;
   RgbdFrame rear_;
 };
@@ -131,8 +104,34 @@ RigCalibration nominalRig(const RigCalibration& truth) {
   return r;
 }
 
-SimCalibrationResult calibrateVirtualRig(VirtualRig& rig, const SimCalibrationOptions& o) {
-  const auto start = std::chrono::steady_clock::now();
+/// One step of the plan: how the scene is set up when the step begins, what is done before
+/// capture k, which cameras it needs, and how many attempts it may take.
+struct SimCalibrationSession::StepPlan {
+  std::function<void()> setup;
+  std::function<void(int)> before;
+  bool front = true;
+  bool rear = false;
+  int max_attempts = 1;
+};
+
+struct SimCalibrationSession::Impl {
+  Impl(VirtualRig& r, SimCalibrationOptions opt) : rig(r), o(std::move(opt)), driver(rig) {}
+  VirtualRig& rig;
+  SimCalibrationOptions o;
+  Driver driver;
+  std::shared_ptr<CalibrationWizard> wizard;
+  std::vector<StepPlan> plans;
+  SimCalibrationResult out;
+  int attempts = 0;
+  bool prepared = false;
+  bool solved = false;
+  StepReport pending;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+};
+
+SimCalibrationSession::SimCalibrationSession(VirtualRig& rig, const SimCalibrationOptions& o)
+    : impl_(std::make_unique<Impl>(rig, o)) {
+  Impl& m = *impl_;
   const SceneDescription& scene = rig.scene();
   const int intr = o.intrinsics ? boardIndex(scene, o.intrinsics_board) : -1;
   const int axis = boardIndex(scene, o.axis_board);
@@ -147,47 +146,147 @@ SimCalibrationResult calibrateVirtualRig(VirtualRig& rig, const SimCalibrationOp
         radToDeg(2.0 *
                  std::atan(0.5 * rig.truth().front.color.width / rig.truth().front.color.fx)));
   }
-  auto wizard = std::make_shared<CalibrationWizard>(start_rig);
-  CalibrationWizard& w = *wizard;
+  m.wizard = std::make_shared<CalibrationWizard>(start_rig);
+  CalibrationWizard& w = *m.wizard;
   const cv::Size projector_size = rig.projector().resolution();
-  if (o.intrinsics)
+  Driver& d = m.driver;
+  VirtualRig* r = &rig;
+  if (o.intrinsics) {
     w.add(makeIntrinsicsStep(WhichCamera::FrontColor, specOf(intr_board),
                              static_cast<int>(intr_board.poses.size()) - 2));
-  w.add(makeMotorAxesStep(specOf(scene.boards[static_cast<size_t>(axis)]), o.sweep));
-  w.add(makeRearCameraStep(specOf(scene.boards[static_cast<size_t>(rear)]), o.rear_poses));
-  w.add(makeProjectorStep(projector_size, o.projector_poses));
-
-  SimCalibrationResult out;
-  Driver d(rig, o);
-  if (o.intrinsics) {
-    d.hideBoards();
-    d.moveTo({0.0, 0.0});
     const int poses = static_cast<int>(intr_board.poses.size());
-    d.run(
-        w, true, false, [&](int k) { rig.setBoardPose(intr, k % poses); }, poses, &out);
+    m.plans.push_back({[&d] {
+                         d.hideBoards();
+                         d.moveTo({0.0, 0.0});
+                       },
+                       [r, intr, poses](int k) { r->setBoardPose(intr, k % poses); }, true, false,
+                       poses});
   }
-  d.hideBoards();
-  rig.setBoardPose(axis, 0);
-  d.run(
-      w, true, false, [](int) {}, 60, &out);
-  d.hideBoards();
+  w.add(makeMotorAxesStep(specOf(scene.boards[static_cast<size_t>(axis)]), o.sweep));
+  m.plans.push_back({[&d, r, axis] {
+                       d.hideBoards();
+                       r->setBoardPose(axis, 0);
+                     },
+                     [](int) {}, true, false, 60});
+  w.add(makeRearCameraStep(specOf(scene.boards[static_cast<size_t>(rear)]), o.rear_poses));
   const int rear_poses = static_cast<int>(scene.boards[static_cast<size_t>(rear)].poses.size());
-  d.run(
-      w, true, true, [&](int k) { rig.setBoardPose(rear, k % rear_poses); },
-      static_cast<int>(o.rear_poses.size()) + 4, &out);
-  d.hideBoards();
-  d.run(
-      w, true, false, [](int) {}, static_cast<int>(2 * o.projector_poses.size()) + 4, &out);
-  d.dark();
-  d.moveTo({0.0, 0.0});
+  m.plans.push_back({[&d] { d.hideBoards(); },
+                     [r, rear, rear_poses](int k) { r->setBoardPose(rear, k % rear_poses); }, true,
+                     true, static_cast<int>(o.rear_poses.size()) + 4});
+  w.add(makeProjectorStep(projector_size, o.projector_poses));
+  m.plans.push_back({[&d] { d.hideBoards(); }, [](int) {}, true, false,
+                     static_cast<int>(2 * o.projector_poses.size()) + 4});
+  m.plans.front().setup();
+}
 
-  out.rig = w.rig();
-  out.rig.source = "calibrated on the virtual rig (scene " + scene.name + ")";
-  out.reports = w.reports();
-  out.errors = compareRigs(out.rig, rig.truth());
-  if (o.keep_captures) out.wizard = wizard;
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+SimCalibrationSession::~SimCalibrationSession() = default;
+
+CalibrationWizard& SimCalibrationSession::wizard() { return *impl_->wizard; }
+const CalibrationWizard& SimCalibrationSession::wizard() const { return *impl_->wizard; }
+bool SimCalibrationSession::finished() const { return impl_->wizard->finished(); }
+bool SimCalibrationSession::solved() const { return impl_->solved; }
+const StepReport& SimCalibrationSession::pendingReport() const { return impl_->pending; }
+const RgbdFrame& SimCalibrationSession::lastFront() const { return impl_->driver.lastFront(); }
+int SimCalibrationSession::attempts() const { return impl_->attempts; }
+int SimCalibrationSession::maxAttempts() const {
+  return finished() ? 0 : impl_->plans.at(impl_->wizard->stepIndex()).max_attempts;
+}
+
+void SimCalibrationSession::prepareCapture() {
+  Impl& m = *impl_;
+  if (finished()) throw InvalidInput("calibration: every step is done");
+  WizardStep& step = m.wizard->current();
+  m.plans.at(m.wizard->stepIndex()).before(step.progress().accepted + step.progress().rejected);
+  if (const auto pose = step.requestedPose()) m.driver.moveTo(*pose);
+  m.driver.dark(step.patternToShow());
+  m.prepared = true;
+}
+
+CaptureVerdict SimCalibrationSession::capture() {
+  Impl& m = *impl_;
+  if (finished()) throw InvalidInput("calibration: every step is done");
+  WizardStep& step = m.wizard->current();
+  if (m.attempts >= maxAttempts())
+    throw InvalidInput("calibration step '" + step.id() + "': only " +
+                       std::to_string(step.progress().accepted) + " of " +
+                       std::to_string(step.progress().needed) + " captures passed the checks");
+  if (!m.prepared) prepareCapture();
+  const StepPlan& plan = m.plans.at(m.wizard->stepIndex());
+  const CaptureVerdict v = m.wizard->capture(m.driver.grab(plan.front, plan.rear));
+  m.prepared = false;
+  ++m.out.captures;
+  if (!v.accepted) ++m.out.rejected;
+  if (m.o.on_capture) m.o.on_capture(step, v);
+  ++m.attempts;
+  return v;
+}
+
+const StepReport& SimCalibrationSession::solve() {
+  Impl& m = *impl_;
+  if (m.o.keep_captures) m.out.rig_before_step.push_back(m.wizard->rig());
+  const auto t0 = std::chrono::steady_clock::now();
+  m.pending = m.wizard->solve();  // throws InvalidInput on refusal, the rig untouched
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  m.out.solve_seconds.emplace_back(m.wizard->current().id(), secs);
+  if (m.o.on_step) m.o.on_step(m.pending);
+  m.solved = true;
+  return m.pending;
+}
+
+void SimCalibrationSession::accept() {
+  Impl& m = *impl_;
+  m.wizard->accept();
+  m.solved = false;
+  m.attempts = 0;
+  m.prepared = false;
+  if (finished()) {
+    m.driver.dark();
+    m.driver.moveTo({0.0, 0.0});
+  } else {
+    m.plans.at(m.wizard->stepIndex()).setup();
+  }
+}
+
+void SimCalibrationSession::redo() {
+  Impl& m = *impl_;
+  m.wizard->redo();
+  if (m.solved && m.o.keep_captures && !m.out.rig_before_step.empty())
+    m.out.rig_before_step.pop_back();
+  m.solved = false;
+  m.attempts = 0;
+  m.prepared = false;
+  if (!finished()) m.plans.at(m.wizard->stepIndex()).setup();
+}
+
+bool SimCalibrationSession::tick() {
+  if (finished()) return false;
+  if (solved()) {
+    accept();
+  } else if (wizard().current().readyToSolve()) {
+    solve();
+  } else {
+    capture();
+  }
+  return true;
+}
+
+SimCalibrationResult SimCalibrationSession::result() const {
+  const Impl& m = *impl_;
+  SimCalibrationResult out = m.out;
+  out.rig = m.wizard->rig();
+  out.rig.source = "calibrated on the virtual rig (scene " + m.rig.scene().name + ")";
+  out.reports = m.wizard->reports();
+  out.errors = compareRigs(out.rig, m.rig.truth());
+  if (m.o.keep_captures) out.wizard = m.wizard;
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - m.start).count();
   return out;
+}
+
+SimCalibrationResult calibrateVirtualRig(VirtualRig& rig, const SimCalibrationOptions& o) {
+  SimCalibrationSession session(rig, o);
+  while (session.tick()) {
+  }
+  return session.result();
 }
 
 CameraProjectorPair trueFrontColorAndProjector(const RigCalibration& truth) {
@@ -218,8 +317,7 @@ SimGrayCodeResult calibrateGrayCodeOnVirtualRig(VirtualRig& rig, const SimGrayCo
       rig.projector(), rig.front(), rig.clock(), [&rig](double s) { rig.advance(s); }, so);
   if (o.on_pose) step.setPoseObserver(o.on_pose);
 
-  SimCalibrationOptions unused;
-  Driver d(rig, unused);
+  Driver d(rig);
   d.hideBoards();
   d.dark();
   d.moveTo(o.platform);

@@ -57,6 +57,52 @@ SimCalibrationOptions defaultSimCalibrationOptions();
 /// projector, the rear camera roughly behind).
 RigCalibration nominalRig(const RigCalibration& truth);
 
+/// The whole calibration as a session one action at a time, so a console can show each capture
+/// and let the user accept or redo a step: the same steps, scene moves and captures as
+/// calibrateVirtualRig, which is tick() until it returns false. The rig must outlive it.
+class SimCalibrationSession {
+ public:
+  /// Sets the scene up for the first step. Throws InvalidInput naming a missing board.
+  SimCalibrationSession(VirtualRig& rig, const SimCalibrationOptions& options);
+  ~SimCalibrationSession();
+  SimCalibrationSession(const SimCalibrationSession&) = delete;
+  SimCalibrationSession& operator=(const SimCalibrationSession&) = delete;
+
+  /// Moves the board and the platform and shows the pattern for the current step's next
+  /// capture (what a person would do before pressing "capture").
+  void prepareCapture();
+  /// Grabs the cameras and hands the capture to the current step (preparing it first when
+  /// prepareCapture was not called). Throws InvalidInput naming the step when it has used all its
+  /// attempts, DeviceError when a camera gives no frame.
+  CaptureVerdict capture();
+  /// Solves the current step (its result is pending until accept()); throws InvalidInput with the
+  /// step's reason when it refuses, the rig untouched.
+  const StepReport& solve();
+  /// Applies the solved step and sets the scene up for the next one.
+  void accept();
+  /// Forgets the current step's captures (and its pending result) and starts it again.
+  void redo();
+  /// Hands-free: one capture, or the solve once the step has its captures, or the accept after a
+  /// solve. False when every step is done.
+  bool tick();
+
+  bool finished() const;
+  bool solved() const;  ///< the current step is solved and waits for accept() or redo()
+  const StepReport& pendingReport() const;
+  CalibrationWizard& wizard();
+  const CalibrationWizard& wizard() const;
+  const RgbdFrame& lastFront() const;  ///< the front frame of the last capture
+  int attempts() const;                ///< captures of the current step so far
+  int maxAttempts() const;             ///< captures the current step may take
+  /// The result so far (the calibrated rig once finished()).
+  SimCalibrationResult result() const;
+
+ private:
+  struct StepPlan;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Throws InvalidInput (nothing changed) when a step refuses its captures, naming the step.
 SimCalibrationResult calibrateVirtualRig(VirtualRig& rig, const SimCalibrationOptions& options);
 

@@ -61,15 +61,19 @@ FramePipeline::FramePipeline(const RigCalibration& rig, FramePipelineOptions opt
 
 FramePipeline::~FramePipeline() = default;
 
-void FramePipeline::setOptions(const FramePipelineOptions& options) {
+void FramePipeline::setOptions(const FramePipelineOptions& options, bool rebuild_surface,
+                               bool rebuild_tracker) {
   if (const std::string why = options.invalidReason(); !why.empty())
     throw InvalidInput("frame pipeline options." + why);
-  const bool surface_changed = true;  // SurfaceStage takes options only at construction
-  const bool head_changed = true;
+  // SurfaceStage takes its options only at construction.
+  auto surface = rebuild_surface ? std::make_unique<SurfaceStage>(rig_, options.surface) : nullptr;
+  if (rebuild_tracker)
+    tracker_ = std::make_unique<tracking::HeadTracker>(rig_, options.head);
+  else
+    tracker_->setLiveOptions(options.head.head, options.head.viewer);
+  if (surface) surface_ = std::move(surface);
   options_ = options;
   options_.content_options.world_up = rig_.world_up;
-  if (surface_changed) surface_ = std::make_unique<SurfaceStage>(rig_, options_.surface);
-  if (head_changed) tracker_ = std::make_unique<tracking::HeadTracker>(rig_, options_.head);
   screen_.reset();
 }
 

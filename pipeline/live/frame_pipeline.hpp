@@ -93,8 +93,15 @@ class FramePipeline {
   void learnBackground(const RgbdFrame& rear);
 
   const FramePipelineOptions& options() const { return options_; }
-  /// Changes options live (the stages keep their state where the change allows).
-  void setOptions(const FramePipelineOptions& options);
+  /// Changes options live. The surface stage (its temporal filter and fusion) is rebuilt only
+  /// with `rebuild_surface`, the head tracker (its background model and tracks) only with
+  /// `rebuild_tracker`; otherwise only its head model and viewer options change. Throws
+  /// InvalidInput naming the field, nothing changed.
+  void setOptions(const FramePipelineOptions& options, bool rebuild_surface = true,
+                  bool rebuild_tracker = true);
+  /// Replaces what the content needs (a moved pipe layout, another panorama) from the next frame.
+  void setAssets(ContentAssets assets) { assets_ = std::move(assets); }
+  const ContentAssets& assets() const { return assets_; }
   const RigCalibration& rig() const { return rig_; }
   const tracking::HeadTracker& tracker() const { return *tracker_; }
   CorrectionRenderer& renderer() { return *renderer_; }

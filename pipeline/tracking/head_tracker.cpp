@@ -107,6 +107,14 @@ HeadTracker::HeadTracker(const RgbdIntrinsics& rear, const Eigen::Isometry3d& wo
 
 HeadTracker::~HeadTracker() = default;
 
+void HeadTracker::setLiveOptions(const HeadOptions& head, const ViewerOptions& viewer) {
+  HeadTrackerOptions next = options_;
+  next.head = head;
+  next.viewer = viewer;
+  options_ = checked(next);
+  estimator_ = HeadEstimator(rear_.depth.size(), up_, world_from_rear_.translation(), options_.head);
+}
+
 void HeadTracker::reset() {
   background_.reset();
   tracks_.clear();

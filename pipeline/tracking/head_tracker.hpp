@@ -133,6 +133,10 @@ class HeadTracker {
   HeadTracker& operator=(const HeadTracker&) = delete;
 
   const HeadTrackerOptions& options() const { return options_; }
+  /// Changes the head model (eye below the top, forward) and the viewer options (latency,
+  /// prediction, fades) live, keeping the background model and the tracks. Throws InvalidInput
+  /// naming the field, the tracker unchanged.
+  void setLiveOptions(const HeadOptions& head, const ViewerOptions& viewer);
 
   /// Teaches the background one frame (an empty room is best; people walking are fine). Frames
   /// given to process() while fewer than background.learning_frames were learned are learned.
@@ -151,6 +155,9 @@ class HeadTracker {
   int primaryId() const { return primary_id_; }
 
   const BackgroundModel& background() const { return background_; }
+  /// The people found in the last processed frame: CV_8UC1 at the depth image's size, 255 on a
+  /// person's pixels (empty before the first frame).
+  const cv::Mat& peopleMask() const { return people_; }
   /// Forgets the background (it is learned again) and every track.
   void reset();
 

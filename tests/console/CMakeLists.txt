@@ -1,0 +1,32 @@
+# Tests of air::console (widgets/console): settings, placement, script and engine without a
+# window (unit / integration), and the real console windows under Xvfb (gui).
+air_add_test(air_test_console LABEL unit
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_console_parts.cpp
+  LIBS air::console opencv_imgproc)
+target_include_directories(air_test_console PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/../recording")
+
+add_executable(air_test_console_gui ${CMAKE_CURRENT_SOURCE_DIR}/test_console_gui.cpp)
+target_link_libraries(air_test_console_gui PRIVATE air_warnings GTest::gtest GTest::gtest_main
+  air::console air::sim air::calibration air::runner nlohmann_json::nlohmann_json opencv_imgcodecs
+  opencv_imgproc)
+target_compile_definitions(air_test_console_gui PRIVATE
+  AIR_AIR_EXE="$<TARGET_FILE:air>" AIR_RESOURCE_DIR_FOR_TESTS="${AIR_SOURCE_RESOURCE_DIR}")
+add_dependencies(air_test_console_gui air)
+find_program(AIR_XVFB_RUN_CONSOLE xvfb-run)
+if(AIR_XVFB_RUN_CONSOLE)
+  add_test(NAME air_test_console_gui
+    COMMAND "${AIR_XVFB_RUN_CONSOLE}" -a -s "-screen 0 1920x1080x24"
+      $<TARGET_FILE:air_test_console_gui>)
+else()
+  add_test(NAME air_test_console_gui COMMAND air_test_console_gui)
+endif()
+set_tests_properties(air_test_console_gui PROPERTIES LABELS gui TIMEOUT 900
+  ENVIRONMENT "AIR_RESOURCE_DIR=${AIR_SOURCE_RESOURCE_DIR}")
+
+if(AIR_BUILD_BENCHMARKS)
+  add_executable(air_bench_console ${CMAKE_CURRENT_SOURCE_DIR}/bench_console.cpp)
+  target_link_libraries(air_bench_console PRIVATE air_warnings air::console
+    benchmark::benchmark_main)
+  set_target_properties(air_bench_console PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bench)
+endif()

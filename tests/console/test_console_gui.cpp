@@ -1,0 +1,251 @@
+// The operator console's real windows under Xvfb (label gui): `air console --script` plays the
+// operator's actions and takes screenshots of both windows, and the tests look at what is in
+// them and at the files the console wrote.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "calibration/rig_comparison.hpp"
+#include "console/pipe_placement.hpp"
+#include "console/console_settings.hpp"
+#include "rig/rig_calibration.hpp"
+#include "runner/projector_window.hpp"
+#include "sim/scene.hpp"
+#include "sim/virtual_rig.hpp"
+
+namespace air::console {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ConsoleGui : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0); }
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("air_console_gui_" + std::string(::testing::UnitTest::GetInstance()
+                                                 ->current_test_info()
+                                                 ->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  /// Runs the console with `script`; returns the exit code. Screenshots land in dir_/shots.
+  int console(const std::string& script, const std::string& extra = "") {
+    std::ofstream(path("script.txt")) << script;
+    const std::string cmd = std::string("cd '") + dir_.string() + "' && '" + AIR_AIR_EXE +
+                            "' console --script script.txt --screenshot shots --log console.log" +
+                            " --json console.json " + extra + " > out.txt 2> err.txt";
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::string log() const {
+    std::ifstream f(dir_ / "console.log");
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  }
+  cv::Mat shot(const std::string& name) const {
+    const cv::Mat m = cv::imread((dir_ / "shots" / name).string());
+    EXPECT_FALSE(m.empty()) << name;
+    return m;
+  }
+  fs::path dir_;
+};
+
+// The console's 1600 x 900 layout: the 3D view, the preview and the side view (pixels).
+const cv::Rect k3d(320, 0, 736, 855);
+const cv::Rect kPreview(1060, 30, 536, 390);
+const cv::Rect kSide(1060, 430, 536, 420);
+
+/// Pixels within `tol` of an RGB colour.
+int countColour(const cv::Mat& bgr, cv::Vec3b rgb, int tol) {
+  int n = 0;
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      if (std::abs(p[2] - rgb[0]) <= tol && std::abs(p[1] - rgb[1]) <= tol &&
+          std::abs(p[0] - rgb[2]) <= tol)
+        ++n;
+    }
+  return n;
+}
+
+double meanAbsDiff(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat d;
+  cv::absdiff(a, b, d);
+  const cv::Scalar m = cv::mean(d);
+  return (m[0] + m[1] + m[2]) / 3.0;
+}
+
+TEST_F(ConsoleGui, TheViewsShowTheCloudTheFramesThePreviewAndTheHelp) {
+  ASSERT_EQ(console("wait 12\nscreenshot a\nkey h\nwait 1\nscreenshot help\n"), 0)
+      << log();
+  const cv::Mat a = shot("a-console.png");
+  ASSERT_EQ(a.cols, 1600);
+  ASSERT_EQ(a.rows, 900);
+  const cv::Mat view = a(k3d);
+  // Not empty: most of the 3D view is cloud (the room fills the camera), not background.
+  int background = countColour(view, {20, 20, 22}, 6);
+  EXPECT_LT(background, view.total() / 2) << "3D view mostly background";
+  // The frames: the projector frustum (orange) and the rear camera's (cyan) are drawn.
+  EXPECT_GT(countColour(view, {255, 170, 40}, 30), 200);
+  EXPECT_GT(countColour(view, {60, 220, 230}, 30), 100);
+  // The cloud is coloured: many distinct colours in the view.
+  cv::Mat small;
+  cv::resize(view, small, cv::Size(), 0.25, 0.25, cv::INTER_NEAREST);
+  std::set<int> colours;
+  for (int y = 0; y < small.rows; ++y)
+    for (int x = 0; x < small.cols; ++x) {
+      const cv::Vec3b p = small.at<cv::Vec3b>(y, x);
+      colours.insert((p[0] / 8) << 10 | (p[1] / 8) << 5 | (p[2] / 8));
+    }
+  EXPECT_GT(colours.size(), 300u);
+  // The preview shows the warped pipes (not black), and the projector window the same image.
+  cv::Mat grey;
+  cv::cvtColor(a(kPreview), grey, cv::COLOR_BGR2GRAY);
+  EXPECT_GT(cv::countNonZero(grey > 30), 2000);
+  const cv::Mat p = shot("a-projector.png");
+  cv::cvtColor(p, grey, cv::COLOR_BGR2GRAY);
+  EXPECT_GT(cv::countNonZero(grey > 30), 0.02 * static_cast<double>(grey.total()));
+  // h shows the help over the 3D view's upper left.
+  const cv::Mat h = shot("help-console.png");
+  const cv::Rect help_area(340, 40, 500, 300);
+  EXPECT_GT(meanAbsDiff(a(help_area), h(help_area)), 15.0);
+  EXPECT_LT(meanAbsDiff(a(kSide), h(kSide)), 40.0);  // the rest stays
+}
+
+TEST_F(ConsoleGui, ThePreviewChangesWhenThePersonMoves) {
+  ASSERT_EQ(console("wait 45\nscreenshot t1\nwait 25\nscreenshot t2\n"), 0) << log();
+  const cv::Mat a = shot("t1-console.png"), b = shot("t2-console.png");
+  // The person walks across the room; the tracked eye moves and the warp follows it.
+  EXPECT_GT(meanAbsDiff(a(kPreview), b(kPreview)), 1.0);
+  // The rear view shows the person segmented (green tint) and the head boxed (yellow).
+  EXPECT_GT(countColour(b(kSide), {0, 230, 255}, 40) + countColour(b(kSide), {255, 230, 0}, 40),
+            20);
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(path("console.json")));
+  EXPECT_GE(j.at("engine_frames").get<int>(), 70);
+}
+
+TEST_F(ConsoleGui, SettingsSaveAndLoadThroughTheControls) {
+  ASSERT_EQ(console("slider latency 120\nslider pan 10\nbutton depth_filter\n"
+                    "save-settings a.yaml\nslider latency 10\nbutton depth_filter\n"
+                    "load-settings a.yaml\nsave-settings b.yaml\nwait 2\n"),
+            0)
+      << log();
+  const ConsoleSettings a = loadConsoleSettings(path("a.yaml"));
+  const ConsoleSettings b = loadConsoleSettings(path("b.yaml"));
+  EXPECT_DOUBLE_EQ(a.latency_ms, 120.0);
+  EXPECT_DOUBLE_EQ(a.pan_deg, 10.0);
+  EXPECT_FALSE(a.depth_filter);
+  EXPECT_DOUBLE_EQ(b.latency_ms, 120.0);
+  EXPECT_FALSE(b.depth_filter);
+}
+
+TEST_F(ConsoleGui, APlacementSavedAndLoadedGivesTheSamePose) {
+  ASSERT_EQ(console("key 3\nwait 3\nplacement move 0.1 -0.05 0.2\nplacement rotate y 12\n"
+                    "placement scale 1.1\nsave-placement a.yaml\nwait 2\nscreenshot moved\n"
+                    "placement move 0.4 0 0\nload-placement a.yaml\nsave-placement b.yaml\n"
+                    "button snap_wall\nsave-placement wall.yaml\nwait 3\nscreenshot snapped\n"),
+            0)
+      << log();
+  const LayoutPlacement a = loadLayoutPlacement(path("a.yaml"));
+  const LayoutPlacement b = loadLayoutPlacement(path("b.yaml"));
+  for (const Eigen::Vector3d& x : {Eigen::Vector3d(0, 0, 2), Eigen::Vector3d(1, -0.5, 3)}) {
+    EXPECT_LT((a.apply(x) - b.apply(x)).norm(), 1e-9);
+  }
+  EXPECT_NEAR(a.scale, 1.1, 1e-9);
+  EXPECT_GT(a.translation.norm(), 0.05);
+  // The snap found the living room's wall and moved the layout onto it.
+  EXPECT_NE(log().find("snapped to the wall"), std::string::npos) << log();
+  const LayoutPlacement w = loadLayoutPlacement(path("wall.yaml"));
+  EXPECT_GT((w.translation - a.translation).norm(), 1e-3);
+  // The box widget and the pipes are in the 3D view; the projector shows pipes.
+  const cv::Mat m = shot("moved-console.png");
+  EXPECT_GT(countColour(m(k3d), {255, 255, 255}, 10), 50);  // the box's outline and handles
+}
+
+TEST_F(ConsoleGui, TheHandsFreeWizardSavesARigThatMeetsTheCalibrationTargets) {
+  // A rig.yaml already there is kept as rig.yaml.bak.
+  std::ofstream(path("rig.yaml")) << "old\n";
+  ASSERT_EQ(console("button wizard\nwait 30\nscreenshot wizard\nwait-wizard 1200\n"
+                    "screenshot done\n",
+                    "--wizard-out rig.yaml --no-projector"),
+            0)
+      << log();
+  ASSERT_TRUE(fs::exists(path("rig.yaml.bak")));
+  const RigCalibration rig = RigCalibration::load(path("rig.yaml"));
+  sim::VirtualRig truth(sim::loadScene("calibration"), 1);
+  const RigErrors e = compareRigs(rig, truth.truth());
+  // The calibration issue's targets, as `air calibrate all --sim` is held to them (the pan axis
+  // point at 1.5 mm, relaxed there and said so).
+  EXPECT_LE(e.pan_direction_deg, 0.05);
+  EXPECT_LE(e.tilt_direction_deg, 0.05);
+  EXPECT_LE(e.pan_point_mm, 1.5);
+  EXPECT_LE(e.tilt_point_mm, 1.0);
+  EXPECT_LE(e.pan_gain_pct, 0.2);
+  EXPECT_LE(e.tilt_gain_pct, 0.2);
+  EXPECT_LE(e.rear_rotation_deg, 0.1);
+  EXPECT_LE(e.rear_translation_mm, 3.0);
+  EXPECT_LE(e.projector_fx_pct, 0.5);
+  EXPECT_LE(e.projector_fy_pct, 0.5);
+  EXPECT_LE(e.projector_cx_px, 2.0);
+  EXPECT_LE(e.projector_cy_px, 2.0);
+  EXPECT_LE(e.projector_rotation_deg, 0.1);
+  EXPECT_LE(e.projector_translation_mm, 2.0);
+  EXPECT_LE(e.end_to_end_max_px, 1.0);
+  EXPECT_NE(log().find("calibration saved to rig.yaml"), std::string::npos);
+  // The wizard page: the side view shows the camera with the detection, the chart its residuals.
+  const cv::Mat w = shot("wizard-console.png");
+  EXPECT_GT(countColour(w(kSide), {60, 220, 60}, 40), 30);  // accepted corners, green
+  const cv::Mat d = shot("done-console.png");
+  const cv::Rect chart(1060, 680, 536, 170);
+  EXPECT_GT(countColour(d(chart), {255, 255, 255}, 5), 1000);  // the chart's white page
+}
+
+TEST_F(ConsoleGui, AFailingScriptActionExitsNonZeroAndSaysWhy) {
+  EXPECT_EQ(console("wait 1\nslider pan 400\n", "--no-projector"), 1);
+  EXPECT_NE(log().find("line 2"), std::string::npos) << log();
+  EXPECT_NE(log().find("pan"), std::string::npos) << log();
+}
+
+TEST_F(ConsoleGui, TheProjectorWindowMovesAndSurvivesItsMonitorGoing) {
+  ProjectorWindowOptions po;
+  po.monitor = "";
+  ProjectorWindow w(po);
+  const std::vector<std::string> monitors = ProjectorWindow::monitors();
+  ASSERT_FALSE(monitors.empty());
+  cv::Mat img(800, 1280, CV_8UC3, cv::Scalar(0, 0, 255));
+  w.show(img);
+  w.moveToMonitor("0");
+  EXPECT_NE(w.description().find("fullscreen on " + monitors[0]), std::string::npos)
+      << w.description();
+  w.show(img);
+  EXPECT_THROW(w.moveToMonitor("7"), std::exception);
+  EXPECT_NE(w.description().find("fullscreen"), std::string::npos);  // unchanged
+  // Its monitor unplugged: windowed, still showing.
+  EXPECT_TRUE(w.monitorDisconnected(monitors[0]));
+  EXPECT_NE(w.description().find("windowed"), std::string::npos);
+  w.show(img);
+  const cv::Mat g = w.grab();
+  ASSERT_FALSE(g.empty());
+  const cv::Vec3b centre = g.at<cv::Vec3b>(g.rows / 2, g.cols / 2);
+  EXPECT_GT(centre[2], 200);
+  EXPECT_LT(centre[0], 50);
+  EXPECT_FALSE(w.monitorDisconnected("another"));
+}
+
+}  // namespace
+}  // namespace air::console

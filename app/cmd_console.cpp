@@ -102,6 +102,12 @@ void attach(CLI::App& sub, Action& chosen) {
   sub.add_option("--log", o->engine.log_file, "Append the console's messages to this file")
       ->type_name("FILE");
   sub.add_option("--max-fps", o->window.max_fps, "Redraw rate cap of the console (default 30)");
+  sub.add_option("--cloud-stride", o->engine.cloud_stride,
+                 "Every n-th depth pixel in the 3D view (default 2; 1: all of them, slower "
+                 "without a GPU)")
+      ->check(CLI::Range(1, 8));
+  sub.add_option("--point-size", o->window.cloud_point_size, "Cloud point size, pixels")
+      ->check(CLI::Range(1, 10));
   addJsonOption(sub, o->json);
   sub.callback([o, &chosen] { chosen = [o] { return run(*o); }; });
 }

@@ -97,9 +97,10 @@ TEST_F(ConsoleGui, TheViewsShowTheCloudTheFramesThePreviewAndTheHelp) {
   ASSERT_EQ(a.cols, 1600);
   ASSERT_EQ(a.rows, 900);
   const cv::Mat view = a(k3d);
-  // Not empty: most of the 3D view is cloud (the room fills the camera), not background.
-  int background = countColour(view, {20, 20, 22}, 6);
-  EXPECT_LT(background, view.total() / 2) << "3D view mostly background";
+  // Not empty: the room's cloud covers a good part of the 3D view (about 35 % from the
+  // default viewpoint), the rest is background.
+  const int background = countColour(view, {20, 20, 22}, 6);
+  EXPECT_LT(background, 0.8 * static_cast<double>(view.total())) << "3D view mostly background";
   // The frames: the projector frustum (orange) and the rear camera's (cyan) are drawn.
   EXPECT_GT(countColour(view, {255, 170, 40}, 30), 200);
   EXPECT_GT(countColour(view, {60, 220, 230}, 30), 100);
@@ -209,10 +210,28 @@ TEST_F(ConsoleGui, TheHandsFreeWizardSavesARigThatMeetsTheCalibrationTargets) {
   EXPECT_NE(log().find("calibration saved to rig.yaml"), std::string::npos);
   // The wizard page: the side view shows the camera with the detection, the chart its residuals.
   const cv::Mat w = shot("wizard-console.png");
-  EXPECT_GT(countColour(w(kSide), {60, 220, 60}, 40), 30);  // accepted corners, green
-  const cv::Mat d = shot("done-console.png");
-  const cv::Rect chart(1060, 680, 536, 170);
-  EXPECT_GT(countColour(d(chart), {255, 255, 255}, 5), 1000);  // the chart's white page
+  const cv::Rect camera(1060, 430, 536, 240), chart(1060, 700, 536, 150);
+  EXPECT_GT(countColour(w(camera), {0, 255, 0}, 60), 30);  // the accepted board's marks, green
+  EXPECT_GT(countColour(w(chart), {255, 255, 255}, 5), 3000);  // the chart's white page
+  EXPECT_GT(countColour(w(chart), {40, 110, 200}, 30), 200);   // and its bars
+}
+
+TEST_F(ConsoleGui, TheStepByStepWizardCapturesOnAClickAndRedoes) {
+  ASSERT_EQ(console("button wizard_manual\nwait 2\nbutton capture\nwait 2\nkey c\nwait 2\n"
+                    "screenshot two\nbutton accept\nwait 1\nkey r\nwait 2\nscreenshot redone\n"
+                    "button close_wizard\nwait 2\n",
+                    "--no-projector"),
+            0)
+      << log();
+  const std::string l = log();
+  // Two captures, each with its verdict; accept before the step is solved is refused with the
+  // reason; redo starts the step again.
+  EXPECT_NE(l.find("Front color camera intrinsics: capture 1 accepted"), std::string::npos) << l;
+  EXPECT_NE(l.find("Front color camera intrinsics: capture 2 accepted"), std::string::npos) << l;
+  EXPECT_NE(l.find("ERROR accept: no solved step waits for it"), std::string::npos) << l;
+  EXPECT_NE(l.find("redo: Front color camera intrinsics starts again"), std::string::npos) << l;
+  EXPECT_NE(l.find("calibration wizard closed"), std::string::npos) << l;
+  EXPECT_EQ(l.find("capture 3"), std::string::npos) << l;
 }
 
 TEST_F(ConsoleGui, AFailingScriptActionExitsNonZeroAndSaysWhy) {

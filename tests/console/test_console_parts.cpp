@@ -211,6 +211,7 @@ class Engine : public ::testing::Test {
 
 TEST_F(Engine, AFrameHasTheCloudTheRigAndTheImages) {
   ConsoleOptions o;
+  o.cloud_stride = 1;  // every pixel
   ConsoleEngine e(o);
   for (int i = 0; i < 3; ++i) e.stepOnce();
   const auto f = e.latest();

@@ -77,14 +77,26 @@ cv::Mat rearView(const RgbdFrame& rear, const tracking::HeadTracker& tracker,
 
 cv::Mat wizardCameraView(const RgbdFrame& front, const CaptureVerdict* verdict) {
   if (front.color.empty()) return {};
+  // 640 px wide: the size the side view shows it at, so the marks stay crisp.
+  const double s = 640.0 / front.color.cols;
   cv::Mat view;
-  // Half size is plenty for the side view and keeps the copy cheap.
-  cv::resize(front.color, view, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+  cv::resize(front.color, view, cv::Size(), s, s, cv::INTER_AREA);
   if (verdict != nullptr) {
-    const cv::Scalar c = verdict->accepted ? cv::Scalar(60, 220, 60) : cv::Scalar(40, 40, 255);
+    const cv::Scalar c = verdict->accepted ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255);
+    std::vector<cv::Point> pts;
     for (const cv::Point2f& p : verdict->overlay)
-      cv::circle(view, cv::Point(static_cast<int>(p.x * 0.5F), static_cast<int>(p.y * 0.5F)), 4,
-                 c, 2);
+      pts.emplace_back(static_cast<int>(static_cast<double>(p.x) * s),
+                       static_cast<int>(static_cast<double>(p.y) * s));
+    if (pts.size() >= 3) {
+      std::vector<cv::Point> hull;
+      cv::convexHull(pts, hull);
+      cv::polylines(view, hull, true, c, 2);
+    }
+    for (const cv::Point& p : pts) cv::circle(view, p, 3, c, 1);
+    const std::string banner = (verdict->accepted ? "ACCEPTED: " : "REFUSED: ") + verdict->reason;
+    cv::rectangle(view, cv::Rect(0, view.rows - 22, view.cols, 22), cv::Scalar(0, 0, 0), -1);
+    cv::putText(view, banner.substr(0, 90), cv::Point(6, view.rows - 7), cv::FONT_HERSHEY_SIMPLEX,
+                0.42, c, 1, cv::LINE_AA);
   }
   return view;
 }
@@ -275,6 +287,7 @@ struct ConsoleEngine::Impl {
   }
 
   void wizardFrame(ConsoleFrame* f) {
+    const auto t0 = Clock::now();
     if (!session->finished()) {
       if (automatic) {
         if (session->solved())
@@ -315,6 +328,7 @@ struct ConsoleEngine::Impl {
                                : !wiz.reports().empty() ? &wiz.reports().back()
                                                         : nullptr;
     if (report != nullptr) {
+      w.report_step = report->step;
       w.report_verdict = report->step + ": " + report->verdict;
       w.report_figures = report->figures;
       w.per_capture_px = report->per_capture_px;
@@ -325,6 +339,7 @@ struct ConsoleEngine::Impl {
     w.camera = wizardCameraView(front, last_verdict ? &*last_verdict : nullptr);
     const MotorReading m = cal_rig->motors().read();
     f->angles = {m.pan, m.tilt};
+    f->stage_ms = {{"wizard action", msSince(t0)}};
     const RigCalibration& known = wiz.rig();
     f->lines = rigLines(known, f->angles);
     f->cloud = worldCloud(front.depth, front.color, known.front,

@@ -49,6 +49,7 @@ struct WizardView {
   std::string last_verdict;  ///< "accepted: ..." or "refused: ..."
   bool last_accepted = false;
   cv::Mat camera;  ///< the last capture's camera image with the detection drawn (BGR)
+  std::string report_step;  ///< the step the report (and the chart) is of
   std::string report_verdict;
   std::vector<std::pair<std::string, double>> report_figures;
   std::vector<std::pair<std::string, double>> per_capture_px;  ///< for the residual chart

@@ -187,6 +187,7 @@ struct ConsoleWindow::Impl {
   std::string last_error;
   std::unique_ptr<ProjectorWindow> projector;
   std::uint64_t shown_index = 0;
+  bool wizard_layout = false;
   Clock::time_point status_time;
   std::uint64_t content_version = ~0ULL;
   bool first_frame = true;
@@ -236,6 +237,7 @@ struct ConsoleWindow::Impl {
     double lo, hi;
     vtkSmartPointer<vtkSliderWidget> widget;
     vtkSmartPointer<vtkSliderRepresentation2D> rep;
+    vtkSmartPointer<vtkTextActor> label;
   };
   std::vector<Slider> sliders;
   struct Button {
@@ -289,7 +291,6 @@ struct ConsoleWindow::Impl {
     window->SetSize(options.width, options.height);
     window->SetWindowName("AIR console");
     window->SetMultiSamples(0);
-    window->SetNumberOfLayers(2);
     interactor->SetRenderWindow(window);
     style->on_key = [this](const std::string& k) {
       try {
@@ -313,7 +314,6 @@ struct ConsoleWindow::Impl {
     add(controls, 0.0, 0.05, 0.2, 1.0, 0.14);
     add(status, 0.0, 0.0, 1.0, 0.05, 0.2);
     chart_renderer->SetViewport(0.66, 0.05, 1.0, 0.25);
-    chart_renderer->SetLayer(1);
     chart_renderer->SetBackground(1, 1, 1);
     chart_renderer->SetDraw(0);
     window->AddRenderer(chart_renderer);
@@ -341,7 +341,7 @@ struct ConsoleWindow::Impl {
     cm->SetInputData(cloud);
     cm->SetColorModeToDirectScalars();
     cloud_actor->SetMapper(cm);
-    cloud_actor->GetProperty()->SetPointSize(2);
+    cloud_actor->GetProperty()->SetPointSize(options.cloud_point_size);
     cloud_actor->GetProperty()->LightingOff();
     view3d->AddActor(cloud_actor);
 
@@ -433,7 +433,7 @@ struct ConsoleWindow::Impl {
     wizard_text->GetTextProperty()->SetBackgroundOpacity(0.75);
     wizard_text->GetTextProperty()->SetVerticalJustificationToTop();
     wizard_text->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    wizard_text->GetPositionCoordinate()->SetValue(0.01, 0.9);
+    wizard_text->GetPositionCoordinate()->SetValue(0.01, 0.92);
     wizard_text->VisibilityOff();
     side->AddActor2D(wizard_text);
   }
@@ -463,31 +463,44 @@ struct ConsoleWindow::Impl {
     status->AddActor2D(error_text);
   }
 
-  static void sliderTitle(vtkSliderRepresentation2D* rep, const std::string& title,
-                          const char* format, double v) {
+  /// The label above a slider's tube: its name, unit and value.
+  static void sliderTitle(vtkTextActor* label, const std::string& title, const char* format,
+                          double v) {
     // format is "%.Nf": N decimals.
     const int digits = std::strlen(format) > 2 ? format[2] - '0' : 1;
-    rep->SetTitleText((title + ": " + fixed(v, digits)).c_str());
+    label->SetInput((title + ": " + fixed(v, digits)).c_str());
   }
+
+  /// VTK 9.1's 2D slider draws its tube this far above the points given (measured on the
+  /// screenshots); the points are lowered by it so tube and label line up.
+  static constexpr double kSliderDrop = 45.0;
 
   void addSlider(const std::string& name, const std::string& title, double lo, double hi,
                  const char* format, int row, std::function<void(ConsoleSettings&, double)> set) {
     Slider s{name, title, format, lo, hi, vtkSmartPointer<vtkSliderWidget>::New(),
-             vtkSmartPointer<vtkSliderRepresentation2D>::New()};
+             vtkSmartPointer<vtkSliderRepresentation2D>::New(), nullptr};
     s.rep->SetMinimumValue(lo);
     s.rep->SetMaximumValue(hi);
-    s.rep->SetTitleText(title.c_str());
     s.rep->SetLabelFormat(format);
-    s.rep->ShowSliderLabelOff();  // the value is in the title: "pan (deg): 15.0"
-    const double y = options.height - 30.0 - 50.0 * row;
-    s.rep->GetPoint1Coordinate()->SetCoordinateSystemToDisplay();
-    s.rep->GetPoint1Coordinate()->SetValue(22, y);
-    s.rep->GetPoint2Coordinate()->SetCoordinateSystemToDisplay();
-    s.rep->GetPoint2Coordinate()->SetValue(0.2 * options.width - 22, y);
+    s.rep->ShowSliderLabelOff();  // the value is in the label above: "pan (deg): 15.0"
+    const double y = options.height - 40.0 - 46.0 * row;
+    s.label = vtkSmartPointer<vtkTextActor>::New();
+    s.label->GetTextProperty()->SetFontSize(13);
+    s.label->GetTextProperty()->SetColor(0.92, 0.92, 0.92);
+    s.label->SetDisplayPosition(22, static_cast<int>(y) + 9);
+    controls->AddActor2D(s.label);
+    // The widgets place themselves in the controls renderer's viewport, which starts above the
+    // status line.
+    const double below = 0.05 * options.height;
+    s.rep->GetPoint1Coordinate()->SetCoordinateSystemToViewport();
+    s.rep->GetPoint1Coordinate()->SetValue(22, y - below - kSliderDrop);
+    s.rep->GetPoint2Coordinate()->SetCoordinateSystemToViewport();
+    s.rep->GetPoint2Coordinate()->SetValue(0.2 * options.width - 22, y - below - kSliderDrop);
     s.rep->SetSliderLength(0.02);
     s.rep->SetSliderWidth(0.025);
     s.rep->SetTubeWidth(0.006);
     s.rep->SetEndCapLength(0.008);
+    s.rep->SetEndCapWidth(0.025);
     s.rep->SetTitleHeight(0.018);
     s.rep->SetLabelHeight(0.016);
     s.rep->GetTitleProperty()->SetColor(0.9, 0.9, 0.9);
@@ -501,12 +514,13 @@ struct ConsoleWindow::Impl {
     s.widget->SetCurrentRenderer(controls);
     s.widget->SetAnimationModeToJump();
     vtkSliderRepresentation2D* rep = s.rep;
-    s.widget->AddObserver(vtkCommand::InteractionEvent, command([this, rep, set, title, format] {
+    vtkTextActor* label = s.label;
+    s.widget->AddObserver(vtkCommand::InteractionEvent, command([this, rep, label, set, title, format] {
                             const double v = rep->GetValue();
                             ConsoleSettings st = engine.settings();
                             set(st, v);
                             engine.setSettings(st);
-                            sliderTitle(rep, title, format, v);
+                            sliderTitle(label, title, format, v);
                           }));
     s.widget->EnabledOn();
     sliders.push_back(s);
@@ -543,7 +557,7 @@ struct ConsoleWindow::Impl {
     b.rep->SetButtonTexture(0, buttonFace(label, false, w, h));
     b.rep->SetButtonTexture(1, buttonFace(label, true, w, h));
     const double x0 = 8 + (index % 2) * (w + 12);
-    const double y0 = options.height - 520.0 - 30.0 * (index / 2);
+    const double y0 = 0.95 * options.height - 480.0 - 30.0 * (index / 2);  // viewport pixels
     double bounds[6] = {x0, x0 + w, y0, y0 + h, 0, 0};
     b.rep->PlaceWidget(bounds);
     b.widget->SetInteractor(interactor);
@@ -599,7 +613,7 @@ struct ConsoleWindow::Impl {
       if (sl.name == "yaw") v = s.panorama_yaw_deg;
       if (sl.name == "pitch") v = s.panorama_pitch_deg;
       sl.rep->SetValue(v);
-      sliderTitle(sl.rep, sl.title, sl.format.c_str(), v);
+      sliderTitle(sl.label, sl.title, sl.format.c_str(), v);
     }
     for (Button& b : buttons) {
       int state = b.rep->GetState();
@@ -886,9 +900,7 @@ struct ConsoleWindow::Impl {
     vtkPlot* bars = chart->AddPlot(vtkChart::BAR);
     bars->SetInputData(chart_table, 0, 1);
     bars->SetColor(40, 110, 200, 255);
-    chart->SetTitle(("residual per capture (px RMS): " + w.steps.at(static_cast<size_t>(
-                         std::max(0, std::min<int>(w.step, static_cast<int>(w.steps.size()) - 1)))).title)
-                        .c_str());
+    chart->SetTitle(("residual per capture (px RMS): " + w.report_step).c_str());
   }
 
   std::string wizardText(const WizardView& w) const {
@@ -953,7 +965,13 @@ struct ConsoleWindow::Impl {
                              ? "front colour camera: last capture, detection (green kept, red refused)"
                              : "rear camera: depth, people (green), heads (yellow), eye (red)");
     wizard_text->SetVisibility(f.wizard.active ? 1 : 0);
-    chart_renderer->SetDraw(f.wizard.active && !f.wizard.per_capture_px.empty() ? 1 : 0);
+    // The wizard's page: the camera above, the residual chart below it.
+    if (f.wizard.active != wizard_layout) {
+      wizard_layout = f.wizard.active;
+      side->SetViewport(0.66, wizard_layout ? 0.25 : 0.05, 1.0, 0.53);
+      chart_renderer->SetDraw(wizard_layout ? 1 : 0);
+      if (side_w > 0) fitImage(side, side_w, side_h);
+    }
     if (f.wizard.active) {
       wizard_text->SetInput(wizardText(f.wizard).c_str());
       updateChart(f.wizard);

@@ -22,6 +22,7 @@ struct ConsoleWindowOptions {
   std::string settings_file = "air-console.yaml";  ///< what the Save / Load buttons use
   std::string placement_file = "air-placement.yaml";
   double max_fps = 30.0;  ///< the window's redraw rate cap
+  int cloud_point_size = 3;  ///< pixels; 3 fills the gaps of the default stride-2 cloud
 };
 
 /// Times of the window's own work, for the status line and the benchmark.

@@ -127,12 +127,17 @@ struct SimCalibrationSession::Impl {
   bool solved = false;
   StepReport pending;
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  const GrayCodeProjectorStep* graycode = nullptr;
 };
 
 SimCalibrationSession::SimCalibrationSession(VirtualRig& rig, const SimCalibrationOptions& o)
     : impl_(std::make_unique<Impl>(rig, o)) {
   Impl& m = *impl_;
   const SceneDescription& scene = rig.scene();
+  if (o.graycode_only) {
+    addGrayCodeOnly();
+    return;
+  }
   const int intr = o.intrinsics ? boardIndex(scene, o.intrinsics_board) : -1;
   const int axis = boardIndex(scene, o.axis_board);
   const int rear = boardIndex(scene, o.rear_board);
@@ -177,6 +182,41 @@ SimCalibrationSession::SimCalibrationSession(VirtualRig& rig, const SimCalibrati
   m.plans.push_back({[&d] { d.hideBoards(); }, [](int) {}, true, false,
                      static_cast<int>(2 * o.projector_poses.size()) + 4});
   m.plans.front().setup();
+}
+
+void SimCalibrationSession::addGrayCodeOnly() {
+  Impl& m = *impl_;
+  VirtualRig* r = &m.rig;
+  const SceneDescription& scene = r->scene();
+  const int board = boardIndex(scene, m.o.graycode_board);
+  const Board& b = scene.boards[static_cast<size_t>(board)];
+  RigCalibration start_rig = m.o.start ? *m.o.start : nominalRig(r->truth());
+  m.wizard = std::make_shared<CalibrationWizard>(start_rig);
+  GrayCodeStepOptions so;
+  so.calibration.board = specOf(b);
+  so.calibration.projector = r->projector().resolution();
+  so.calibration.camera = start_rig.front.color;
+  const int poses = static_cast<int>(b.poses.size());
+  so.poses_needed = std::max(3, poses - 2);
+  so.latency_s = 0.05;
+  auto step = std::make_unique<GrayCodeProjectorStep>(
+      r->projector(), r->front(), r->clock(), [r](double s) { r->advance(s); }, so);
+  if (m.o.on_graycode_pose) step->setPoseObserver(m.o.on_graycode_pose);
+  m.graycode = step.get();
+  m.wizard->add(std::move(step));
+  Driver& d = m.driver;
+  m.plans.push_back({[&d] {
+                       d.hideBoards();
+                       d.dark();
+                       d.moveTo({0.0, 0.0});
+                     },
+                     [r, board, poses](int k) { r->setBoardPose(board, k % poses); }, false,
+                     false, poses});
+  m.plans.front().setup();
+}
+
+const GrayCodeProjectorStep* SimCalibrationSession::graycodeStep() const {
+  return impl_->graycode;
 }
 
 SimCalibrationSession::~SimCalibrationSession() = default;

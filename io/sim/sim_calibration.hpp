@@ -33,6 +33,14 @@ struct SimCalibrationOptions {
   /// Keep the wizard, its steps' captures and the rig before each step in the result (to solve
   /// the steps again from the same captures, e.g. to time them).
   bool keep_captures = false;
+  /// Only the projector, by Gray code (GrayCodeProjectorStep): the scene's `graycode_board`
+  /// through its poses with the platform at zero, from `start` (default: the nominal rig with
+  /// the scene's factory colour camera, kept fixed).
+  bool graycode_only = false;
+  std::string graycode_board = "graycode_board";
+  std::optional<RigCalibration> start;
+  /// With graycode_only: each accepted pose's camera images (e.g. to show what was decoded).
+  std::function<void(const GrayCodePose&)> on_graycode_pose;
 };
 
 struct SimCalibrationResult {
@@ -93,11 +101,14 @@ class SimCalibrationSession {
   const CalibrationWizard& wizard() const;
   const RgbdFrame& lastFront() const;  ///< the front frame of the last capture
   int attempts() const;                ///< captures of the current step so far
+  /// With graycode_only: the Gray-code step (its result() once solved); null otherwise.
+  const GrayCodeProjectorStep* graycodeStep() const;
   int maxAttempts() const;             ///< captures the current step may take
   /// The result so far (the calibrated rig once finished()).
   SimCalibrationResult result() const;
 
  private:
+  void addGrayCodeOnly();
   struct StepPlan;
   struct Impl;
   std::unique_ptr<Impl> impl_;

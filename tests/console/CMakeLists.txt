@@ -7,7 +7,7 @@ target_include_directories(air_test_console PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}
 
 add_executable(air_test_console_gui ${CMAKE_CURRENT_SOURCE_DIR}/test_console_gui.cpp)
 target_link_libraries(air_test_console_gui PRIVATE air_warnings GTest::gtest GTest::gtest_main
-  air::console air::sim air::calibration air::runner nlohmann_json::nlohmann_json opencv_imgcodecs
+  air::console air::sim air::sim_calibration air::calibration air::runner nlohmann_json::nlohmann_json opencv_imgcodecs
   opencv_imgproc)
 target_compile_definitions(air_test_console_gui PRIVATE
   AIR_AIR_EXE="$<TARGET_FILE:air>" AIR_RESOURCE_DIR_FOR_TESTS="${AIR_SOURCE_RESOURCE_DIR}")

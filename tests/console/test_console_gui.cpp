@@ -13,12 +13,14 @@
 #include <sstream>
 #include <string>
 
+#include "calibration/graycode_result.hpp"
 #include "calibration/rig_comparison.hpp"
 #include "console/pipe_placement.hpp"
 #include "console/console_settings.hpp"
 #include "rig/rig_calibration.hpp"
 #include "runner/projector_window.hpp"
 #include "sim/scene.hpp"
+#include "sim/sim_calibration.hpp"
 #include "sim/virtual_rig.hpp"
 
 namespace air::console {
@@ -232,6 +234,51 @@ TEST_F(ConsoleGui, TheStepByStepWizardCapturesOnAClickAndRedoes) {
   EXPECT_NE(l.find("redo: Front color camera intrinsics starts again"), std::string::npos) << l;
   EXPECT_NE(l.find("calibration wizard closed"), std::string::npos) << l;
   EXPECT_EQ(l.find("capture 3"), std::string::npos) << l;
+}
+
+TEST_F(ConsoleGui, TheGrayCodeWizardShowsTheDecodedPosesAndMeetsTheTargets) {
+  ASSERT_EQ(console("key y\nwait 2\nwait-wizard 900\nscreenshot decoded\n",
+                    "--wizard-out rig.yaml --no-projector"),
+            0)
+      << log();
+  const GrayCodeCalibration g = loadGrayCodeCalibration(path("rig.graycode.yaml"));
+  sim::VirtualRig rig(sim::loadScene("calibration"), 1);
+  CameraProjectorPair est;
+  est.camera = g.camera;
+  est.projector = g.projector;
+  est.camera_from_projector = g.camera_from_projector;
+  const CameraProjectorErrors e =
+      compareCameraProjector(est, sim::trueFrontColorAndProjector(rig.truth()));
+  // The calibration issue's targets for the projector.
+  EXPECT_LE(e.projector_fx_pct, 0.5);
+  EXPECT_LE(e.projector_fy_pct, 0.5);
+  EXPECT_LE(e.projector_cx_px, 2.0);
+  EXPECT_LE(e.projector_cy_px, 2.0);
+  EXPECT_LE(e.projector_rotation_deg, 0.1);
+  EXPECT_LE(e.projector_translation_mm, 2.0);
+  // The side view shows the last pose as decoded: saturated colours (hue = projector column).
+  const cv::Mat d = shot("decoded-console.png");
+  cv::Mat hsv;
+  cv::cvtColor(d(cv::Rect(1060, 430, 536, 240)), hsv, cv::COLOR_BGR2HSV);
+  std::vector<cv::Mat> ch;
+  cv::split(hsv, ch);
+  EXPECT_GT(cv::countNonZero(ch[1] > 200), 5000);
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(ch[0], &lo, &hi, nullptr, nullptr, ch[1] > 200);
+  EXPECT_GT(hi - lo, 60.0);  // many columns: many hues
+}
+
+TEST_F(ConsoleGui, PanningThePlatformRevealsMoreOfThePanorama) {
+  ASSERT_EQ(console("key 2\nwait 40\nscreenshot ahead\nslider pan 25\nwait 40\n"
+                    "screenshot panned\n", "--no-projector"),
+            0)
+      << log();
+  const cv::Mat a = shot("ahead-console.png"), b = shot("panned-console.png");
+  // The projector turned 25 degrees: it lights another part of the sphere, so its image differs.
+  EXPECT_GT(meanAbsDiff(a(kPreview), b(kPreview)), 10.0);
+  cv::Mat grey;
+  cv::cvtColor(b(kPreview), grey, cv::COLOR_BGR2GRAY);
+  EXPECT_GT(cv::countNonZero(grey > 20), 0.3 * static_cast<double>(grey.total()));
 }
 
 TEST_F(ConsoleGui, AFailingScriptActionExitsNonZeroAndSaysWhy) {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
@@ -15,6 +16,9 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include "calibration/graycode_decoder.hpp"
+#include "calibration/graycode_result.hpp"
+#include "calibration/rig_comparison.hpp"
 #include "content/make_content.hpp"
 #include "content_files/content_loader.hpp"
 #include "geometry/errors.hpp"
@@ -75,6 +79,39 @@ cv::Mat rearView(const RgbdFrame& rear, const tracking::HeadTracker& tracker,
   return view;
 }
 
+/// A Gray-code pose as decoded: each camera pixel coloured by the projector pixel it saw (hue:
+/// the column, brightness: the row) over the board's grey image; shadow and undecoded pixels grey.
+cv::Mat decodedView(const GrayCodePose& pose, cv::Size projector) {
+  const GrayCodeLayout layout = GrayCodeLayout::of(projector);
+  if (static_cast<int>(pose.images.size()) != layout.total_images) return {};
+  // Decoded at 640 px wide (nearest-neighbour keeps every bit's value).
+  const double s = 640.0 / pose.images.front().cols;
+  std::vector<cv::Mat> small(pose.images.size());
+  for (size_t i = 0; i < small.size(); ++i)
+    cv::resize(pose.images[i], small[i], cv::Size(), s, s, cv::INTER_NEAREST);
+  const cv::Mat decoded = GrayCodeDecoder(projector).decodePixels(small);
+  cv::Mat hsv(decoded.size(), CV_8UC3);
+  const cv::Mat& white = small[static_cast<size_t>(layout.white_index)];
+  for (int y = 0; y < decoded.rows; ++y)
+    for (int x = 0; x < decoded.cols; ++x) {
+      const cv::Vec2i p = decoded.at<cv::Vec2i>(y, x);
+      const auto g = white.at<std::uint8_t>(y, x);
+      if (p[0] < 0) {
+        hsv.at<cv::Vec3b>(y, x) = {0, 0, static_cast<std::uint8_t>(g / 2)};
+      } else {
+        hsv.at<cv::Vec3b>(y, x) = {
+            static_cast<std::uint8_t>(170 * p[0] / projector.width), 255,
+            static_cast<std::uint8_t>(110 + 145 * p[1] / projector.height)};
+      }
+    }
+  cv::Mat view;
+  cv::cvtColor(hsv, view, cv::COLOR_HSV2BGR);
+  cv::putText(view, pose.name + ": decoded projector column (hue) and row (brightness)",
+              cv::Point(6, view.rows - 8), cv::FONT_HERSHEY_SIMPLEX, 0.42,
+              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  return view;
+}
+
 cv::Mat wizardCameraView(const RgbdFrame& front, const CaptureVerdict* verdict) {
   if (front.color.empty()) return {};
   // 640 px wide: the size the side view shows it at, so the marks stay crisp.
@@ -128,8 +165,20 @@ struct ConsoleEngine::Impl {
   mutable std::mutex control;
   ConsoleSettings settings, applied;
   LayoutPlacement placement;
+  std::optional<ContentScene> next_layout;
+  std::optional<PanoramaContent> next_panorama;
   bool placement_changed = true;
-  enum class Command { StartAuto, StartManual, Stop, Auto, Manual, Capture, Accept, Redo };
+  enum class Command {
+    StartAuto,
+    StartManual,
+    StartGrayCode,
+    Stop,
+    Auto,
+    Manual,
+    Capture,
+    Accept,
+    Redo
+  };
   std::deque<Command> commands;
 
   // The wizard.
@@ -137,6 +186,14 @@ struct ConsoleEngine::Impl {
   std::unique_ptr<sim::SimCalibrationSession> session;
   bool automatic = false;
   std::optional<CaptureVerdict> last_verdict;
+  bool graycode = false;
+  cv::Mat graycode_view;  ///< the last accepted pose as decoded
+
+  /// Where the Gray-code wizard saves: beside the rig file, "<name>.graycode.yaml".
+  std::string graycodeOut() const {
+    std::filesystem::path p(options.wizard_out);
+    return (p.parent_path() / (p.stem().string() + ".graycode.yaml")).string();
+  }
   std::string saved_to, errors_vs_truth;
 
   // Output.
@@ -177,6 +234,14 @@ struct ConsoleEngine::Impl {
       moved = placement_changed;
       placement_changed = false;
       cmds.swap(commands);
+      if (next_layout) {
+        layout = std::move(*next_layout);
+        next_layout.reset();
+      }
+      if (next_panorama) {
+        assets.panorama = std::move(next_panorama);
+        next_panorama.reset();
+      }
     }
     if (frames == 0 || s.surfaceDiffers(applied) || s.app != applied.app ||
         s.eye_below_top_m != applied.eye_below_top_m || s.eye_forward_m != applied.eye_forward_m ||
@@ -204,11 +269,21 @@ struct ConsoleEngine::Impl {
       switch (c) {
         case Command::StartAuto:
         case Command::StartManual:
+        case Command::StartGrayCode: {
           cal_rig = std::make_unique<sim::VirtualRig>(sim::loadScene(options.calibration_scene),
                                                       options.seed);
-          session = std::make_unique<sim::SimCalibrationSession>(
-              *cal_rig, sim::defaultSimCalibrationOptions());
-          automatic = c == Command::StartAuto;
+          sim::SimCalibrationOptions so = sim::defaultSimCalibrationOptions();
+          graycode = c == Command::StartGrayCode;
+          graycode_view.release();
+          if (graycode) {
+            so.graycode_only = true;
+            const cv::Size projector = cal_rig->projector().resolution();
+            so.on_graycode_pose = [this, projector](const GrayCodePose& pose) {
+              graycode_view = decodedView(pose, projector);
+            };
+          }
+          session = std::make_unique<sim::SimCalibrationSession>(*cal_rig, so);
+          automatic = c != Command::StartManual;
           last_verdict.reset();
           saved_to.clear();
           errors_vs_truth.clear();
@@ -216,6 +291,7 @@ struct ConsoleEngine::Impl {
                      cal_rig->scene().name + (automatic ? ", hands-free)" : ")"),
                  false);
           break;
+        }
         case Command::Stop:
           if (session) addLog("calibration wizard closed", false);
           session.reset();
@@ -271,7 +347,24 @@ struct ConsoleEngine::Impl {
     session->accept();
     addLog(title + " accepted", false);
     last_verdict.reset();
-    if (session->finished()) {
+    if (session->finished() && graycode) {
+      const GrayCodeCalibration& g = session->graycodeStep()->result();
+      const std::string out = graycodeOut();
+      saveGrayCodeCalibration(out, g);
+      saved_to = out;
+      CameraProjectorPair est;
+      est.camera = g.camera;
+      est.projector = g.projector;
+      est.camera_from_projector = g.camera_from_projector;
+      const CameraProjectorErrors e =
+          compareCameraProjector(est, sim::trueFrontColorAndProjector(cal_rig->truth()));
+      errors_vs_truth = "against the true rig: projector fx " + fixed(e.projector_fx_pct, 3) +
+                        " %, fy " + fixed(e.projector_fy_pct, 3) + " %, cx " +
+                        fixed(e.projector_cx_px, 2) + " px, cy " + fixed(e.projector_cy_px, 2) +
+                        " px, rotation " + fixed(e.projector_rotation_deg, 3) + " deg, translation " +
+                        fixed(e.projector_translation_mm, 2) + " mm";
+      addLog("Gray-code projector calibration saved to " + out + "; " + errors_vs_truth, false);
+    } else if (session->finished()) {
       const sim::SimCalibrationResult r = session->result();
       r.rig.save(options.wizard_out);  // keeps an existing file as .bak
       saved_to = options.wizard_out;
@@ -336,7 +429,9 @@ struct ConsoleEngine::Impl {
     w.saved_to = saved_to;
     w.errors_vs_truth = errors_vs_truth;
     const RgbdFrame& front = session->lastFront();
-    w.camera = wizardCameraView(front, last_verdict ? &*last_verdict : nullptr);
+    w.camera = graycode ? graycode_view.clone()
+                        : wizardCameraView(front, last_verdict ? &*last_verdict : nullptr);
+    w.graycode = graycode;
     const MotorReading m = cal_rig->motors().read();
     f->angles = {m.pan, m.tilt};
     f->stage_ms = {{"wizard action", msSince(t0)}};
@@ -542,7 +637,33 @@ void ConsoleEngine::setPlacement(const LayoutPlacement& p) {
   impl_->placement_changed = true;
 }
 
-const ContentScene& ConsoleEngine::layout() const { return impl_->layout; }
+ContentScene ConsoleEngine::layout() const {
+  std::lock_guard<std::mutex> lock(impl_->control);
+  return impl_->layout;
+}
+
+void ConsoleEngine::loadLayout(const std::string& path) {
+  ContentScene scene = loadContentAssets(ContentKind::Pipes, path, sim::resourceDir()).layout;
+  LayoutPlacement p;
+  p.pivot = sceneCentre(scene);
+  {
+    std::lock_guard<std::mutex> lock(impl_->control);
+    impl_->next_layout = std::move(scene);
+    impl_->placement = p;
+    impl_->placement_changed = true;
+  }
+  log("pipe layout loaded from " + path);
+}
+
+void ConsoleEngine::loadPanorama(const std::string& path) {
+  ContentAssets a = loadContentAssets(ContentKind::Panorama, path, sim::resourceDir());
+  {
+    std::lock_guard<std::mutex> lock(impl_->control);
+    impl_->next_panorama = std::move(a.panorama);
+    impl_->placement_changed = true;  // the assets are handed over with the placement
+  }
+  log("panorama loaded from " + path);
+}
 
 LayoutPlacement ConsoleEngine::snapLayout(PlaneKind kind) {
   const auto f = latest();
@@ -551,7 +672,7 @@ LayoutPlacement ConsoleEngine::snapLayout(PlaneKind kind) {
   const PlaneFit plane =
       findPlane(f->cloud.points, kind, impl_->believed.world_up,
                 impl_->believed.worldFromFront(f->angles.pan, f->angles.tilt).translation());
-  const LayoutPlacement p = snapToPlane(impl_->layout, placement(), plane, 0.0);
+  const LayoutPlacement p = snapToPlane(layout(), placement(), plane, 0.0);
   setPlacement(p);
   log(std::string("pipes snapped to the ") + toString(kind) + " (" +
       std::to_string(plane.inliers) + " of " + std::to_string(plane.points) + " points on it)");
@@ -561,6 +682,10 @@ LayoutPlacement ConsoleEngine::snapLayout(PlaneKind kind) {
 void ConsoleEngine::startWizard(bool automatic) {
   std::lock_guard<std::mutex> lock(impl_->control);
   impl_->commands.push_back(automatic ? Impl::Command::StartAuto : Impl::Command::StartManual);
+}
+void ConsoleEngine::startGrayCodeWizard() {
+  std::lock_guard<std::mutex> lock(impl_->control);
+  impl_->commands.push_back(Impl::Command::StartGrayCode);
 }
 void ConsoleEngine::stopWizard() {
   std::lock_guard<std::mutex> lock(impl_->control);

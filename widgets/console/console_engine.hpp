@@ -72,13 +72,21 @@ class ConsoleEngine {
   LayoutPlacement placement() const;
   void setPlacement(const LayoutPlacement& placement);
   /// The pipe layout as loaded (before the placement).
-  const ContentScene& layout() const;
+  ContentScene layout() const;
+  /// Loads another pipe layout (its placement starts again from where the file puts it), or
+  /// another equirectangular panorama. Throw FileError naming the file and field; nothing changes.
+  void loadLayout(const std::string& path);
+  void loadPanorama(const std::string& path);
   /// Finds the wall or floor in the newest cloud and snaps the layout to it (returns and sets
   /// the new placement). Throws InvalidInput saying why (no cloud yet, no such plane).
   LayoutPlacement snapLayout(PlaneKind kind);
 
   // The calibration wizard on the virtual rig's calibration scene.
   void startWizard(bool automatic);
+  /// The projector alone by Gray code, hands-free: the calibration scene's printed board through
+  /// its poses; the side view shows each pose as decoded. Saves "<wizard_out stem>.graycode.yaml"
+  /// (what `air calibrate projector --graycode` writes).
+  void startGrayCodeWizard();
   void stopWizard();
   void setWizardAutomatic(bool automatic);
   void wizardCapture();  ///< manual: capture now

@@ -39,6 +39,7 @@ struct WizardStepView {
 struct WizardView {
   bool active = false;
   bool automatic = false;  ///< the virtual rig moves its boards itself
+  bool graycode = false;   ///< the Gray-code projector wizard (camera = the decoded pose)
   bool finished = false;
   bool solved = false;  ///< the current step waits for accept or redo
   std::vector<WizardStepView> steps;

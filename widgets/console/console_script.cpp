@@ -22,6 +22,8 @@ const std::vector<ScriptVerb>& scriptVerbs() {
       {"load-settings", 1, 1, "load-settings FILE"},
       {"save-placement", 1, 1, "save-placement FILE"},
       {"load-placement", 1, 1, "load-placement FILE"},
+      {"load-layout", 1, 1, "load-layout FILE: another pipe layout"},
+      {"load-panorama", 1, 1, "load-panorama FILE: another equirectangular image"},
       {"projector-monitor", 1, 1, "projector-monitor NAME|INDEX|windowed"},
       {"quit", 0, 0, "quit: end the run"},
   };

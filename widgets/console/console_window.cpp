@@ -166,6 +166,7 @@ constexpr const char* kHelp =
     "  s / l      save / load the settings file\n"
     "  w          calibration wizard, hands-free on the virtual rig\n"
     "  m          calibration wizard, one capture per key\n"
+    "  y          projector by Gray code, hands-free (decoded view)\n"
     "  c / a / r  wizard: capture / accept the step / redo the step\n"
     "  x          close the wizard\n"
     "  b          pipes: box widget to move, turn and scale them\n"
@@ -585,6 +586,8 @@ struct ConsoleWindow::Impl {
     addButton("load_settings", "load settings", false, i++, [this] { loadSettings(options.settings_file); });
     addButton("wizard", "calibrate (auto)", false, i++, [this] { engine.startWizard(true); });
     addButton("wizard_manual", "calibrate (steps)", false, i++, [this] { engine.startWizard(false); });
+    addButton("wizard_graycode", "projector (Gray code)", false, i++,
+              [this] { engine.startGrayCodeWizard(); });
     addButton("capture", "capture", false, i++, [this] { engine.wizardCapture(); });
     addButton("accept", "accept step", false, i++, [this] { engine.wizardAccept(); });
     addButton("redo", "redo step", false, i++, [this] { engine.wizardRedo(); });
@@ -655,6 +658,7 @@ struct ConsoleWindow::Impl {
     if (k == "l") return clicked("load_settings");
     if (k == "w") return clicked("wizard");
     if (k == "m") return clicked("wizard_manual");
+    if (k == "y") return clicked("wizard_graycode");
     if (k == "c") return clicked("capture");
     if (k == "a") return clicked("accept");
     if (k == "r") return clicked("redo");
@@ -756,6 +760,7 @@ struct ConsoleWindow::Impl {
   void placementAction(const ScriptAction& a) {
     if (!box_on) toggleBox();
     Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    // About the layout's centre where it is now.
     const Eigen::Vector3d centre = engine.placement().pivot + engine.placement().translation;
     if (a.args[0] == "move" && a.args.size() == 4) {
       m.block<3, 1>(0, 3) =
@@ -780,8 +785,19 @@ struct ConsoleWindow::Impl {
       throw InvalidInput("script line " + std::to_string(a.line) +
                          ": placement move DX DY DZ | rotate x|y|z DEG | scale S");
     }
-    engine.setPlacement(composed(m, engine.placement()));
-    placeBox();
+    // Through the widget itself: its transform moved as a drag of the handles would, then the
+    // widget's own interaction event (boxMoved reads the transform back).
+    vtkNew<vtkTransform> current;
+    box_rep->GetTransform(current);
+    Eigen::Matrix4d now;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) now(r, c) = current->GetMatrix()->GetElement(r, c);
+    const Eigen::Matrix4d next = m * now;
+    vtkNew<vtkTransform> t;
+    const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> row_major = next;  // VTK's layout
+    t->SetMatrix(row_major.data());
+    box_rep->SetTransform(t);
+    box->InvokeEvent(vtkCommand::InteractionEvent);
   }
 
   // ----------------------------------------------------------------- updating the views
@@ -961,9 +977,11 @@ struct ConsoleWindow::Impl {
         fitImage(side, side_w, side_h);
       }
     }
-    side_title->SetInput(f.wizard.active
-                             ? "front colour camera: last capture, detection (green kept, red refused)"
-                             : "rear camera: depth, people (green), heads (yellow), eye (red)");
+    side_title->SetInput(
+        !f.wizard.active ? "rear camera: depth, people (green), heads (yellow), eye (red)"
+        : f.wizard.graycode
+            ? "front colour camera: the last pose as decoded"
+            : "front colour camera: last capture, detection (green kept, red refused)");
     wizard_text->SetVisibility(f.wizard.active ? 1 : 0);
     // The wizard's page: the camera above, the residual chart below it.
     if (f.wizard.active != wizard_layout) {
@@ -1132,6 +1150,11 @@ struct ConsoleWindow::Impl {
           savePlacement(a.args[0]);
         } else if (a.verb == "load-placement") {
           loadPlacement(a.args[0]);
+        } else if (a.verb == "load-layout") {
+          engine.loadLayout(a.args[0]);
+          placeBox();
+        } else if (a.verb == "load-panorama") {
+          engine.loadPanorama(a.args[0]);
         } else if (a.verb == "projector-monitor") {
           moveProjector(a.args[0]);
         } else if (a.verb == "quit") {

@@ -493,7 +493,7 @@ struct ConsoleEngine::Impl {
     if (kind != content_kind || (out.eye - content_eye).norm() > (follows ? 0.02 : 1e8) ||
         !content) {
       ContentOptions co = pipeline->options().content_options;
-      co.panorama.radius_m = 1.0;  // shown near the eye: at 10 m it would wrap the whole view
+      co.panorama.radius_m = 0.35;  // a small globe round the eye: at 10 m it would wrap the view
       co.panorama.longitude_segments = 48;
       co.panorama.latitude_segments = 24;
       content = std::make_shared<const ContentScene>(
@@ -504,6 +504,7 @@ struct ConsoleEngine::Impl {
     }
     f->content = content;
     f->content_version = content_version;
+    f->content_inside = kind == ContentKind::Panorama;
     f->stage_ms = {{"sensors", sensors_ms},
                    {"surface", out.timings.surface_ms},
                    {"head", out.timings.head_ms},

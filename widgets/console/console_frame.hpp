@@ -68,6 +68,7 @@ struct ConsoleFrame {
   Eigen::Vector3d eye = Eigen::Vector3d::Zero();
   std::shared_ptr<const ContentScene> content;  ///< the content in world (shared between frames)
   std::uint64_t content_version = 0;            ///< changes whenever `content` does
+  bool content_inside = false;  ///< seen from inside (the panorama's sphere)
   cv::Mat projector_image;                      ///< BGR, the projector's size
   cv::Mat preview;  ///< the projector image at most 640 px wide, for the console's preview
   cv::Mat rear_view;                            ///< BGR: rear depth, people tinted, head boxed

@@ -586,7 +586,7 @@ struct ConsoleWindow::Impl {
     addButton("load_settings", "load settings", false, i++, [this] { loadSettings(options.settings_file); });
     addButton("wizard", "calibrate (auto)", false, i++, [this] { engine.startWizard(true); });
     addButton("wizard_manual", "calibrate (steps)", false, i++, [this] { engine.startWizard(false); });
-    addButton("wizard_graycode", "projector (Gray code)", false, i++,
+    addButton("wizard_graycode", "Gray-code projector", false, i++,
               [this] { engine.startGrayCodeWizard(); });
     addButton("capture", "capture", false, i++, [this] { engine.wizardCapture(); });
     addButton("accept", "accept step", false, i++, [this] { engine.wizardAccept(); });
@@ -893,6 +893,9 @@ struct ConsoleWindow::Impl {
     content->SetPolys(tris);
     content->GetPointData()->SetScalars(rgb);
     content->GetPointData()->SetNormals(all_normals ? normals.Get() : nullptr);
+    // Shaded where the content has normals (pipes), flat colours where it has none (the
+    // checker, the panorama).
+    content_actor->GetProperty()->SetLighting(all_normals);
   }
 
   void updateChart(const WizardView& w) {
@@ -953,6 +956,10 @@ struct ConsoleWindow::Impl {
     if (f.content && f.content_version != content_version && !f.wizard.active) {
       updateContent(*f.content);
       content_version = f.content_version;
+      // One-sided: the panorama's sphere shows its inside (the far half) rather than hiding the
+      // room behind its outside; the pipes their outside.
+      content_actor->GetProperty()->SetBackfaceCulling(f.content_inside ? 0 : 1);
+      content_actor->GetProperty()->SetFrontfaceCulling(f.content_inside ? 1 : 0);
     }
     content_actor->SetVisibility(f.wizard.active ? 0 : 1);
     head_actor->SetVisibility(f.head_valid && !f.wizard.active ? 1 : 0);

@@ -3,6 +3,7 @@
 // the projector output in its own window. On the virtual rig; scripts drive it for tests and
 // demos (--script FILE --screenshot DIR).
 #include <algorithm>
+#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -24,7 +25,25 @@ struct ConsoleCliOptions {
   std::string json;
 };
 
+/// A failure before the window is up goes to the log file too (the window cannot show it).
+void logStartupFailure(const std::string& log_file, const std::string& what) {
+  if (log_file.empty()) return;
+  std::ofstream f(log_file, std::ios::app);
+  f << "0.00 ERROR console did not start: " << what << "\n";
+}
+
+int runConsole(const ConsoleCliOptions& o);
+
 int run(const ConsoleCliOptions& o) {
+  try {
+    return runConsole(o);
+  } catch (const std::exception& e) {
+    logStartupFailure(o.engine.log_file, e.what());
+    throw;
+  }
+}
+
+int runConsole(const ConsoleCliOptions& o) {
   console::ConsoleOptions eo = o.engine;
   if (!o.settings.empty()) {
     eo.settings = console::loadConsoleSettings(o.settings);
@@ -56,8 +75,8 @@ int run(const ConsoleCliOptions& o) {
                      {"loop_fps", latest ? latest->loop_fps : 0.0},
                      {"messages", messages},
                      {"exit_code", code}});
-  std::cout << "air console: " << st.render_ms.size() << " redraws (median " << median
-            << " ms), " << (latest ? latest->index : 0) << " frames of the loop\n";
+  std::cout << "air console: " << st.render_ms.size() << " redraws (median " << median << " ms), "
+            << (latest ? latest->index : 0) << " frames of the loop\n";
   return code;
 }
 
@@ -78,8 +97,7 @@ void attach(CLI::App& sub, Action& chosen) {
   sub.add_option("--panorama", o->engine.panorama_file, "Equirectangular image for the panorama")
       ->type_name("FILE");
   sub.add_option("--layout", o->engine.layout_file, "Pipe layout YAML")->type_name("FILE");
-  sub.add_option("--placement", o->engine.placement_file,
-                 "A saved pipe placement to start from")
+  sub.add_option("--placement", o->engine.placement_file, "A saved pipe placement to start from")
       ->type_name("FILE");
   sub.add_option("--placement-file", o->window.placement_file,
                  "Where the placement buttons save and load (default: air-placement.yaml)")
@@ -96,8 +114,7 @@ void attach(CLI::App& sub, Action& chosen) {
   sub.add_option("--script", o->window.script,
                  "Play a list of actions (keys, sliders, buttons, waits, screenshots) and exit")
       ->type_name("FILE");
-  sub.add_option("--screenshot", o->window.screenshot_dir,
-                 "Where the script's screenshots go")
+  sub.add_option("--screenshot", o->window.screenshot_dir, "Where the script's screenshots go")
       ->type_name("DIR");
   sub.add_option("--log", o->engine.log_file, "Append the console's messages to this file")
       ->type_name("FILE");

@@ -213,7 +213,8 @@ void ProjectorWindow::moveToMonitor(const std::string& monitor) {
     const char* name = glfwGetMonitorName(list[i]);
     if (monitor == std::to_string(i) || (name != nullptr && monitor == name)) {
       const GLFWvidmode* mode = glfwGetVideoMode(list[i]);
-      glfwSetWindowMonitor(impl_->window, list[i], 0, 0, mode != nullptr ? mode->width : impl_->width,
+      glfwSetWindowMonitor(impl_->window, list[i], 0, 0,
+                           mode != nullptr ? mode->width : impl_->width,
                            mode != nullptr ? mode->height : impl_->height,
                            mode != nullptr ? mode->refreshRate : GLFW_DONT_CARE);
       impl_->monitor = name != nullptr ? name : std::to_string(i);

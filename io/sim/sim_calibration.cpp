@@ -210,8 +210,8 @@ void SimCalibrationSession::addGrayCodeOnly() {
                        d.dark();
                        d.moveTo({0.0, 0.0});
                      },
-                     [r, board, poses](int k) { r->setBoardPose(board, k % poses); }, false,
-                     false, poses});
+                     [r, board, poses](int k) { r->setBoardPose(board, k % poses); }, false, false,
+                     poses});
   m.plans.front().setup();
 }
 
@@ -221,13 +221,27 @@ const GrayCodeProjectorStep* SimCalibrationSession::graycodeStep() const {
 
 SimCalibrationSession::~SimCalibrationSession() = default;
 
-CalibrationWizard& SimCalibrationSession::wizard() { return *impl_->wizard; }
-const CalibrationWizard& SimCalibrationSession::wizard() const { return *impl_->wizard; }
-bool SimCalibrationSession::finished() const { return impl_->wizard->finished(); }
-bool SimCalibrationSession::solved() const { return impl_->solved; }
-const StepReport& SimCalibrationSession::pendingReport() const { return impl_->pending; }
-const RgbdFrame& SimCalibrationSession::lastFront() const { return impl_->driver.lastFront(); }
-int SimCalibrationSession::attempts() const { return impl_->attempts; }
+CalibrationWizard& SimCalibrationSession::wizard() {
+  return *impl_->wizard;
+}
+const CalibrationWizard& SimCalibrationSession::wizard() const {
+  return *impl_->wizard;
+}
+bool SimCalibrationSession::finished() const {
+  return impl_->wizard->finished();
+}
+bool SimCalibrationSession::solved() const {
+  return impl_->solved;
+}
+const StepReport& SimCalibrationSession::pendingReport() const {
+  return impl_->pending;
+}
+const RgbdFrame& SimCalibrationSession::lastFront() const {
+  return impl_->driver.lastFront();
+}
+int SimCalibrationSession::attempts() const {
+  return impl_->attempts;
+}
 int SimCalibrationSession::maxAttempts() const {
   return finished() ? 0 : impl_->plans.at(impl_->wizard->stepIndex()).max_attempts;
 }

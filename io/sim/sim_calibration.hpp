@@ -103,7 +103,7 @@ class SimCalibrationSession {
   int attempts() const;                ///< captures of the current step so far
   /// With graycode_only: the Gray-code step (its result() once solved); null otherwise.
   const GrayCodeProjectorStep* graycodeStep() const;
-  int maxAttempts() const;             ///< captures the current step may take
+  int maxAttempts() const;  ///< captures the current step may take
   /// The result so far (the calibrated rig once finished()).
   SimCalibrationResult result() const;
 

@@ -112,7 +112,8 @@ void HeadTracker::setLiveOptions(const HeadOptions& head, const ViewerOptions& v
   next.head = head;
   next.viewer = viewer;
   options_ = checked(next);
-  estimator_ = HeadEstimator(rear_.depth.size(), up_, world_from_rear_.translation(), options_.head);
+  estimator_ =
+      HeadEstimator(rear_.depth.size(), up_, world_from_rear_.translation(), options_.head);
 }
 
 void HeadTracker::reset() {

@@ -12,16 +12,28 @@ target_link_libraries(air_test_console_gui PRIVATE air_warnings GTest::gtest GTe
 target_compile_definitions(air_test_console_gui PRIVATE
   AIR_AIR_EXE="$<TARGET_FILE:air>" AIR_RESOURCE_DIR_FOR_TESTS="${AIR_SOURCE_RESOURCE_DIR}")
 add_dependencies(air_test_console_gui air)
+# Each group runs as its own CTest test, under an X server of its own (xvfb-run -a): the two
+# hands-free calibrations take minutes each.
 find_program(AIR_XVFB_RUN_CONSOLE xvfb-run)
-if(AIR_XVFB_RUN_CONSOLE)
-  add_test(NAME air_test_console_gui
-    COMMAND "${AIR_XVFB_RUN_CONSOLE}" -a -s "-screen 0 1920x1080x24"
-      $<TARGET_FILE:air_test_console_gui>)
-else()
-  add_test(NAME air_test_console_gui COMMAND air_test_console_gui)
-endif()
-set_tests_properties(air_test_console_gui PROPERTIES LABELS gui TIMEOUT 900
-  ENVIRONMENT "AIR_RESOURCE_DIR=${AIR_SOURCE_RESOURCE_DIR}")
+set(air_console_gui_groups
+  "views:-*HandsFree*:*GrayCode*"
+  "wizard:*HandsFree*"
+  "graycode:*GrayCode*")
+foreach(group ${air_console_gui_groups})
+  string(REPLACE ":" ";" parts "${group}")
+  list(GET parts 0 name)
+  string(REGEX REPLACE "^[^:]*:" "" filter "${group}")
+  if(AIR_XVFB_RUN_CONSOLE)
+    add_test(NAME air_test_console_gui_${name}
+      COMMAND "${AIR_XVFB_RUN_CONSOLE}" -a -s "-screen 0 1920x1080x24"
+        $<TARGET_FILE:air_test_console_gui> --gtest_filter=${filter})
+  else()
+    add_test(NAME air_test_console_gui_${name}
+      COMMAND air_test_console_gui --gtest_filter=${filter})
+  endif()
+  set_tests_properties(air_test_console_gui_${name} PROPERTIES LABELS gui TIMEOUT 900
+    ENVIRONMENT "AIR_RESOURCE_DIR=${AIR_SOURCE_RESOURCE_DIR}")
+endforeach()
 
 if(AIR_BUILD_BENCHMARKS)
   add_executable(air_bench_console ${CMAKE_CURRENT_SOURCE_DIR}/bench_console.cpp)

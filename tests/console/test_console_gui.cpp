@@ -15,8 +15,8 @@
 
 #include "calibration/graycode_result.hpp"
 #include "calibration/rig_comparison.hpp"
-#include "console/pipe_placement.hpp"
 #include "console/console_settings.hpp"
+#include "console/pipe_placement.hpp"
 #include "rig/rig_calibration.hpp"
 #include "runner/projector_window.hpp"
 #include "sim/scene.hpp"
@@ -33,9 +33,8 @@ class ConsoleGui : public ::testing::Test {
   static void SetUpTestSuite() { setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0); }
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("air_console_gui_" + std::string(::testing::UnitTest::GetInstance()
-                                                 ->current_test_info()
-                                                 ->name()));
+           ("air_console_gui_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -93,8 +92,7 @@ double meanAbsDiff(const cv::Mat& a, const cv::Mat& b) {
 }
 
 TEST_F(ConsoleGui, TheViewsShowTheCloudTheFramesThePreviewAndTheHelp) {
-  ASSERT_EQ(console("wait 12\nscreenshot a\nkey h\nwait 1\nscreenshot help\n"), 0)
-      << log();
+  ASSERT_EQ(console("wait 12\nscreenshot a\nkey h\nwait 1\nscreenshot help\n"), 0) << log();
   const cv::Mat a = shot("a-console.png");
   ASSERT_EQ(a.cols, 1600);
   ASSERT_EQ(a.rows, 900);
@@ -213,7 +211,7 @@ TEST_F(ConsoleGui, TheHandsFreeWizardSavesARigThatMeetsTheCalibrationTargets) {
   // The wizard page: the side view shows the camera with the detection, the chart its residuals.
   const cv::Mat w = shot("wizard-console.png");
   const cv::Rect camera(1060, 430, 536, 240), chart(1060, 700, 536, 150);
-  EXPECT_GT(countColour(w(camera), {0, 255, 0}, 60), 30);  // the accepted board's marks, green
+  EXPECT_GT(countColour(w(camera), {0, 255, 0}, 60), 30);      // the accepted board's marks, green
   EXPECT_GT(countColour(w(chart), {255, 255, 255}, 5), 3000);  // the chart's white page
   EXPECT_GT(countColour(w(chart), {40, 110, 200}, 30), 200);   // and its bars
 }
@@ -270,7 +268,8 @@ TEST_F(ConsoleGui, TheGrayCodeWizardShowsTheDecodedPosesAndMeetsTheTargets) {
 
 TEST_F(ConsoleGui, PanningThePlatformRevealsMoreOfThePanorama) {
   ASSERT_EQ(console("key 2\nwait 40\nscreenshot ahead\nslider pan 25\nwait 40\n"
-                    "screenshot panned\n", "--no-projector"),
+                    "screenshot panned\n",
+                    "--no-projector"),
             0)
       << log();
   const cv::Mat a = shot("ahead-console.png"), b = shot("panned-console.png");
@@ -279,6 +278,18 @@ TEST_F(ConsoleGui, PanningThePlatformRevealsMoreOfThePanorama) {
   cv::Mat grey;
   cv::cvtColor(b(kPreview), grey, cv::COLOR_BGR2GRAY);
   EXPECT_GT(cv::countNonZero(grey > 20), 0.3 * static_cast<double>(grey.total()));
+}
+
+TEST_F(ConsoleGui, ABrokenRigFileIsNamedOnStderrAndInTheLog) {
+  std::ofstream(path("broken.yaml")) << "%YAML:1.0\n---\nformat_version: 1\n";
+  EXPECT_NE(console("wait 1\n", "--rig broken.yaml --no-projector"), 0);
+  std::ifstream err(dir_ / "err.txt");
+  std::string line;
+  std::getline(err, line);
+  EXPECT_EQ(line.rfind("air: ", 0), 0u) << line;
+  EXPECT_NE(line.find("broken.yaml"), std::string::npos) << line;
+  EXPECT_NE(log().find("ERROR console did not start"), std::string::npos) << log();
+  EXPECT_NE(log().find("broken.yaml"), std::string::npos) << log();
 }
 
 TEST_F(ConsoleGui, AFailingScriptActionExitsNonZeroAndSaysWhy) {

@@ -104,11 +104,12 @@ TEST(PipePlacement, ComposedIsTheMotionAfterThePlacement) {
   p.scale = 1.3;
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
   const double s = 0.8;
-  m.topLeftCorner<3, 3>() = s * Eigen::AngleAxisd(-0.7, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  m.topLeftCorner<3, 3>() =
+      s * Eigen::AngleAxisd(-0.7, Eigen::Vector3d::UnitY()).toRotationMatrix();
   m.block<3, 1>(0, 3) = Eigen::Vector3d(0.5, -0.2, 0.1);
   const LayoutPlacement c = composed(m, p);
-  for (const Eigen::Vector3d& x : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, -2, 3),
-                                  Eigen::Vector3d(0.2, -0.1, 2.0)}) {
+  for (const Eigen::Vector3d& x :
+       {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, -2, 3), Eigen::Vector3d(0.2, -0.1, 2.0)}) {
     const Eigen::Vector3d want = (m * p.apply(x).homogeneous()).head<3>();
     EXPECT_LT((c.apply(x) - want).norm(), 1e-12) << x.transpose();
   }
@@ -126,10 +127,12 @@ TEST(PipePlacement, FileRoundTripKeepsThePose) {
   const LayoutPlacement r = loadLayoutPlacement(dir / "p.yaml");
   for (const Eigen::Vector3d& x : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, -2, 3)})
     EXPECT_LT((r.apply(x) - p.apply(x)).norm(), 1e-9);
-  write(dir / "bad.yaml", "translation_m: [1, 2]\nrotation_wxyz: [1, 0, 0, 0]\nscale: 1\npivot_m: [0, 0, 0]\n");
+  write(dir / "bad.yaml",
+        "translation_m: [1, 2]\nrotation_wxyz: [1, 0, 0, 0]\nscale: 1\npivot_m: [0, 0, 0]\n");
   EXPECT_NE(fileErrorOf([&] { loadLayoutPlacement(dir / "bad.yaml"); }).find("translation_m"),
             std::string::npos);
-  write(dir / "scale.yaml", "translation_m: [1, 2, 3]\nrotation_wxyz: [1, 0, 0, 0]\nscale: -1\npivot_m: [0, 0, 0]\n");
+  write(dir / "scale.yaml",
+        "translation_m: [1, 2, 3]\nrotation_wxyz: [1, 0, 0, 0]\nscale: -1\npivot_m: [0, 0, 0]\n");
   EXPECT_NE(fileErrorOf([&] { loadLayoutPlacement(dir / "scale.yaml"); }).find("scale"),
             std::string::npos);
 }
@@ -188,7 +191,8 @@ TEST(PipePlacement, NoPlaneSaysWhy) {
 
 TEST(ConsoleScript, ParsesAndNamesTheLineOfAnError) {
   TempDir dir("script");
-  write(dir / "ok.txt", "# a comment\nwait 5\nkey h  # help\nslider pan 10\nbutton pipes\n\nquit\n");
+  write(dir / "ok.txt",
+        "# a comment\nwait 5\nkey h  # help\nslider pan 10\nbutton pipes\n\nquit\n");
   const std::vector<ScriptAction> a = loadScript(dir / "ok.txt");
   ASSERT_EQ(a.size(), 5u);
   EXPECT_EQ(a[0].verb, "wait");
@@ -263,8 +267,7 @@ TEST_F(Engine, MovingThePlacementMovesThePipes) {
   const auto after = e.latest()->content;
   ASSERT_TRUE(before && after);
   ASSERT_EQ(before->meshes.size(), after->meshes.size());
-  const Eigen::Vector3f d =
-      after->meshes[0].positions[0] - before->meshes[0].positions[0];
+  const Eigen::Vector3f d = after->meshes[0].positions[0] - before->meshes[0].positions[0];
   EXPECT_LT((d - Eigen::Vector3f(0.25F, 0, 0)).norm(), 1e-5F);
 }
 

@@ -99,9 +99,8 @@ cv::Mat decodedView(const GrayCodePose& pose, cv::Size projector) {
       if (p[0] < 0) {
         hsv.at<cv::Vec3b>(y, x) = {0, 0, static_cast<std::uint8_t>(g / 2)};
       } else {
-        hsv.at<cv::Vec3b>(y, x) = {
-            static_cast<std::uint8_t>(170 * p[0] / projector.width), 255,
-            static_cast<std::uint8_t>(110 + 145 * p[1] / projector.height)};
+        hsv.at<cv::Vec3b>(y, x) = {static_cast<std::uint8_t>(170 * p[0] / projector.width), 255,
+                                   static_cast<std::uint8_t>(110 + 145 * p[1] / projector.height)};
       }
     }
   cv::Mat view;
@@ -361,8 +360,8 @@ struct ConsoleEngine::Impl {
       errors_vs_truth = "against the true rig: projector fx " + fixed(e.projector_fx_pct, 3) +
                         " %, fy " + fixed(e.projector_fy_pct, 3) + " %, cx " +
                         fixed(e.projector_cx_px, 2) + " px, cy " + fixed(e.projector_cy_px, 2) +
-                        " px, rotation " + fixed(e.projector_rotation_deg, 3) + " deg, translation " +
-                        fixed(e.projector_translation_mm, 2) + " mm";
+                        " px, rotation " + fixed(e.projector_rotation_deg, 3) +
+                        " deg, translation " + fixed(e.projector_translation_mm, 2) + " mm";
       addLog("Gray-code projector calibration saved to " + out + "; " + errors_vs_truth, false);
     } else if (session->finished()) {
       const sim::SimCalibrationResult r = session->result();
@@ -414,10 +413,10 @@ struct ConsoleEngine::Impl {
     }
     if (last_verdict) {
       w.last_accepted = last_verdict->accepted;
-      w.last_verdict = std::string(last_verdict->accepted ? "accepted: " : "refused: ") +
-                       last_verdict->reason;
+      w.last_verdict =
+          std::string(last_verdict->accepted ? "accepted: " : "refused: ") + last_verdict->reason;
     }
-    const StepReport* report = session->solved()         ? &session->pendingReport()
+    const StepReport* report = session->solved()        ? &session->pendingReport()
                                : !wiz.reports().empty() ? &wiz.reports().back()
                                                         : nullptr;
     if (report != nullptr) {
@@ -437,9 +436,9 @@ struct ConsoleEngine::Impl {
     f->stage_ms = {{"wizard action", msSince(t0)}};
     const RigCalibration& known = wiz.rig();
     f->lines = rigLines(known, f->angles);
-    f->cloud = worldCloud(front.depth, front.color, known.front,
-                          known.worldFromFront(m.pan, m.tilt), known.world_up,
-                          options.cloud_stride);
+    f->cloud =
+        worldCloud(front.depth, front.color, known.front, known.worldFromFront(m.pan, m.tilt),
+                   known.world_up, options.cloud_stride);
     f->projector_image = cal_rig->projectedImage().clone();
     f->device_state = "virtual rig: " + cal_rig->scene().name + " (calibration wizard)";
     f->calibration_state = known.source;
@@ -450,8 +449,8 @@ struct ConsoleEngine::Impl {
 
   void liveFrame(ConsoleFrame* f) {
     const auto t0 = Clock::now();
-    const bool colour = options.color_every > 0 && frames % static_cast<std::uint64_t>(
-                                                               options.color_every) == 0;
+    const bool colour =
+        options.color_every > 0 && frames % static_cast<std::uint64_t>(options.color_every) == 0;
     rig->setColorEnabled(colour, false);
     motors.push(rig->motors().read());
     std::optional<RgbdFrame> front = rig->front().grab();
@@ -536,9 +535,8 @@ struct ConsoleEngine::Impl {
     while (frame_times.size() > 2 && now - frame_times.front() > std::chrono::seconds(1))
       frame_times.pop_front();
     if (frame_times.size() >= 2)
-      f->loop_fps =
-          static_cast<double>(frame_times.size() - 1) /
-          std::chrono::duration<double>(frame_times.back() - frame_times.front()).count();
+      f->loop_fps = static_cast<double>(frame_times.size() - 1) /
+                    std::chrono::duration<double>(frame_times.back() - frame_times.front()).count();
     if (!f->projector_image.empty()) {
       const double s = std::min(1.0, 640.0 / f->projector_image.cols);
       cv::resize(f->projector_image, f->preview, cv::Size(), s, s, cv::INTER_AREA);
@@ -563,21 +561,22 @@ ConsoleEngine::ConsoleEngine(const ConsoleOptions& options) : impl_(std::make_un
   m.base_options = FramePipelineOptions();
   m.assets = loadContentAssets(ContentKind::Pipes, options.layout_file, sim::resourceDir());
   m.assets.panorama =
-      loadContentAssets(ContentKind::Panorama, options.panorama_file, sim::resourceDir())
-          .panorama;
+      loadContentAssets(ContentKind::Panorama, options.panorama_file, sim::resourceDir()).panorama;
   m.layout = m.assets.layout;
   m.placement.pivot = sceneCentre(m.layout);
   if (!options.placement_file.empty()) m.placement = loadLayoutPlacement(options.placement_file);
   m.settings = options.settings;
-  m.pipeline = std::make_unique<FramePipeline>(
-      m.believed, applySettings(m.settings, m.base_options),
-      std::make_unique<CpuCorrectionRenderer>(), m.assets);
-  m.addLog("console on the virtual rig, scene " + m.rig->scene().name + "; rig: " +
-               m.believed.source,
-           false);
+  m.pipeline =
+      std::make_unique<FramePipeline>(m.believed, applySettings(m.settings, m.base_options),
+                                      std::make_unique<CpuCorrectionRenderer>(), m.assets);
+  m.addLog(
+      "console on the virtual rig, scene " + m.rig->scene().name + "; rig: " + m.believed.source,
+      false);
 }
 
-ConsoleEngine::~ConsoleEngine() { stop(); }
+ConsoleEngine::~ConsoleEngine() {
+  stop();
+}
 
 void ConsoleEngine::start() {
   if (impl_->running.exchange(true)) return;
@@ -608,9 +607,8 @@ std::shared_ptr<const ConsoleFrame> ConsoleEngine::latest() const {
 
 bool ConsoleEngine::waitForFrame(std::uint64_t index, double timeout_s) const {
   std::unique_lock<std::mutex> lock(impl_->slot);
-  return impl_->fresh.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] {
-    return impl_->latest && impl_->latest->index >= index;
-  });
+  return impl_->fresh.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                               [&] { return impl_->latest && impl_->latest->index >= index; });
 }
 
 ConsoleSettings ConsoleEngine::settings() const {
@@ -675,8 +673,8 @@ LayoutPlacement ConsoleEngine::snapLayout(PlaneKind kind) {
                 impl_->believed.worldFromFront(f->angles.pan, f->angles.tilt).translation());
   const LayoutPlacement p = snapToPlane(layout(), placement(), plane, 0.0);
   setPlacement(p);
-  log(std::string("pipes snapped to the ") + toString(kind) + " (" +
-      std::to_string(plane.inliers) + " of " + std::to_string(plane.points) + " points on it)");
+  log(std::string("pipes snapped to the ") + toString(kind) + " (" + std::to_string(plane.inliers) +
+      " of " + std::to_string(plane.points) + " points on it)");
   return p;
 }
 
@@ -713,7 +711,9 @@ bool ConsoleEngine::wizardActive() const {
   return f && f->wizard.active;
 }
 
-void ConsoleEngine::log(const std::string& text, bool error) { impl_->addLog(text, error); }
+void ConsoleEngine::log(const std::string& text, bool error) {
+  impl_->addLog(text, error);
+}
 
 std::vector<ConsoleMessage> ConsoleEngine::messages() const {
   std::lock_guard<std::mutex> lock(impl_->log_mutex);

@@ -20,14 +20,14 @@ struct ConsoleOptions {
   std::uint64_t seed = 1;
   std::string rig_path;  ///< the rig the pipeline believes; empty: the scene's true rig
   ConsoleSettings settings;
-  std::string panorama_file;  ///< empty: the shipped demo panorama
-  std::string layout_file;    ///< empty: the shipped demo pipe layout
-  std::string placement_file; ///< a saved placement to start from; empty: the layout as it is
+  std::string panorama_file;   ///< empty: the shipped demo panorama
+  std::string layout_file;     ///< empty: the shipped demo pipe layout
+  std::string placement_file;  ///< a saved placement to start from; empty: the layout as it is
   /// The wizard's virtual rig and where it saves the calibrated rig (an existing file is kept
   /// as .bak).
   std::string calibration_scene = "calibration";
   std::string wizard_out = "rig.yaml";
-  int color_every = 6;   ///< the front colour camera renders every n-th frame (1080p is costly)
+  int color_every = 6;  ///< the front colour camera renders every n-th frame (1080p is costly)
   /// Every n-th depth pixel (along rows and columns) in the 3D view's cloud. 2 (53k of a
   /// Kinect v2's 217k points) keeps the view above 20 fps on two cores without a GPU, where a
   /// software GL spends ~0.1 us per point; 1 shows every pixel.

@@ -171,8 +171,10 @@ void addFootprint(LineSet* lines, WorldCloud* cloud, const PinholeCamera& projec
       cell.p = cloud->points[i];
     }
     if (tint) {
-      const int x = std::min(image.cols - 1, static_cast<int>(u / w * static_cast<float>(image.cols)));
-      const int y = std::min(image.rows - 1, static_cast<int>(v / h * static_cast<float>(image.rows)));
+      const int x =
+          std::min(image.cols - 1, static_cast<int>(u / w * static_cast<float>(image.cols)));
+      const int y =
+          std::min(image.rows - 1, static_cast<int>(v / h * static_cast<float>(image.rows)));
       const cv::Vec3b b = image.at<cv::Vec3b>(y, x);
       if (b[0] + b[1] + b[2] > 30) {
         std::array<std::uint8_t, 3>& c = cloud->rgb[i];

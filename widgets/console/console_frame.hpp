@@ -49,12 +49,12 @@ struct WizardView {
   int accepted = 0, needed = 0, rejected = 0;
   std::string last_verdict;  ///< "accepted: ..." or "refused: ..."
   bool last_accepted = false;
-  cv::Mat camera;  ///< the last capture's camera image with the detection drawn (BGR)
+  cv::Mat camera;           ///< the last capture's camera image with the detection drawn (BGR)
   std::string report_step;  ///< the step the report (and the chart) is of
   std::string report_verdict;
   std::vector<std::pair<std::string, double>> report_figures;
   std::vector<std::pair<std::string, double>> per_capture_px;  ///< for the residual chart
-  std::string saved_to;  ///< rig.yaml written at the end, empty until then
+  std::string saved_to;         ///< rig.yaml written at the end, empty until then
   std::string errors_vs_truth;  ///< on the virtual rig: the result against the true rig
 };
 
@@ -68,11 +68,11 @@ struct ConsoleFrame {
   Eigen::Vector3d eye = Eigen::Vector3d::Zero();
   std::shared_ptr<const ContentScene> content;  ///< the content in world (shared between frames)
   std::uint64_t content_version = 0;            ///< changes whenever `content` does
-  bool content_inside = false;  ///< seen from inside (the panorama's sphere)
+  bool content_inside = false;                  ///< seen from inside (the panorama's sphere)
   cv::Mat projector_image;                      ///< BGR, the projector's size
-  cv::Mat preview;  ///< the projector image at most 640 px wide, for the console's preview
-  cv::Mat rear_view;                            ///< BGR: rear depth, people tinted, head boxed
-  std::string status;                           ///< the pipeline's status ("" when all is well)
+  cv::Mat preview;     ///< the projector image at most 640 px wide, for the console's preview
+  cv::Mat rear_view;   ///< BGR: rear depth, people tinted, head boxed
+  std::string status;  ///< the pipeline's status ("" when all is well)
   std::vector<std::pair<std::string, double>> stage_ms;  ///< per stage, this frame
   double loop_fps = 0.0;                                 ///< frame loop rate (last second)
   int dropped_frames = 0;                                ///< sensor frames the loop missed

@@ -50,7 +50,8 @@ std::vector<ScriptAction> loadScript(const std::string& path) {
     const std::string where = "line " + std::to_string(line);
     if (verb == nullptr) {
       std::string known;
-      for (const ScriptVerb& v : scriptVerbs()) known += std::string(known.empty() ? "" : ", ") + v.verb;
+      for (const ScriptVerb& v : scriptVerbs())
+        known += std::string(known.empty() ? "" : ", ") + v.verb;
       throw FileError(path, where, "unknown action '" + a.verb + "' (known: " + known + ")");
     }
     const int n = static_cast<int>(a.args.size());

@@ -14,7 +14,7 @@ struct ConsoleSettings {
   double pan_deg = 0.0;   ///< commanded pan, degrees (servo range +-170)
   double tilt_deg = 0.0;  ///< commanded tilt, degrees (servo range +-60)
   bool depth_filter = true;
-  int temporal_frames = 8;       ///< frames the temporal filter averages, 1..30
+  int temporal_frames = 8;  ///< frames the temporal filter averages, 1..30
   bool hole_fill = true;
   double max_hole_radius_px = 12.0;  ///< holes wider than this stay empty, pixels, 0..60
   double eye_below_top_m = 0.11;     ///< eye below the top of the head, metres, 0..0.25

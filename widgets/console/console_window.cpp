@@ -75,8 +75,8 @@ using Clock = std::chrono::steady_clock;
 class ConsoleStyle : public vtkInteractorStyleTrackballCamera {
  public:
   static ConsoleStyle* New();
-  vtkTypeMacro(ConsoleStyle, vtkInteractorStyleTrackballCamera)
-  std::function<void(const std::string&)> on_key;
+  vtkTypeMacro(ConsoleStyle,
+               vtkInteractorStyleTrackballCamera) std::function<void(const std::string&)> on_key;
   void OnKeyPress() override {
     const char* sym = GetInteractor()->GetKeySym();
     if (on_key && sym != nullptr) on_key(sym);
@@ -85,7 +85,7 @@ class ConsoleStyle : public vtkInteractorStyleTrackballCamera {
 };
 vtkStandardNewMacro(ConsoleStyle)
 
-class FnCommand : public vtkCommand {
+    class FnCommand : public vtkCommand {
  public:
   static FnCommand* New() { return new FnCommand; }
   std::function<void()> fn;
@@ -318,8 +318,8 @@ struct ConsoleWindow::Impl {
     chart_renderer->SetBackground(1, 1, 1);
     chart_renderer->SetDraw(0);
     window->AddRenderer(chart_renderer);
-    for (vtkRenderer* r : {preview.Get(), side.Get(), controls.Get(), status.Get(),
-                           chart_renderer.Get()})
+    for (vtkRenderer* r :
+         {preview.Get(), side.Get(), controls.Get(), status.Get(), chart_renderer.Get()})
       r->InteractiveOff();
 
     build3d();
@@ -478,8 +478,14 @@ struct ConsoleWindow::Impl {
 
   void addSlider(const std::string& name, const std::string& title, double lo, double hi,
                  const char* format, int row, std::function<void(ConsoleSettings&, double)> set) {
-    Slider s{name, title, format, lo, hi, vtkSmartPointer<vtkSliderWidget>::New(),
-             vtkSmartPointer<vtkSliderRepresentation2D>::New(), nullptr};
+    Slider s{name,
+             title,
+             format,
+             lo,
+             hi,
+             vtkSmartPointer<vtkSliderWidget>::New(),
+             vtkSmartPointer<vtkSliderRepresentation2D>::New(),
+             nullptr};
     s.rep->SetMinimumValue(lo);
     s.rep->SetMaximumValue(hi);
     s.rep->SetLabelFormat(format);
@@ -516,7 +522,8 @@ struct ConsoleWindow::Impl {
     s.widget->SetAnimationModeToJump();
     vtkSliderRepresentation2D* rep = s.rep;
     vtkTextActor* label = s.label;
-    s.widget->AddObserver(vtkCommand::InteractionEvent, command([this, rep, label, set, title, format] {
+    s.widget->AddObserver(vtkCommand::InteractionEvent,
+                          command([this, rep, label, set, title, format] {
                             const double v = rep->GetValue();
                             ConsoleSettings st = engine.settings();
                             set(st, v);
@@ -533,8 +540,9 @@ struct ConsoleWindow::Impl {
               [](ConsoleSettings& s, double v) { s.pan_deg = v; });
     addSlider("tilt", "tilt (deg)", -60, 60, "%.1f", row++,
               [](ConsoleSettings& s, double v) { s.tilt_deg = v; });
-    addSlider("temporal", "temporal filter (frames)", 1, 30, "%.0f", row++,
-              [](ConsoleSettings& s, double v) { s.temporal_frames = static_cast<int>(std::lround(v)); });
+    addSlider(
+        "temporal", "temporal filter (frames)", 1, 30, "%.0f", row++,
+        [](ConsoleSettings& s, double v) { s.temporal_frames = static_cast<int>(std::lround(v)); });
     addSlider("holes", "hole filling radius (px)", 0, 60, "%.0f", row++,
               [](ConsoleSettings& s, double v) { s.max_hole_radius_px = v; });
     addSlider("eye_below", "eye below head top (m)", 0, 0.25, "%.3f", row++,
@@ -551,8 +559,12 @@ struct ConsoleWindow::Impl {
 
   void addButton(const std::string& name, const std::string& label, bool toggle, int index,
                  std::function<void()> action) {
-    Button b{name, label, toggle, vtkSmartPointer<vtkButtonWidget>::New(),
-             vtkSmartPointer<vtkTexturedButtonRepresentation2D>::New(), std::move(action)};
+    Button b{name,
+             label,
+             toggle,
+             vtkSmartPointer<vtkButtonWidget>::New(),
+             vtkSmartPointer<vtkTexturedButtonRepresentation2D>::New(),
+             std::move(action)};
     const int w = static_cast<int>(0.1 * options.width) - 14, h = 24;
     b.rep->SetNumberOfStates(2);
     b.rep->SetButtonTexture(0, buttonFace(label, false, w, h));
@@ -582,10 +594,13 @@ struct ConsoleWindow::Impl {
               [this] { change([](ConsoleSettings& s) { s.depth_filter = !s.depth_filter; }); });
     addButton("hole_fill", "hole filling", true, i++,
               [this] { change([](ConsoleSettings& s) { s.hole_fill = !s.hole_fill; }); });
-    addButton("save_settings", "save settings", false, i++, [this] { saveSettings(options.settings_file); });
-    addButton("load_settings", "load settings", false, i++, [this] { loadSettings(options.settings_file); });
+    addButton("save_settings", "save settings", false, i++,
+              [this] { saveSettings(options.settings_file); });
+    addButton("load_settings", "load settings", false, i++,
+              [this] { loadSettings(options.settings_file); });
     addButton("wizard", "calibrate (auto)", false, i++, [this] { engine.startWizard(true); });
-    addButton("wizard_manual", "calibrate (steps)", false, i++, [this] { engine.startWizard(false); });
+    addButton("wizard_manual", "calibrate (steps)", false, i++,
+              [this] { engine.startWizard(false); });
     addButton("wizard_graycode", "Gray-code projector", false, i++,
               [this] { engine.startGrayCodeWizard(); });
     addButton("capture", "capture", false, i++, [this] { engine.wizardCapture(); });
@@ -733,8 +748,8 @@ struct ConsoleWindow::Impl {
     for (const ContentMesh& m : placed.meshes)
       for (const Eigen::Vector3f& p : m.positions) b.extend(p);
     if (b.isEmpty()) throw InvalidInput("move pipes: the layout is empty");
-    double bounds[6] = {b.min().x(), b.max().x(), b.min().y(), b.max().y(), b.min().z(),
-                        b.max().z()};
+    double bounds[6] = {b.min().x(), b.max().x(), b.min().y(),
+                        b.max().y(), b.min().z(), b.max().z()};
     vtkNew<vtkTransform> identity;
     box_rep->SetTransform(identity);
     box_rep->PlaceWidget(bounds);
@@ -871,8 +886,10 @@ struct ConsoleWindow::Impl {
         pts->InsertNextPoint(m.positions[i].x(), m.positions[i].y(), m.positions[i].z());
         unsigned char c[3] = {180, 180, 180};
         if (tex != nullptr && i < m.uv.size() && !tex->empty()) {
-          const int x = std::clamp(static_cast<int>(m.uv[i].x() * static_cast<float>(tex->cols)), 0, tex->cols - 1);
-          const int y = std::clamp(static_cast<int>(m.uv[i].y() * static_cast<float>(tex->rows)), 0, tex->rows - 1);
+          const int x = std::clamp(static_cast<int>(m.uv[i].x() * static_cast<float>(tex->cols)), 0,
+                                   tex->cols - 1);
+          const int y = std::clamp(static_cast<int>(m.uv[i].y() * static_cast<float>(tex->rows)), 0,
+                                   tex->rows - 1);
           const cv::Vec3b b = tex->at<cv::Vec3b>(y, x);
           c[0] = b[2];
           c[1] = b[1];
@@ -926,7 +943,9 @@ struct ConsoleWindow::Impl {
     std::ostringstream s;
     s << "CALIBRATION WIZARD (virtual rig" << (w.automatic ? ", hands-free" : "") << ")\n";
     for (size_t i = 0; i < w.steps.size(); ++i)
-      s << (w.steps[i].state == "done" ? "  [x] " : w.steps[i].state == "now" ? "  [>] " : "  [ ] ")
+      s << (w.steps[i].state == "done"  ? "  [x] "
+            : w.steps[i].state == "now" ? "  [>] "
+                                        : "  [ ] ")
         << w.steps[i].title << "\n";
     if (!w.finished) {
       const int bar = 20;
@@ -1017,8 +1036,8 @@ struct ConsoleWindow::Impl {
       l1 << " ms | dropped " << frame->dropped_frames << " | pan "
          << fixed(frame->angles.pan * 180.0 / M_PI, 1) << " tilt "
          << fixed(frame->angles.tilt * 180.0 / M_PI, 1) << " deg";
-      l2 << frame->device_state << " | rig: " << frame->calibration_state << " | projector: "
-         << (projector ? projector->description() : std::string("off")) << " | "
+      l2 << frame->device_state << " | rig: " << frame->calibration_state
+         << " | projector: " << (projector ? projector->description() : std::string("off")) << " | "
          << (frame->status.empty() ? std::string("running") : frame->status);
     } else {
       l1 << "waiting for the first frame ...";
@@ -1028,8 +1047,8 @@ struct ConsoleWindow::Impl {
     const std::vector<ConsoleMessage> log = engine.messages();
     std::string tail;
     for (size_t i = log.size() > 5 ? log.size() - 5 : 0; i < log.size(); ++i)
-      tail += fixed(log[i].seconds, 1) + " s  " + (log[i].error ? "ERROR " : "") + log[i].text +
-              "\n";
+      tail +=
+          fixed(log[i].seconds, 1) + " s  " + (log[i].error ? "ERROR " : "") + log[i].text + "\n";
     log_text->SetInput(tail.c_str());
     if (!log.empty() && log.back().error) last_error = log.back().text;
   }
@@ -1105,7 +1124,8 @@ struct ConsoleWindow::Impl {
       switch (wait) {
         case Wait::Frames:
           if (index < wait_frame) {
-            if (now > wait_deadline) throw InvalidInput("script: the frame loop stopped making frames");
+            if (now > wait_deadline)
+              throw InvalidInput("script: the frame loop stopped making frames");
             return true;
           }
           break;
@@ -1244,14 +1264,24 @@ ConsoleWindow::ConsoleWindow(ConsoleEngine& engine, const ConsoleWindowOptions& 
 
 ConsoleWindow::~ConsoleWindow() = default;
 
-int ConsoleWindow::run() { return impl_->run(); }
-void ConsoleWindow::renderOnce() { impl_->renderOnce(); }
-void ConsoleWindow::invalidate() { impl_->shown_index = 0; }
-void ConsoleWindow::pressKey(const std::string& key) { impl_->key(key); }
+int ConsoleWindow::run() {
+  return impl_->run();
+}
+void ConsoleWindow::renderOnce() {
+  impl_->renderOnce();
+}
+void ConsoleWindow::invalidate() {
+  impl_->shown_index = 0;
+}
+void ConsoleWindow::pressKey(const std::string& key) {
+  impl_->key(key);
+}
 void ConsoleWindow::setSlider(const std::string& name, double value) {
   impl_->setSlider(name, value);
 }
-void ConsoleWindow::clickButton(const std::string& name) { impl_->clickButton(name); }
+void ConsoleWindow::clickButton(const std::string& name) {
+  impl_->clickButton(name);
+}
 std::vector<std::string> ConsoleWindow::saveScreenshots(const std::string& dir,
                                                         const std::string& name) {
   return impl_->screenshots(dir, name);
@@ -1266,7 +1296,11 @@ std::vector<std::string> ConsoleWindow::buttonNames() const {
   for (const auto& b : impl_->buttons) n.push_back(b.name);
   return n;
 }
-bool ConsoleWindow::helpShown() const { return impl_->help->GetVisibility() != 0; }
-const ConsoleWindowStats& ConsoleWindow::stats() const { return impl_->stats; }
+bool ConsoleWindow::helpShown() const {
+  return impl_->help->GetVisibility() != 0;
+}
+const ConsoleWindowStats& ConsoleWindow::stats() const {
+  return impl_->stats;
+}
 
 }  // namespace air::console

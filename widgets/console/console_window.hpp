@@ -21,7 +21,7 @@ struct ConsoleWindowOptions {
   std::string screenshot_dir;     ///< where the script's screenshots go
   std::string settings_file = "air-console.yaml";  ///< what the Save / Load buttons use
   std::string placement_file = "air-placement.yaml";
-  double max_fps = 30.0;  ///< the window's redraw rate cap
+  double max_fps = 30.0;     ///< the window's redraw rate cap
   int cloud_point_size = 3;  ///< pixels; 3 fills the gaps of the default stride-2 cloud
 };
 

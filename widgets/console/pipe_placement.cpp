@@ -79,8 +79,8 @@ void saveLayoutPlacement(const LayoutPlacement& p, const std::string& path) {
   e << YAML::Key << "translation_m" << YAML::Value << YAML::Flow << YAML::BeginSeq
     << p.translation.x() << p.translation.y() << p.translation.z() << YAML::EndSeq;
   const Eigen::Quaterniond q = p.rotation.normalized();
-  e << YAML::Key << "rotation_wxyz" << YAML::Value << YAML::Flow << YAML::BeginSeq << q.w()
-    << q.x() << q.y() << q.z() << YAML::EndSeq;
+  e << YAML::Key << "rotation_wxyz" << YAML::Value << YAML::Flow << YAML::BeginSeq << q.w() << q.x()
+    << q.y() << q.z() << YAML::EndSeq;
   e << YAML::Key << "scale" << YAML::Value << p.scale;
   e << YAML::Key << "pivot_m" << YAML::Value << YAML::Flow << YAML::BeginSeq << p.pivot.x()
     << p.pivot.y() << p.pivot.z() << YAML::EndSeq;
@@ -162,8 +162,7 @@ PlaneFit findPlane(const std::vector<Eigen::Vector3f>& cloud, PlaneKind kind,
   }
   if (pts->size() < 100)
     throw InvalidInput("snap to " + std::string(toString(kind)) +
-                       ": the live cloud has too few points (" + std::to_string(pts->size()) +
-                       ")");
+                       ": the live cloud has too few points (" + std::to_string(pts->size()) + ")");
   const Eigen::Vector3f up = world_up.normalized().cast<float>();
   pcl::SACSegmentation<pcl::PointXYZ> seg;
   seg.setOptimizeCoefficients(true);

@@ -46,7 +46,7 @@ const char* toString(PlaneKind kind);
 
 struct PlaneFit {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  ///< unit, towards the side the rig sees
-  double offset = 0.0;  ///< normal . p + offset = 0 on the plane
+  double offset = 0.0;                               ///< normal . p + offset = 0 on the plane
   int inliers = 0;
   int points = 0;
 };

@@ -266,7 +266,7 @@ CaptureVerdict SimCalibrationSession::capture() {
                        std::to_string(step.progress().needed) + " captures passed the checks");
   if (!m.prepared) prepareCapture();
   const StepPlan& plan = m.plans.at(m.wizard->stepIndex());
-  const CaptureVerdict v = m.wizard->capture(m.driver.grab(plan.front, plan.rear));
+  CaptureVerdict v = m.wizard->capture(m.driver.grab(plan.front, plan.rear));
   m.prepared = false;
   ++m.out.captures;
   if (!v.accepted) ++m.out.rejected;

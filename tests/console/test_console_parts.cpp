@@ -227,7 +227,7 @@ TEST_F(Engine, AFrameHasTheCloudTheRigAndTheImages) {
   // World axes, three frames with frustums, two motor axes, the user's frustum, the footprint.
   EXPECT_GT(f->lines.segments(), 3u * 4 + 3 * 8 + 2 + 8);
   EXPECT_FALSE(f->projector_image.empty());
-  EXPECT_LE(f->preview.cols, 640);
+  EXPECT_LE(f->preview.cols, 480);
   EXPECT_FALSE(f->rear_view.empty());
   ASSERT_TRUE(f->content);
   EXPECT_FALSE(f->content->meshes.empty());  // the pipes (the default application)

@@ -55,7 +55,7 @@ cv::Mat rearView(const RgbdFrame& rear, const tracking::HeadTracker& tracker,
   if (rear.depth.empty()) return {};
   cv::Mat grey;
   rear.depth.convertTo(grey, CV_8U, -255.0 / 5.0, 255.0);  // 0 m white .. 5 m black
-  grey.setTo(0, rear.depth <= 0.0F);
+  grey.setTo(0, rear.depth <= 0.0);
   cv::Mat view;
   cv::cvtColor(grey, view, cv::COLOR_GRAY2BGR);
   const cv::Mat& people = tracker.peopleMask();
@@ -94,7 +94,7 @@ cv::Mat decodedView(const GrayCodePose& pose, cv::Size projector) {
   const cv::Mat& white = small[static_cast<size_t>(layout.white_index)];
   for (int y = 0; y < decoded.rows; ++y)
     for (int x = 0; x < decoded.cols; ++x) {
-      const cv::Vec2i p = decoded.at<cv::Vec2i>(y, x);
+      const cv::Vec2i& p = decoded.at<cv::Vec2i>(y, x);
       const auto g = white.at<std::uint8_t>(y, x);
       if (p[0] < 0) {
         hsv.at<cv::Vec3b>(y, x) = {0, 0, static_cast<std::uint8_t>(g / 2)};
@@ -538,7 +538,7 @@ struct ConsoleEngine::Impl {
       f->loop_fps = static_cast<double>(frame_times.size() - 1) /
                     std::chrono::duration<double>(frame_times.back() - frame_times.front()).count();
     if (!f->projector_image.empty()) {
-      const double s = std::min(1.0, 640.0 / f->projector_image.cols);
+      const double s = std::min(1.0, 480.0 / f->projector_image.cols);
       cv::resize(f->projector_image, f->preview, cv::Size(), s, s, cv::INTER_AREA);
     }
     {
@@ -671,7 +671,7 @@ LayoutPlacement ConsoleEngine::snapLayout(PlaneKind kind) {
   const PlaneFit plane =
       findPlane(f->cloud.points, kind, impl_->believed.world_up,
                 impl_->believed.worldFromFront(f->angles.pan, f->angles.tilt).translation());
-  const LayoutPlacement p = snapToPlane(layout(), placement(), plane, 0.0);
+  LayoutPlacement p = snapToPlane(layout(), placement(), plane, 0.0);
   setPlacement(p);
   log(std::string("pipes snapped to the ") + toString(kind) + " (" + std::to_string(plane.inliers) +
       " of " + std::to_string(plane.points) + " points on it)");

@@ -58,8 +58,8 @@ Rgb heightColour(double h) {
 }  // namespace
 
 void LineSet::add(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Rgb c) {
-  points.push_back(a.cast<float>());
-  points.push_back(b.cast<float>());
+  points.emplace_back(a.cast<float>());
+  points.emplace_back(b.cast<float>());
   rgb.push_back(c);
 }
 
@@ -131,7 +131,7 @@ WorldCloud worldCloud(const cv::Mat& depth, const cv::Mat& color, const RgbdIntr
           const int x = static_cast<int>(std::lround(px.x()));
           const int y = static_cast<int>(std::lround(px.y()));
           if (x >= 0 && y >= 0 && x < color.cols && y < color.rows) {
-            const cv::Vec3b b = color.at<cv::Vec3b>(y, x);
+            const cv::Vec3b& b = color.at<cv::Vec3b>(y, x);
             rgb = {b[2], b[1], b[0]};
           }
         }
@@ -164,8 +164,8 @@ void addFootprint(LineSet* lines, WorldCloud* cloud, const PinholeCamera& projec
     // The ideal pinhole is enough for a picture; the lens distortion moves pixels by a few.
     const float u = fx * q.x() / q.z() + cx, v = fy * q.y() / q.z() + cy;
     if (u < 0.0F || v < 0.0F || u >= w || v >= h) continue;
-    Cell& cell = grid[static_cast<size_t>(static_cast<int>(v / h * kGy) * kGx +
-                                          static_cast<int>(u / w * kGx))];
+    const int gx = static_cast<int>(u / w * kGx), gy = static_cast<int>(v / h * kGy);
+    Cell& cell = grid[static_cast<size_t>(gy) * kGx + static_cast<size_t>(gx)];
     if (q.z() < cell.z) {
       cell.z = q.z();
       cell.p = cloud->points[i];
@@ -175,7 +175,7 @@ void addFootprint(LineSet* lines, WorldCloud* cloud, const PinholeCamera& projec
           std::min(image.cols - 1, static_cast<int>(u / w * static_cast<float>(image.cols)));
       const int y =
           std::min(image.rows - 1, static_cast<int>(v / h * static_cast<float>(image.rows)));
-      const cv::Vec3b b = image.at<cv::Vec3b>(y, x);
+      const cv::Vec3b& b = image.at<cv::Vec3b>(y, x);
       if (b[0] + b[1] + b[2] > 30) {
         std::array<std::uint8_t, 3>& c = cloud->rgb[i];
         c = {static_cast<std::uint8_t>((c[0] + 3 * b[2]) / 4),

@@ -70,7 +70,7 @@ struct ConsoleFrame {
   std::uint64_t content_version = 0;            ///< changes whenever `content` does
   bool content_inside = false;                  ///< seen from inside (the panorama's sphere)
   cv::Mat projector_image;                      ///< BGR, the projector's size
-  cv::Mat preview;     ///< the projector image at most 640 px wide, for the console's preview
+  cv::Mat preview;     ///< the projector image at most 480 px wide, for the console's preview
   cv::Mat rear_view;   ///< BGR: rear depth, people tinted, head boxed
   std::string status;  ///< the pipeline's status ("" when all is well)
   std::vector<std::pair<std::string, double>> stage_ms;  ///< per stage, this frame

@@ -477,7 +477,8 @@ struct ConsoleWindow::Impl {
   static constexpr double kSliderDrop = 45.0;
 
   void addSlider(const std::string& name, const std::string& title, double lo, double hi,
-                 const char* format, int row, std::function<void(ConsoleSettings&, double)> set) {
+                 const char* format, int row,
+                 const std::function<void(ConsoleSettings&, double)>& set) {
     Slider s{name,
              title,
              format,
@@ -570,15 +571,15 @@ struct ConsoleWindow::Impl {
     b.rep->SetButtonTexture(0, buttonFace(label, false, w, h));
     b.rep->SetButtonTexture(1, buttonFace(label, true, w, h));
     const double x0 = 8 + (index % 2) * (w + 12);
-    const double y0 = 0.95 * options.height - 480.0 - 30.0 * (index / 2);  // viewport pixels
+    const int row = index / 2;  // two buttons a row
+    const double y0 = 0.95 * options.height - 480.0 - 30.0 * row;  // viewport pixels
     double bounds[6] = {x0, x0 + w, y0, y0 + h, 0, 0};
     b.rep->PlaceWidget(bounds);
     b.widget->SetInteractor(interactor);
     b.widget->SetRepresentation(b.rep);
     b.widget->SetDefaultRenderer(controls);
     b.widget->SetCurrentRenderer(controls);
-    const std::string n = name;
-    b.widget->AddObserver(vtkCommand::StateChangedEvent, command([this, n] { clicked(n); }));
+    b.widget->AddObserver(vtkCommand::StateChangedEvent, command([this, name] { clicked(name); }));
     b.widget->EnabledOn();
     buttons.push_back(b);
   }
@@ -748,8 +749,8 @@ struct ConsoleWindow::Impl {
     for (const ContentMesh& m : placed.meshes)
       for (const Eigen::Vector3f& p : m.positions) b.extend(p);
     if (b.isEmpty()) throw InvalidInput("move pipes: the layout is empty");
-    double bounds[6] = {b.min().x(), b.max().x(), b.min().y(),
-                        b.max().y(), b.min().z(), b.max().z()};
+    const Eigen::Vector3d lo = b.min().cast<double>(), hi = b.max().cast<double>();
+    double bounds[6] = {lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z()};
     vtkNew<vtkTransform> identity;
     box_rep->SetTransform(identity);
     box_rep->PlaceWidget(bounds);
@@ -821,7 +822,7 @@ struct ConsoleWindow::Impl {
     cloud_points->SetDataTypeToFloat();
     cloud_points->SetNumberOfPoints(n);
     if (n > 0)
-      std::memcpy(cloud_points->GetData()->GetVoidPointer(0), c.points.data(),
+      std::memcpy(cloud_points->GetData()->GetVoidPointer(0), c.points.front().data(),
                   static_cast<size_t>(n) * 3 * sizeof(float));
     cloud_points->Modified();
     cloud_rgb->SetNumberOfTuples(n);
@@ -846,8 +847,7 @@ struct ConsoleWindow::Impl {
     for (size_t i = 0; i < l.segments(); ++i) {
       const Eigen::Vector3f& a = l.points[2 * i];
       const Eigen::Vector3f& b = l.points[2 * i + 1];
-      const vtkIdType ids[2] = {pts->InsertNextPoint(a.x(), a.y(), a.z()),
-                                pts->InsertNextPoint(b.x(), b.y(), b.z())};
+      const vtkIdType ids[2] = {pts->InsertNextPoint(a.data()), pts->InsertNextPoint(b.data())};
       cells->InsertNextCell(2, ids);
       rgb->InsertNextTypedTuple(l.rgb[i].data());
     }
@@ -883,14 +883,14 @@ struct ConsoleWindow::Impl {
                                ? &scene.textures[static_cast<size_t>(m.texture)]
                                : nullptr;
       for (size_t i = 0; i < m.positions.size(); ++i) {
-        pts->InsertNextPoint(m.positions[i].x(), m.positions[i].y(), m.positions[i].z());
+        pts->InsertNextPoint(m.positions[i].data());
         unsigned char c[3] = {180, 180, 180};
         if (tex != nullptr && i < m.uv.size() && !tex->empty()) {
           const int x = std::clamp(static_cast<int>(m.uv[i].x() * static_cast<float>(tex->cols)), 0,
                                    tex->cols - 1);
           const int y = std::clamp(static_cast<int>(m.uv[i].y() * static_cast<float>(tex->rows)), 0,
                                    tex->rows - 1);
-          const cv::Vec3b b = tex->at<cv::Vec3b>(y, x);
+          const cv::Vec3b& b = tex->at<cv::Vec3b>(y, x);
           c[0] = b[2];
           c[1] = b[1];
           c[2] = b[0];

@@ -186,7 +186,8 @@ class MotorAxesStep final : public WizardStep {
   std::string title() const override { return "Motor axes"; }
   std::string instructions() const override {
     if (next_ >= plan_.size()) return "All sweep captures taken: solve";
-    return "Keep the board fixed where the front camera sees it; the platform turns to " +
+    return "Keep the board fixed where the front camera sees it, turned 20-30 deg from square on "
+           "(a frontal board hides where the axes are); the platform turns to " +
            angles(plan_[next_].pose) + " (" + std::to_string(next_ + 1) + " of " +
            std::to_string(plan_.size()) + ")";
   }

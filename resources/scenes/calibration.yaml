@@ -1,7 +1,11 @@
 # calibration: the scene the calibration wizards run in. A wall 2.6 m ahead and the floor, plus
 # four printed chessboards (cols x rows = inner corners):
-#   axis_board       9x6, 55 mm squares, fixed at 2.0 m straight ahead: seen by the front depth and
-#                    color cameras over pan -30..30 deg and tilt -20..20 deg (motor-axis sweeps);
+#   axis_board       9x6, 55 mm squares, fixed at 2.0 m straight ahead, turned 25 deg about the
+#                    vertical: seen by the front depth and color cameras over pan -30..30 deg and
+#                    tilt -20..20 deg (motor-axis sweeps). Turned, not square on: a frontal flat
+#                    board shows a small sideways shift of the camera almost exactly as a small
+#                    turn, which leaves the pan axis's position poorly determined (1.04 mm frontal,
+#                    0.41 mm turned; see the README's calibration section);
 #   intrinsics_board 9x6, 50 mm squares, 22 poses 0.8-1.3 m ahead tilted up to 35 deg (intrinsics);
 #                    hidden at start (active_pose -1), select a pose with setBoardPose;
 #   rear_board       9x6, 40 mm squares, 8 poses 1.3-2.0 m BEHIND the rig facing it: seen by the rear
@@ -36,7 +40,7 @@ boards:
     square: 0.055             # metres
     margin: 0.02              # white border, metres
     poses:
-      - {center: [0.0, 0.0, 2.0], rotation_deg: [0, 0, 0]}
+      - {center: [0.0, 0.0, 2.0], rotation_deg: [0, 25, 0]}
   - name: intrinsics_board
     cols: 9
     rows: 6

@@ -249,11 +249,11 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   EXPECT_TRUE(fs::exists(dir / "report/projector_error_map.png"));
   const nlohmann::json j = readJson(dir / "cal.json");
   const nlohmann::json& e = j.at("errors_vs_truth");
-  // The targets. One is relaxed, and says so: the pan axis point lands at ~1.04 mm on
-  // this scene (a 2 m board over a +-30 deg sweep), against 1 mm asked; see the closing note.
+  // The targets (the pan axis point lands at ~0.4 mm with the axis board turned 25 deg,
+  // ~0.55 mm at seed 2).
   const std::pair<const char*, double> limits[] = {
       {"pan_direction_deg", 0.05},     {"tilt_direction_deg", 0.05},
-      {"pan_point_mm", 1.5},           {"tilt_point_mm", 1.0},
+      {"pan_point_mm", 1.0},           {"tilt_point_mm", 1.0},
       {"pan_gain_pct", 0.2},           {"tilt_gain_pct", 0.2},
       {"rear_rotation_deg", 0.1},      {"rear_translation_mm", 3.0},
       {"projector_fx_pct", 0.5},       {"projector_fy_pct", 0.5},

@@ -190,11 +190,10 @@ TEST_F(ConsoleGui, TheHandsFreeWizardSavesARigThatMeetsTheCalibrationTargets) {
   const RigCalibration rig = RigCalibration::load(path("rig.yaml"));
   sim::VirtualRig truth(sim::loadScene("calibration"), 1);
   const RigErrors e = compareRigs(rig, truth.truth());
-  // The calibration issue's targets, as `air calibrate all --sim` is held to them (the pan axis
-  // point at 1.5 mm, relaxed there and said so).
+  // The calibration issue's targets, as `air calibrate all --sim` is held to them.
   EXPECT_LE(e.pan_direction_deg, 0.05);
   EXPECT_LE(e.tilt_direction_deg, 0.05);
-  EXPECT_LE(e.pan_point_mm, 1.5);
+  EXPECT_LE(e.pan_point_mm, 1.0);
   EXPECT_LE(e.tilt_point_mm, 1.0);
   EXPECT_LE(e.pan_gain_pct, 0.2);
   EXPECT_LE(e.tilt_gain_pct, 0.2);

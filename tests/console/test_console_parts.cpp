@@ -282,6 +282,20 @@ TEST_F(Engine, WizardErrorsGoToTheLog) {
   EXPECT_NE(m.back().text.find("accept"), std::string::npos) << m.back().text;
 }
 
+TEST_F(Engine, ARepeatedErrorIsLoggedOnceWithItsCount) {
+  ConsoleOptions o;
+  ConsoleEngine e(o);
+  const size_t before = e.messages().size();
+  for (int i = 0; i < 3; ++i) e.log("front camera: no frame", true);
+  e.log("front camera: back");
+  const std::vector<ConsoleMessage> m = e.messages();
+  ASSERT_EQ(m.size(), before + 3);
+  EXPECT_EQ(m[before].text, "front camera: no frame");
+  EXPECT_TRUE(m[before].error);
+  EXPECT_EQ(m[before + 1].text, "(the message before repeated 2 more times)");
+  EXPECT_EQ(m[before + 2].text, "front camera: back");
+}
+
 TEST_F(Engine, ABadRigFileNamesIt) {
   TempDir dir("console_rig");
   write(dir / "rig.yaml", "%YAML:1.0\n---\nformat_version: 1\n");

@@ -201,11 +201,26 @@ struct ConsoleEngine::Impl {
   std::shared_ptr<const ConsoleFrame> latest;
   mutable std::mutex log_mutex;
   std::deque<ConsoleMessage> log;
+  int repeats = 0;  ///< of the last message, not logged again
 
   std::thread thread;
   std::atomic<bool> running{false};
 
   void addLog(const std::string& text, bool error) {
+    int repeated = 0;
+    {
+      // An error that repeats every frame (a camera gone) is logged once, then once more with
+      // its count when something else happens.
+      std::lock_guard<std::mutex> lock(log_mutex);
+      if (!log.empty() && log.back().text == text && log.back().error == error) {
+        ++repeats;
+        return;
+      }
+      repeated = repeats;
+      repeats = 0;
+    }
+    if (repeated > 0)
+      addLog("(the message before repeated " + std::to_string(repeated) + " more times)", false);
     ConsoleMessage m;
     m.seconds = std::chrono::duration<double>(Clock::now() - started).count();
     m.error = error;

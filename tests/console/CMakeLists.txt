@@ -31,7 +31,9 @@ foreach(group ${air_console_gui_groups})
     add_test(NAME air_test_console_gui_${name}
       COMMAND air_test_console_gui --gtest_filter=${filter})
   endif()
-  set_tests_properties(air_test_console_gui_${name} PROPERTIES LABELS gui TIMEOUT 900
+  # RUN_SERIAL: the console's frame loop yields to every other process (nice 19, so that its
+  # own window stays fluid); beside another test it would crawl.
+  set_tests_properties(air_test_console_gui_${name} PROPERTIES LABELS gui TIMEOUT 900 RUN_SERIAL ON
     ENVIRONMENT "AIR_RESOURCE_DIR=${AIR_SOURCE_RESOURCE_DIR}")
 endforeach()
 

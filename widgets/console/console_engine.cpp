@@ -397,10 +397,17 @@ struct ConsoleEngine::Impl {
     const auto t0 = Clock::now();
     if (!session->finished()) {
       if (automatic) {
-        if (session->solved())
-          acceptStep();
-        else
-          captureOnce();
+        try {
+          if (session->solved())
+            acceptStep();
+          else
+            captureOnce();
+        } catch (const std::exception& e) {
+          // Out of attempts, a camera gone, rig.yaml not writable: stop and let the operator
+          // redo (R) or close (X) the wizard.
+          automatic = false;
+          addLog(std::string(e.what()) + " (hands-free stopped: redo the step with R)", true);
+        }
       }
     }
     WizardView& w = f->wizard;

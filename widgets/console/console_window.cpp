@@ -257,6 +257,7 @@ struct ConsoleWindow::Impl {
   enum class Wait { None, Frames, Seconds, Wizard } wait = Wait::None;
   std::uint64_t wait_frame = 0;
   Clock::time_point wait_until, wait_deadline;
+  std::uint64_t progress_index = 0;
   int monitor_cursor = 0;
 
   Impl(ConsoleEngine& e, const ConsoleWindowOptions& o) : engine(e), options(o) {}
@@ -571,7 +572,7 @@ struct ConsoleWindow::Impl {
     b.rep->SetButtonTexture(0, buttonFace(label, false, w, h));
     b.rep->SetButtonTexture(1, buttonFace(label, true, w, h));
     const double x0 = 8 + (index % 2) * (w + 12);
-    const int row = index / 2;  // two buttons a row
+    const int row = index / 2;                                     // two buttons a row
     const double y0 = 0.95 * options.height - 480.0 - 30.0 * row;  // viewport pixels
     double bounds[6] = {x0, x0 + w, y0, y0 + h, 0, 0};
     b.rep->PlaceWidget(bounds);
@@ -1124,8 +1125,14 @@ struct ConsoleWindow::Impl {
       switch (wait) {
         case Wait::Frames:
           if (index < wait_frame) {
+            // Stalled, not slow: a wizard capture can take seconds; no new frame for two
+            // minutes means the loop stopped.
+            if (index != progress_index) {
+              progress_index = index;
+              wait_deadline = now + std::chrono::seconds(120);
+            }
             if (now > wait_deadline)
-              throw InvalidInput("script: the frame loop stopped making frames");
+              throw InvalidInput("script: the frame loop made no frame for 120 s");
             return true;
           }
           break;
@@ -1149,7 +1156,8 @@ struct ConsoleWindow::Impl {
         if (a.verb == "wait") {
           wait = Wait::Frames;
           wait_frame = index + static_cast<std::uint64_t>(std::max(0.0, scriptNumber(a, 0)));
-          wait_deadline = now + std::chrono::seconds(60 + 2 * static_cast<int>(scriptNumber(a, 0)));
+          wait_deadline = now + std::chrono::seconds(120);
+          progress_index = index;
         } else if (a.verb == "wait-seconds") {
           wait = Wait::Seconds;
           wait_until = now + std::chrono::milliseconds(static_cast<int>(1000 * scriptNumber(a, 0)));
@@ -1223,7 +1231,9 @@ struct ConsoleWindow::Impl {
   }
 
   int run() {
-    const auto period = std::chrono::duration<double>(1.0 / std::max(1.0, options.max_fps));
+    const auto live_period = std::chrono::duration<double>(1.0 / std::max(1.0, options.max_fps));
+    // The wizard's page needs no 30 fps: at 10 the calibration gets the cores.
+    const auto wizard_period = std::chrono::duration<double>(0.1);
     bool scripted = !script.empty();
     while (!quit) {
       const auto t0 = Clock::now();
@@ -1240,6 +1250,7 @@ struct ConsoleWindow::Impl {
           quit = true;
         }
       }
+      const auto period = wizard_layout ? wizard_period : live_period;
       const auto spent = Clock::now() - t0;
       if (spent < period) std::this_thread::sleep_for(period - spent);
     }

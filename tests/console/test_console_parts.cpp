@@ -255,6 +255,28 @@ TEST_F(Engine, ChangesTakeEffectAtTheNextFrame) {
   EXPECT_THROW(e.setSettings(s), InvalidInput);
 }
 
+TEST_F(Engine, ALatencyChangeKeepsTheTrackedUser) {
+  ConsoleOptions o;
+  o.color_every = 0;  // depth is all this needs
+  ConsoleEngine e(o);
+  // The rear camera learns the room (30 frames), then finds and confirms the person walking.
+  int i = 0;
+  while (i < 80 && !(e.latest() && e.latest()->head_valid)) {
+    e.stepOnce();
+    ++i;
+  }
+  ASSERT_TRUE(e.latest()->head_valid) << "nobody tracked after " << i << " frames";
+  ConsoleSettings s = e.settings();
+  s.latency_ms = 120.0;
+  s.eye_below_top_m = 0.12;
+  e.setSettings(s);
+  // Rebuilding the tracker would forget the background and the track: 30 frames without a head.
+  for (int k = 0; k < 3; ++k) {
+    e.stepOnce();
+    EXPECT_TRUE(e.latest()->head_valid) << "frame " << k << " after the change";
+  }
+}
+
 TEST_F(Engine, MovingThePlacementMovesThePipes) {
   ConsoleOptions o;
   ConsoleEngine e(o);

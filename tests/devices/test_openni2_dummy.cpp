@@ -128,9 +128,12 @@ TEST(OpenNi2Dummy, StreamsExactlyWhatTheDriverDraws) {
     // mapping may only move back, by a transfer delay's jitter, or forward by 200 ppm).
     EXPECT_LE(f->depth_time, after);
     // Same device stamp, same time, up to the 200 ppm drift the mapping may add over the one
-    // frame period between mapping the depth and the color frame (6.6 us).
+    // frame period between mapping the depth and the color frame (6.6 us) -- or, when a frame
+    // in between arrived faster than any before, the transfer delay the mapping took back (a
+    // CI run under load saw 2.0 ms). 5 ms stays far inside the half period (16.7 ms) that
+    // pairs a color frame with its depth frame.
     if (!f->color.empty()) {
-      EXPECT_LE(std::abs(f->color_time - f->depth_time), 7'000);
+      EXPECT_LE(std::abs(f->color_time - f->depth_time), 5'000'000);
     }
     if (i >= 3) {
       EXPECT_GT(f->depth_time, last_time);

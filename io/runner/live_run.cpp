@@ -69,7 +69,7 @@ SimRunReport runLive(const LiveRunOptions& options) {
     return r;
   };
   MotorTrack motors;
-  std::vector<double> sensors, surface, head, content, correction, total;
+  LoopStats stats;
   const auto run_start = WallClock::now();
   for (int i = 0; i < options.frames; ++i) {
     const auto t0 = WallClock::now();
@@ -95,31 +95,17 @@ SimRunReport runLive(const LiveRunOptions& options) {
       at.time = std::min(at.time, f->depth_time);
       motors.push(at);
     }
-    sensors.push_back(msSince(t0));
+    const double sensors_ms = msSince(t0);
     FrameOutput out = pipeline.process(*f, motors, r ? &*r : nullptr, f->depth_time);
     if (!camera_status.empty())
       out.status = camera_status + (out.status.empty() ? "" : "; " + out.status);
-    surface.push_back(out.timings.surface_ms);
-    head.push_back(out.timings.head_ms);
-    content.push_back(out.timings.content_ms);
-    correction.push_back(out.timings.correction_ms);
-    if (!out.status.empty() && std::find(report.statuses.begin(), report.statuses.end(),
-                                         out.status) == report.statuses.end())
-      report.statuses.push_back(out.status);
-    if (cv::countNonZero(out.projector_image.reshape(1)) > 0) ++report.frames_with_image;
-    total.push_back(msSince(t0));
+    stats.add(sensors_ms, out, &report);
+    stats.total.push_back(msSince(t0));
     ++report.frames;
     if (options.on_frame && !options.on_frame(i, out)) break;
   }
-  report.seconds = msSince(run_start) / 1000.0;
-  report.frames_per_second = report.frames / std::max(report.seconds, 1e-9);
-  for (double t : total) report.dropped_frames += std::max(0, static_cast<int>(t / (1000.0 / 30)));
-  report.stages = {{"sensors", stageStats(sensors)},
-                   {"surface", stageStats(surface)},
-                   {"head", stageStats(head)},
-                   {"content", stageStats(content)},
-                   {"correction", stageStats(correction)},
-                   {"total", stageStats(total)}};
+  // RGB-D cameras stream at 30 Hz; a real rig has no observer.
+  stats.summarize(msSince(run_start) / 1000.0, 30.0, false, &report);
   return report;
 }
 

@@ -81,6 +81,34 @@ std::string frameName(int i) {
 
 }  // namespace
 
+void LoopStats::add(double sensors_ms, const FrameOutput& out, SimRunReport* report) {
+  sensors.push_back(sensors_ms);
+  surface.push_back(out.timings.surface_ms);
+  head.push_back(out.timings.head_ms);
+  content.push_back(out.timings.content_ms);
+  correction.push_back(out.timings.correction_ms);
+  if (!out.status.empty() && std::find(report->statuses.begin(), report->statuses.end(),
+                                       out.status) == report->statuses.end())
+    report->statuses.push_back(out.status);
+  if (cv::countNonZero(out.projector_image.reshape(1)) > 0) ++report->frames_with_image;
+}
+
+void LoopStats::summarize(double seconds, double sensor_rate_hz, bool has_observer,
+                          SimRunReport* report) const {
+  report->seconds = seconds;
+  report->frames_per_second = report->frames / std::max(seconds, 1e-9);
+  // A 30 Hz sensor delivers a frame every 33.3 ms; a loop slower than that misses the rest.
+  const double period_ms = 1000.0 / std::max(1.0, sensor_rate_hz);
+  for (double t : total) report->dropped_frames += std::max(0, static_cast<int>(t / period_ms));
+  report->stages = {{"sensors", stageStats(sensors)},
+                    {"surface", stageStats(surface)},
+                    {"head", stageStats(head)},
+                    {"content", stageStats(content)},
+                    {"correction", stageStats(correction)}};
+  if (has_observer) report->stages.emplace_back("observer", stageStats(observer));
+  report->stages.emplace_back("total", stageStats(total));
+}
+
 StageStats stageStats(std::vector<double> v) {
   StageStats s;
   if (v.empty()) return s;
@@ -117,7 +145,7 @@ SimRunReport runSimulation(const SimRunOptions& options) {
   }
 
   MotorTrack motors;
-  std::vector<double> sensors, surface, head, content, correction, observer, total;
+  LoopStats stats;
   double eye_sq = 0.0;
   int eye_n = 0;
 
@@ -157,20 +185,12 @@ SimRunReport runSimulation(const SimRunOptions& options) {
     if (i > 0) current = overlap ? next.get() : sense(i);
     for (const MotorReading& r : current.readings) motors.push(r);
     if (overlap && i + 1 < options.frames) next = std::async(std::launch::async, sense, i + 1);
-    sensors.push_back(current.ms);
     const RgbdFrame* front = &*current.front;
     const RgbdFrame* rear = &*current.rear;
 
     const FrameOutput out = pipeline.process(*front, motors, rear, front->depth_time);
     rig.projector().show(out.projector_image, rig.now());
-    surface.push_back(out.timings.surface_ms);
-    head.push_back(out.timings.head_ms);
-    content.push_back(out.timings.content_ms);
-    correction.push_back(out.timings.correction_ms);
-    if (!out.status.empty() && std::find(report.statuses.begin(), report.statuses.end(),
-                                         out.status) == report.statuses.end())
-      report.statuses.push_back(out.status);
-    if (cv::countNonZero(out.projector_image.reshape(1)) > 0) ++report.frames_with_image;
+    stats.add(current.ms, out, &report);
 
     // The tracked eye against the nearest person's true eye at the frame's time.
     if (out.viewer.live && !rig.scene().people.empty()) {
@@ -188,7 +208,7 @@ SimRunReport runSimulation(const SimRunOptions& options) {
     if (options.observer) {
       const auto t_obs = WallClock::now();
       view = rig.renderObserver();
-      observer.push_back(msSince(t_obs));
+      stats.observer.push_back(msSince(t_obs));
     }
     if (!options.out_dir.empty() && i % options.save_every == 0) {
       const std::string p = (fs::path(options.out_dir) / "projector" / frameName(i)).string();
@@ -200,22 +220,11 @@ SimRunReport runSimulation(const SimRunOptions& options) {
         report.saved.push_back(o);
       }
     }
-    total.push_back(msSince(t0));
+    stats.total.push_back(msSince(t0));
     ++report.frames;
     if (options.on_frame && !options.on_frame(i, out, view.empty() ? nullptr : &view)) break;
   }
-  report.seconds = msSince(run_start) / 1000.0;
-  report.frames_per_second = report.frames / std::max(report.seconds, 1e-9);
-  // A 30 Hz sensor delivers a frame every 33.3 ms; a loop slower than that misses the rest.
-  const double period_ms = 1000.0 / std::max(1.0, rig.scene().front_sensor.rate_hz);
-  for (double t : total) report.dropped_frames += std::max(0, static_cast<int>(t / period_ms));
-  report.stages = {{"sensors", stageStats(sensors)},
-                   {"surface", stageStats(surface)},
-                   {"head", stageStats(head)},
-                   {"content", stageStats(content)},
-                   {"correction", stageStats(correction)},
-                   {"observer", stageStats(observer)},
-                   {"total", stageStats(total)}};
+  stats.summarize(msSince(run_start) / 1000.0, rig.scene().front_sensor.rate_hz, true, &report);
   report.eye_rms_m = eye_n > 0 ? std::sqrt(eye_sq / eye_n) : std::nan("");
   return report;
 }

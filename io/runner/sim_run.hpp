@@ -73,6 +73,19 @@ struct SimRunReport {
   std::vector<std::string> saved;  ///< files written
 };
 
+/// The per-frame figures both live loops (virtual rig and real rig) collect, and their summary in
+/// the report.
+struct LoopStats {
+  std::vector<double> sensors, surface, head, content, correction, observer, total;
+  /// One frame through the pipeline: its stage times, its status line (kept once), whether its
+  /// projector image shows content.
+  void add(double sensors_ms, const FrameOutput& out, SimRunReport* report);
+  /// seconds, frames per second, the frames a `sensor_rate_hz` sensor would have dropped, and
+  /// the stage table (with an observer row where the loop has an observer).
+  void summarize(double seconds, double sensor_rate_hz, bool has_observer,
+                 SimRunReport* report) const;
+};
+
 /// Runs the loop. Throws InvalidInput / FileError for a bad scene, rig or option (naming it).
 SimRunReport runSimulation(const SimRunOptions& options);
 

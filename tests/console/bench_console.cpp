@@ -14,15 +14,37 @@
 
 namespace {
 
-void BM_ConsoleView_LiveKinectV2Cloud(benchmark::State& state) {
+air::console::ConsoleOptions livingRoom(int cloud_stride) {
   air::console::ConsoleOptions eo;
   eo.scene = "living_room";
-  air::console::ConsoleEngine engine(eo);
-  air::console::ConsoleWindowOptions wo;
-  wo.projector = false;
-  air::console::ConsoleWindow window(engine, wo);
-  engine.start();
-  engine.waitForFrame(3, 120.0);
+  eo.cloud_stride = cloud_stride;
+  return eo;
+}
+
+/// The console on the living room without its projector window, the frame loop started and past
+/// its first frames.
+struct LiveConsole {
+  explicit LiveConsole(int cloud_stride)
+      : engine(livingRoom(cloud_stride)), window(engine, withoutProjector()) {
+    engine.start();
+    engine.waitForFrame(3, 120.0);
+  }
+  ~LiveConsole() { engine.stop(); }
+  LiveConsole(const LiveConsole&) = delete;
+  LiveConsole& operator=(const LiveConsole&) = delete;
+  static air::console::ConsoleWindowOptions withoutProjector() {
+    air::console::ConsoleWindowOptions wo;
+    wo.projector = false;
+    return wo;
+  }
+  air::console::ConsoleEngine engine;
+  air::console::ConsoleWindow window;
+};
+
+void BM_ConsoleView_LiveKinectV2Cloud(benchmark::State& state) {
+  LiveConsole console(2);
+  air::console::ConsoleEngine& engine = console.engine;
+  air::console::ConsoleWindow& window = console.window;
   std::uint64_t seen = 0;
   size_t points = 0;
   int k = 0;
@@ -55,14 +77,9 @@ BENCHMARK(BM_ConsoleView_LiveKinectV2Cloud)->Unit(benchmark::kMillisecond)->Iter
 // it, taking each new frame when there is one (a scripted run: the pan slider moves every 10
 // redraws). Counters: the redraw median and rate, and how many loop frames reached the view.
 void BM_ConsoleView_ScriptedRun(benchmark::State& state) {
-  air::console::ConsoleOptions eo;
-  eo.cloud_stride = static_cast<int>(state.range(0));
-  air::console::ConsoleEngine engine(eo);
-  air::console::ConsoleWindowOptions wo;
-  wo.projector = false;
-  air::console::ConsoleWindow window(engine, wo);
-  engine.start();
-  engine.waitForFrame(3, 120.0);
+  LiveConsole console(static_cast<int>(state.range(0)));
+  air::console::ConsoleEngine& engine = console.engine;
+  air::console::ConsoleWindow& window = console.window;
   int k = 0;
   const int shown0 = window.stats().frames_shown;
   const size_t first = window.stats().render_ms.size();

@@ -84,6 +84,18 @@ int countColour(const cv::Mat& bgr, cv::Vec3b rgb, int tol) {
   return n;
 }
 
+/// The calibration issue's targets for the projector (RigErrors and CameraProjectorErrors name
+/// them alike).
+template <class Errors>
+void expectProjectorTargets(const Errors& e) {
+  EXPECT_LE(e.projector_fx_pct, 0.5);
+  EXPECT_LE(e.projector_fy_pct, 0.5);
+  EXPECT_LE(e.projector_cx_px, 2.0);
+  EXPECT_LE(e.projector_cy_px, 2.0);
+  EXPECT_LE(e.projector_rotation_deg, 0.1);
+  EXPECT_LE(e.projector_translation_mm, 2.0);
+}
+
 double meanAbsDiff(const cv::Mat& a, const cv::Mat& b) {
   cv::Mat d;
   cv::absdiff(a, b, d);
@@ -199,12 +211,7 @@ TEST_F(ConsoleGui, TheHandsFreeWizardSavesARigThatMeetsTheCalibrationTargets) {
   EXPECT_LE(e.tilt_gain_pct, 0.2);
   EXPECT_LE(e.rear_rotation_deg, 0.1);
   EXPECT_LE(e.rear_translation_mm, 3.0);
-  EXPECT_LE(e.projector_fx_pct, 0.5);
-  EXPECT_LE(e.projector_fy_pct, 0.5);
-  EXPECT_LE(e.projector_cx_px, 2.0);
-  EXPECT_LE(e.projector_cy_px, 2.0);
-  EXPECT_LE(e.projector_rotation_deg, 0.1);
-  EXPECT_LE(e.projector_translation_mm, 2.0);
+  expectProjectorTargets(e);
   EXPECT_LE(e.end_to_end_max_px, 1.0);
   EXPECT_NE(log().find("calibration saved to rig.yaml"), std::string::npos);
   // The wizard page: the side view shows the camera with the detection, the chart its residuals.
@@ -246,13 +253,7 @@ TEST_F(ConsoleGui, TheGrayCodeWizardShowsTheDecodedPosesAndMeetsTheTargets) {
   est.camera_from_projector = g.camera_from_projector;
   const CameraProjectorErrors e =
       compareCameraProjector(est, sim::trueFrontColorAndProjector(rig.truth()));
-  // The calibration issue's targets for the projector.
-  EXPECT_LE(e.projector_fx_pct, 0.5);
-  EXPECT_LE(e.projector_fy_pct, 0.5);
-  EXPECT_LE(e.projector_cx_px, 2.0);
-  EXPECT_LE(e.projector_cy_px, 2.0);
-  EXPECT_LE(e.projector_rotation_deg, 0.1);
-  EXPECT_LE(e.projector_translation_mm, 2.0);
+  expectProjectorTargets(e);
   // The side view shows the last pose as decoded: saturated colours (hue = projector column).
   const cv::Mat d = shot("decoded-console.png");
   cv::Mat hsv;

@@ -41,14 +41,6 @@ double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
-
 /// The rear depth as grey (near bright), people tinted green, heads boxed, the primary eye marked.
 cv::Mat rearView(const RgbdFrame& rear, const tracking::HeadTracker& tracker,
                  const RigCalibration& rig) {
@@ -179,6 +171,11 @@ struct ConsoleEngine::Impl {
     Redo
   };
   std::deque<Command> commands;
+  /// Queues a wizard command for the next frame.
+  void post(Command c) {
+    std::lock_guard<std::mutex> lock(control);
+    commands.push_back(c);
+  }
 
   // The wizard.
   std::unique_ptr<sim::VirtualRig> cal_rig;
@@ -232,7 +229,7 @@ struct ConsoleEngine::Impl {
     }
     if (!options.log_file.empty()) {
       std::ofstream f(options.log_file, std::ios::app);
-      f << fixed(m.seconds, 2) << (error ? " ERROR " : " ") << text << "\n";
+      f << fixedDigits(m.seconds, 2) << (error ? " ERROR " : " ") << text << "\n";
     }
   }
 
@@ -372,23 +369,25 @@ struct ConsoleEngine::Impl {
       est.camera_from_projector = g.camera_from_projector;
       const CameraProjectorErrors e =
           compareCameraProjector(est, sim::trueFrontColorAndProjector(cal_rig->truth()));
-      errors_vs_truth = "against the true rig: projector fx " + fixed(e.projector_fx_pct, 3) +
-                        " %, fy " + fixed(e.projector_fy_pct, 3) + " %, cx " +
-                        fixed(e.projector_cx_px, 2) + " px, cy " + fixed(e.projector_cy_px, 2) +
-                        " px, rotation " + fixed(e.projector_rotation_deg, 3) +
-                        " deg, translation " + fixed(e.projector_translation_mm, 2) + " mm";
+      errors_vs_truth = "against the true rig: projector fx " + fixedDigits(e.projector_fx_pct, 3) +
+                        " %, fy " + fixedDigits(e.projector_fy_pct, 3) + " %, cx " +
+                        fixedDigits(e.projector_cx_px, 2) + " px, cy " +
+                        fixedDigits(e.projector_cy_px, 2) + " px, rotation " +
+                        fixedDigits(e.projector_rotation_deg, 3) + " deg, translation " +
+                        fixedDigits(e.projector_translation_mm, 2) + " mm";
       addLog("Gray-code projector calibration saved to " + out + "; " + errors_vs_truth, false);
     } else if (session->finished()) {
       const sim::SimCalibrationResult r = session->result();
       r.rig.save(options.wizard_out);  // keeps an existing file as .bak
       saved_to = options.wizard_out;
       const RigErrors& e = r.errors;
-      errors_vs_truth = "against the true rig: pan axis " + fixed(e.pan_direction_deg, 3) +
-                        " deg / " + fixed(e.pan_point_mm, 2) + " mm, tilt axis " +
-                        fixed(e.tilt_direction_deg, 3) + " deg / " + fixed(e.tilt_point_mm, 2) +
-                        " mm, rear " + fixed(e.rear_rotation_deg, 3) + " deg, projector fx " +
-                        fixed(e.projector_fx_pct, 3) + " %, end to end " +
-                        fixed(e.end_to_end_max_px, 2) + " px max";
+      errors_vs_truth = "against the true rig: pan axis " + fixedDigits(e.pan_direction_deg, 3) +
+                        " deg / " + fixedDigits(e.pan_point_mm, 2) + " mm, tilt axis " +
+                        fixedDigits(e.tilt_direction_deg, 3) + " deg / " +
+                        fixedDigits(e.tilt_point_mm, 2) + " mm, rear " +
+                        fixedDigits(e.rear_rotation_deg, 3) + " deg, projector fx " +
+                        fixedDigits(e.projector_fx_pct, 3) + " %, end to end " +
+                        fixedDigits(e.end_to_end_max_px, 2) + " px max";
       addLog("calibration saved to " + saved_to + "; " + errors_vs_truth, false);
     }
   }
@@ -701,32 +700,25 @@ LayoutPlacement ConsoleEngine::snapLayout(PlaneKind kind) {
 }
 
 void ConsoleEngine::startWizard(bool automatic) {
-  std::lock_guard<std::mutex> lock(impl_->control);
-  impl_->commands.push_back(automatic ? Impl::Command::StartAuto : Impl::Command::StartManual);
+  impl_->post(automatic ? Impl::Command::StartAuto : Impl::Command::StartManual);
 }
 void ConsoleEngine::startGrayCodeWizard() {
-  std::lock_guard<std::mutex> lock(impl_->control);
-  impl_->commands.push_back(Impl::Command::StartGrayCode);
+  impl_->post(Impl::Command::StartGrayCode);
 }
 void ConsoleEngine::stopWizard() {
-  std::lock_guard<std::mutex> lock(impl_->control);
-  impl_->commands.push_back(Impl::Command::Stop);
+  impl_->post(Impl::Command::Stop);
 }
 void ConsoleEngine::setWizardAutomatic(bool automatic) {
-  std::lock_guard<std::mutex> lock(impl_->control);
-  impl_->commands.push_back(automatic ? Impl::Command::Auto : Impl::Command::Manual);
+  impl_->post(automatic ? Impl::Command::Auto : Impl::Command::Manual);
 }
 void ConsoleEngine::wizardCapture() {
-  std::lock_guard<std::mutex> lock(impl_->control);
-  impl_->commands.push_back(Impl::Command::Capture);
+  impl_->post(Impl::Command::Capture);
 }
 void ConsoleEngine::wizardAccept() {
-  std::lock_guard<std::mutex> lock(impl_->control);
-  impl_->commands.push_back(Impl::Command::Accept);
+  impl_->post(Impl::Command::Accept);
 }
 void ConsoleEngine::wizardRedo() {
-  std::lock_guard<std::mutex> lock(impl_->control);
-  impl_->commands.push_back(Impl::Command::Redo);
+  impl_->post(Impl::Command::Redo);
 }
 bool ConsoleEngine::wizardActive() const {
   const auto f = latest();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 namespace air::console {
 
@@ -56,6 +57,14 @@ Rgb heightColour(double h) {
 }
 
 }  // namespace
+
+std::string fixedDigits(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
 
 void LineSet::add(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Rgb c) {
   points.emplace_back(a.cast<float>());

@@ -82,6 +82,9 @@ struct ConsoleFrame {
   WizardView wizard;
 };
 
+/// `v` with `digits` decimals, for the console's texts.
+std::string fixedDigits(double v, int digits);
+
 /// The lines of a rig's frames for one platform pose: world axes, the front camera's and the
 /// projector's frames and frustums (to `range` metres), the rear camera's, both motor axes.
 LineSet rigLines(const RigCalibration& rig, const PanTilt& angles, double range = 1.0);

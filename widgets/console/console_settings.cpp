@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 
+#include "console/yaml_file.hpp"
 #include "geometry/errors.hpp"
 
 namespace air::console {
@@ -47,6 +48,19 @@ bool ConsoleSettings::surfaceDiffers(const ConsoleSettings& o) const {
          hole_fill != o.hole_fill || max_hole_radius_px != o.max_hole_radius_px;
 }
 
+void writeTextAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f) throw FileError(path, "", "cannot be written");
+    f << text;
+    if (!f) throw FileError(path, "", "cannot be written");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw FileError(path, "", "cannot be written: " + ec.message());
+}
+
 void saveConsoleSettings(const ConsoleSettings& s, const std::string& path) {
   YAML::Emitter e;
   e << YAML::Comment("AIR console settings (air console --settings FILE)") << YAML::BeginMap;
@@ -63,27 +77,11 @@ void saveConsoleSettings(const ConsoleSettings& s, const std::string& path) {
   e << YAML::Key << "panorama_yaw_deg" << YAML::Value << s.panorama_yaw_deg;
   e << YAML::Key << "panorama_pitch_deg" << YAML::Value << s.panorama_pitch_deg;
   e << YAML::EndMap;
-  namespace fs = std::filesystem;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw FileError(path, "", "cannot be written");
-    f << e.c_str() << "\n";
-    if (!f) throw FileError(path, "", "cannot be written");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw FileError(path, "", "cannot be written: " + ec.message());
+  writeTextAtomically(path, std::string(e.c_str()) + "\n");
 }
 
 ConsoleSettings loadConsoleSettings(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw FileError(path, "", "does not exist");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw FileError(path, "", "is not valid YAML: " + std::string(e.what()));
-  }
+  const YAML::Node root = loadYamlFile(path);
   ConsoleSettings s;
   if (root.IsNull()) return s;
   if (!root.IsMap()) throw FileError(path, "", "must be a map of settings");

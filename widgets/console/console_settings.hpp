@@ -29,6 +29,11 @@ struct ConsoleSettings {
   bool surfaceDiffers(const ConsoleSettings& other) const;
 };
 
+/// Writes `text` to `path` atomically (a temp file beside it, then rename), so a failed write never
+/// leaves a half file. Throws FileError naming the file. The console's settings and placement
+/// files use it.
+void writeTextAtomically(const std::string& path, const std::string& text);
+
 /// Writes `settings` as YAML (atomically: a temp file, then rename). Throws FileError naming the
 /// file when it cannot be written.
 void saveConsoleSettings(const ConsoleSettings& settings, const std::string& path);

@@ -149,14 +149,6 @@ void fitImage(vtkRenderer* r, int w, int h) {
   r->ResetCameraClippingRange();
 }
 
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
-
 constexpr const char* kHelp =
     "AIR console - keys\n"
     "  h          this help (again to hide)\n"
@@ -470,7 +462,7 @@ struct ConsoleWindow::Impl {
                           double v) {
     // format is "%.Nf": N decimals.
     const int digits = std::strlen(format) > 2 ? format[2] - '0' : 1;
-    label->SetInput((title + ": " + fixed(v, digits)).c_str());
+    label->SetInput((title + ": " + fixedDigits(v, digits)).c_str());
   }
 
   /// VTK 9.1's 2D slider draws its tube this far above the points given (measured on the
@@ -963,7 +955,7 @@ struct ConsoleWindow::Impl {
       int shown = 0;
       for (const auto& f : w.report_figures) {
         if (shown++ == 6) break;
-        s << "  " << f.first << " = " << fixed(f.second, 4) << "\n";
+        s << "  " << f.first << " = " << fixedDigits(f.second, 4) << "\n";
       }
     }
     if (!w.saved_to.empty()) s << "saved " << w.saved_to << "\n" << w.errors_vs_truth << "\n";
@@ -1031,12 +1023,12 @@ struct ConsoleWindow::Impl {
     std::ostringstream l1, l2;
     const double view_fps = viewFps();
     if (frame) {
-      l1 << "loop " << fixed(frame->loop_fps, 1) << " fps | 3D view " << fixed(view_fps, 1)
-         << " fps |";
-      for (const auto& s : frame->stage_ms) l1 << " " << s.first << " " << fixed(s.second, 1);
+      l1 << "loop " << fixedDigits(frame->loop_fps, 1) << " fps | 3D view "
+         << fixedDigits(view_fps, 1) << " fps |";
+      for (const auto& s : frame->stage_ms) l1 << " " << s.first << " " << fixedDigits(s.second, 1);
       l1 << " ms | dropped " << frame->dropped_frames << " | pan "
-         << fixed(frame->angles.pan * 180.0 / M_PI, 1) << " tilt "
-         << fixed(frame->angles.tilt * 180.0 / M_PI, 1) << " deg";
+         << fixedDigits(frame->angles.pan * 180.0 / M_PI, 1) << " tilt "
+         << fixedDigits(frame->angles.tilt * 180.0 / M_PI, 1) << " deg";
       l2 << frame->device_state << " | rig: " << frame->calibration_state
          << " | projector: " << (projector ? projector->description() : std::string("off")) << " | "
          << (frame->status.empty() ? std::string("running") : frame->status);
@@ -1048,8 +1040,8 @@ struct ConsoleWindow::Impl {
     const std::vector<ConsoleMessage> log = engine.messages();
     std::string tail;
     for (size_t i = log.size() > 5 ? log.size() - 5 : 0; i < log.size(); ++i)
-      tail +=
-          fixed(log[i].seconds, 1) + " s  " + (log[i].error ? "ERROR " : "") + log[i].text + "\n";
+      tail += fixedDigits(log[i].seconds, 1) + " s  " + (log[i].error ? "ERROR " : "") +
+              log[i].text + "\n";
     log_text->SetInput(tail.c_str());
     if (!log.empty() && log.back().error) last_error = log.back().text;
   }
@@ -1207,8 +1199,9 @@ struct ConsoleWindow::Impl {
     for (Slider& s : sliders)
       if (s.name == name) {
         if (value < s.lo || value > s.hi)
-          throw InvalidInput("slider " + name + " (" + s.title + "): " + fixed(value, 3) +
-                             " is outside [" + fixed(s.lo, 3) + ", " + fixed(s.hi, 3) + "]");
+          throw InvalidInput("slider " + name + " (" + s.title + "): " + fixedDigits(value, 3) +
+                             " is outside [" + fixedDigits(s.lo, 3) + ", " + fixedDigits(s.hi, 3) +
+                             "]");
         s.rep->SetValue(value);
         s.widget->InvokeEvent(vtkCommand::InteractionEvent);
         return;

@@ -10,9 +10,10 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 
+#include "console/console_settings.hpp"
+#include "console/yaml_file.hpp"
 #include "geometry/errors.hpp"
 
 namespace air::console {
@@ -85,16 +86,7 @@ void saveLayoutPlacement(const LayoutPlacement& p, const std::string& path) {
   e << YAML::Key << "pivot_m" << YAML::Value << YAML::Flow << YAML::BeginSeq << p.pivot.x()
     << p.pivot.y() << p.pivot.z() << YAML::EndSeq;
   e << YAML::EndMap;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw FileError(path, "", "cannot be written");
-    f << e.c_str() << "\n";
-    if (!f) throw FileError(path, "", "cannot be written");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw FileError(path, "", "cannot be written: " + ec.message());
+  writeTextAtomically(path, std::string(e.c_str()) + "\n");
 }
 
 namespace {
@@ -118,13 +110,7 @@ Eigen::Matrix<double, N, 1> readVector(const YAML::Node& root, const std::string
 }  // namespace
 
 LayoutPlacement loadLayoutPlacement(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw FileError(path, "", "does not exist");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw FileError(path, "", "is not valid YAML: " + std::string(e.what()));
-  }
+  const YAML::Node root = loadYamlFile(path);
   if (!root.IsMap()) throw FileError(path, "", "must be a map");
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();

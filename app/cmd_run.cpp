@@ -118,6 +118,7 @@ int runLive(const RunOptions& o) {
     std::cerr << "projector window: " << window->description() << " (Esc or close to stop)\n";
   }
   lo.on_frame = [&](int i, const FrameOutput& out) { return progress(i, out, window.get()); };
+  lo.log = [](const std::string& line) { std::cerr << line << "\n"; };
   printReport(o, sim::runLive(lo));
   return 0;
 }
@@ -175,8 +176,10 @@ void attach(CLI::App& sub, Action& chosen) {
   sub.add_option("--servos", o->servos,
                  "The pan/tilt board (firmata:/dev/ttyACM0, maestro; default: a fixed platform)")
       ->type_name("DEVICE");
-  sub.add_option("--pan-deg", o->pan_deg, "Without --servos: the platform's pan (degrees)");
-  sub.add_option("--tilt-deg", o->tilt_deg, "Without --servos: the platform's tilt (degrees)");
+  sub.add_option("--pan-deg", o->pan_deg,
+                 "The platform's pan (degrees): --servos moves there first (and parks at the "
+                 "end); without --servos the platform is taken to stand there");
+  sub.add_option("--tilt-deg", o->tilt_deg, "The platform's tilt (degrees), as --pan-deg");
   sub.add_option("--scene", o->scene, "Shipped scene name or scene .yaml file")
       ->capture_default_str();
   sub.add_option("--app", o->app, "What to show: checker, panorama or pipes")

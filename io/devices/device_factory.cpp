@@ -88,7 +88,7 @@ std::unique_ptr<RgbdSource> openRgbdSource(const std::string& spec,
                      "devices` lists them)");
 }
 
-std::unique_ptr<PanTiltDrive> openPanTiltDrive(const std::string& spec,
+std::unique_ptr<ServoPanTilt> openPanTiltDrive(const std::string& spec,
                                                ServoPanTiltOptions options) {
   const Spec s = parse(spec);
   const bool firmata = s.kind == "firmata";

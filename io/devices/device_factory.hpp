@@ -22,7 +22,7 @@ namespace air::dev {
 std::unique_ptr<RgbdSource> openRgbdSource(const std::string& spec,
                                            const std::optional<RgbdIntrinsics>& intrinsics = {});
 /// `options` supplies limits, park, speed and logging; the spec's pins override its channels.
-std::unique_ptr<PanTiltDrive> openPanTiltDrive(const std::string& spec,
+std::unique_ptr<ServoPanTilt> openPanTiltDrive(const std::string& spec,
                                                ServoPanTiltOptions options = {});
 
 }  // namespace air::dev

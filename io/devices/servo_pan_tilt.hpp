@@ -83,7 +83,7 @@ class ServoPanTilt final : public PanTiltDrive {
 
   bool connected() const;
   /// Why the connection was lost ("" while connected).
-  std::string lostReason() const;
+  std::string lostReason() const override;
   /// Every line logged so far (also passed to options.log).
   std::vector<std::string> logLines() const;
 

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <sstream>
+#include <thread>
 
 #include "devices/camera_feed.hpp"
 #include "devices/device_factory.hpp"
@@ -24,6 +26,42 @@ double msSince(WallClock::time_point t0) {
   return std::chrono::duration<double, std::milli>(WallClock::now() - t0).count();
 }
 
+// Commands the platform and waits until it stops there (at the drive's speed limit), up to the
+// time the slowest move allows and a margin. A drive that does not get there is reported, and the
+// run goes on with the angles it reached: they are what the pipeline reads.
+void moveTo(PanTiltDrive& drive, const PanTilt& target,
+            const std::function<void(const std::string&)>& log) {
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  drive.command(target.pan, target.tilt);
+  const MotorReading from = drive.read();
+  const PanTiltLimits limits = drive.limits();
+  const double span = std::max(limits.pan_max - limits.pan_min, limits.tilt_max - limits.tilt_min);
+  const double timeout_s = 1.0 + (limits.max_speed > 0.0 ? span / limits.max_speed : 10.0);
+  std::ostringstream line;
+  line.setf(std::ios::fixed);
+  line.precision(1);
+  line << drive.name() << ": moving to pan " << target.pan / kDeg << " deg, tilt "
+       << target.tilt / kDeg << " deg";
+  log(line.str());
+  const auto t0 = WallClock::now();
+  MotorReading at = from;
+  while (at.moving && drive.lostReason().empty() && msSince(t0) < 1000.0 * timeout_s) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    at = drive.read();
+  }
+  if (!drive.lostReason().empty())
+    throw DeviceError("run: " + drive.name() +
+                      " lost before the first frame: " + drive.lostReason());
+  if (at.moving) {
+    std::ostringstream late;
+    late.setf(std::ios::fixed);
+    late.precision(1);
+    late << drive.name() << ": still moving after " << timeout_s << " s (at pan " << at.pan / kDeg
+         << " deg, tilt " << at.tilt / kDeg << " deg); going on";
+    log(late.str());
+  }
+}
+
 }  // namespace
 
 SimRunReport runLive(const LiveRunOptions& options) {
@@ -34,9 +72,17 @@ SimRunReport runLive(const LiveRunOptions& options) {
   // Each camera on its own capture thread behind a reconnecting source: a device unplugged
   // mid-run is reported, its last frame is held (so is the last surface), the status line says
   // so, and frames come back when the device does.
-  auto feed = [](const std::string& spec, const RgbdIntrinsics& intrinsics, const char* label) {
+  auto open_camera = [&options](const std::string& spec, const RgbdIntrinsics& intrinsics) {
+    return options.open_camera ? options.open_camera(spec, intrinsics)
+                               : dev::openRgbdSource(spec, intrinsics);
+  };
+  dev::ReconnectOptions reconnect;
+  reconnect.retry_seconds = options.reconnect_seconds;
+  if (const std::string why = reconnect.invalidReason(); !why.empty())
+    throw InvalidInput("run: reconnect " + why);
+  auto feed = [&](const std::string& spec, const RgbdIntrinsics& intrinsics, const char* label) {
     auto source = std::make_unique<dev::ReconnectingRgbdSource>(
-        [spec, intrinsics] { return dev::openRgbdSource(spec, intrinsics); });
+        [open_camera, spec, intrinsics] { return open_camera(spec, intrinsics); }, reconnect);
     return std::make_unique<dev::CameraFeed>(std::move(source), label);
   };
   std::unique_ptr<dev::CameraFeed> front_feed = feed(options.front, options.rig.front, "front");
@@ -44,8 +90,22 @@ SimRunReport runLive(const LiveRunOptions& options) {
   if (!options.rear.empty()) rear_feed = feed(options.rear, options.rig.rear, "rear");
   RgbdSource* front = &front_feed->source();
   RgbdSource* rear = rear_feed ? &rear_feed->source() : nullptr;
+  // The drive (every one wrapped in io/devices' ServoPanTilt: limits, speed, park) goes to the
+  // commanded angles before the first frame; it parks when it is closed, at the end of the run.
+  auto log = [&options](const std::string& line) {
+    if (options.log) options.log(line);
+  };
   std::unique_ptr<PanTiltDrive> drive;
-  if (!options.drive.empty()) drive = dev::openPanTiltDrive(options.drive);
+  if (!options.drive.empty()) {
+    if (options.open_drive) {
+      drive = options.open_drive(options.drive, log);
+    } else {
+      dev::ServoPanTiltOptions so;
+      so.log = log;
+      drive = dev::openPanTiltDrive(options.drive, so);
+    }
+    moveTo(*drive, options.fixed, log);
+  }
   // The cameras as they stream: a device opened in another mode than rig.yaml's gets its
   // intrinsics scaled to the stream (or its own, when it reports them).
   RigCalibration rig = options.rig;
@@ -90,7 +150,13 @@ SimRunReport runLive(const LiveRunOptions& options) {
       r = rs.frame;
       if (!rs.status.empty()) camera_status += (camera_status.empty() ? "" : "; ") + rs.status;
     }
-    if (!drive) {  // the fixed platform's readings bracket the frame's time
+    if (drive) {
+      // A lost drive has stopped where it was: its last angles hold, and the status says so.
+      const std::string lost = drive->lostReason();
+      if (!lost.empty())
+        camera_status += (camera_status.empty() ? "" : "; ") + drive->name() + " lost: " + lost +
+                         "; holding its last angles";
+    } else {  // the fixed platform's readings bracket the frame's time
       MotorReading at = reading();
       at.time = std::min(at.time, f->depth_time);
       motors.push(at);

@@ -37,6 +37,9 @@ class PanTiltDrive {
   virtual void command(double pan, double tilt) = 0;
   /// The current reading, stamped now.
   virtual MotorReading read() = 0;
+  /// Why the connection to the drive was lost; empty while it works (and for drives that cannot
+  /// lose it). A lost drive has stopped: read() gives the angles it last reached.
+  virtual std::string lostReason() const { return {}; }
 };
 
 class ProjectorSink {

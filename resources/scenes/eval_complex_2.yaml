@@ -45,7 +45,7 @@ shapes:
   - name: big_ball
     type: sphere
     radius: 0.25
-    position: [-0.05, 0.022, 1.93]
+    position: [-0.05, 0.12, 1.93]   # its grazing top rim below the board's lowest corners
     material: plaster
   - name: small_ball
     type: sphere

@@ -1,8 +1,11 @@
-# eval_curved: the flat wall plus a vertical cylinder (radius 0.3 m, its front 1.38 m from the
-# rig), so the projection wraps around a curved surface; its silhouettes fall between columns of
-# the board's corners.
+# eval_curved: the flat wall plus a round pillar standing in it (a vertical cylinder of radius
+# 0.3 m whose axis lies in the wall plane, its front 1.7 m from the rig), so the projection wraps
+# around a curved surface. Towards its two flanks the pillar turns almost parallel to the depth
+# camera's rays, where a Kinect returns nothing (the paper's slopes, its section 4), and a column of
+# the board's corners lies on each flank. Because the pillar meets the wall, the projector casts no
+# shadow that the eye could see beside it: every corner stays drawable (`reachableCorners`).
 name: eval_curved
-description: Wall at 2.0 m and a large cylinder (r 0.4 m) in front of it (scene 3)
+description: Wall at 2.0 m and a round pillar (r 0.3 m) standing in it (scene 3)
 ambient: 0.3
 color_noise: 2.0
 materials:
@@ -19,7 +22,7 @@ shapes:
     type: cylinder
     radius: 0.3               # metres
     height: 1.8               # metres, along the cylinder's axis (object y = world vertical)
-    position: [0.03, 0.1, 1.68]
+    position: [0.03, 0.1, 2.0]     # the axis in the wall plane
     material: column
 
 front_sensor: {model: kinect_v2, noise_scale: 1.0, rate_hz: 30}

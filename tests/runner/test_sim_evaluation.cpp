@@ -53,21 +53,24 @@ TEST_F(SimEvaluation, FilledCorrectionMeetsTheTargetsAndNoCorrectionIsFarWorse) 
       EXPECT_GE(none.mean_px, 10.0 * filled.dislocation.mean_px) << scene;
     }
   }
-  // The paper's finding, as far as these scenes reproduce it: on raw depth the tilted box (its
-  // grazing face, where a Kinect v2 returns little) is the worst, and the curved obstacle is
-  // worse than the flat wall. Raw depth loses the grazing slopes, so there the correction breaks
-  // the board: the corners lost (of those any correction could draw) rank the scenes, the mean
-  // dislocation breaks ties.
+  // The paper's finding: on raw depth the tilted rigid box and the curved obstacle are the worst.
+  // Both have slopes almost parallel to the depth camera (the box's turned face, the pillar's two
+  // flanks), where a Kinect v2 returns nothing; raw depth loses them, so there the correction
+  // breaks the board. The corners lost (of those any correction could draw) rank the scenes, the
+  // mean dislocation breaks ties.
   auto badness = [&](const std::string& scene) {
     const EvalRecord& r = *by.at(scene).at(EvalMethod::Raw);
     const double lost =
         1.0 - static_cast<double>(r.dislocation.corners_found) / std::max(1, r.reachableCount());
     return lost + 1e-3 * r.dislocation.mean_px;
   };
-  for (const char* other :
-       {"eval_flat_wall", "eval_curved", "eval_complex_1", "eval_complex_2", "eval_sheet"})
-    EXPECT_GT(badness("eval_tilted_box"), badness(other)) << other;
-  EXPECT_GT(badness("eval_curved"), badness("eval_flat_wall"));
+  for (const char* worst : {"eval_tilted_box", "eval_curved"}) {
+    for (const char* other : {"eval_flat_wall", "eval_complex_1", "eval_complex_2", "eval_sheet"})
+      EXPECT_GT(badness(worst), badness(other)) << worst << " against " << other;
+    // Lost to the holes, not a little worse: raw depth breaks the board (fewer than 90% found)
+    // where hole filling restores it (checked above).
+    EXPECT_TRUE(by.at(worst).at(EvalMethod::Raw)->dislocation.failed) << worst;
+  }
 }
 
 // A thin pole between the projector and the wall: the wall right behind it, as the projector

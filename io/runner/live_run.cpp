@@ -40,8 +40,10 @@ void moveTo(PanTiltDrive& drive, const PanTilt& target,
   std::ostringstream line;
   line.setf(std::ios::fixed);
   line.precision(1);
-  line << drive.name() << ": moving to pan " << target.pan / kDeg << " deg, tilt "
-       << target.tilt / kDeg << " deg";
+  // Where it will go: a command beyond a limit is clamped (and logged) by the drive itself.
+  line << drive.name() << ": moving to pan "
+       << std::clamp(target.pan, limits.pan_min, limits.pan_max) / kDeg << " deg, tilt "
+       << std::clamp(target.tilt, limits.tilt_min, limits.tilt_max) / kDeg << " deg";
   log(line.str());
   const auto t0 = WallClock::now();
   MotorReading at = from;

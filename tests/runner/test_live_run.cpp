@@ -243,9 +243,13 @@ TEST_F(LiveRun, ACommandBeyondTheLimitsIsClampedBeforeTheRun) {
     if (channel == 0) max_pan_us = std::max(max_pan_us, us);
   EXPECT_LE(max_pan_us, 1500.0 + 1.396 / kDeg * 1000.0 / 180.0 + 1e-6);
   bool clamped = false;
-  for (const std::string& line : h.log_lines)
+  bool said_where = false;
+  for (const std::string& line : h.log_lines) {
     if (line.find("clamp") != std::string::npos) clamped = true;
+    if (line.find("moving to pan 80.0 deg") != std::string::npos) said_where = true;
+  }
   EXPECT_TRUE(clamped);
+  EXPECT_TRUE(said_where);  // where the platform goes, not the command it was given
 }
 
 }  // namespace

@@ -51,12 +51,29 @@ namespace {
 
 enum class Outcome : std::uint8_t { None, Filled, Empty, Local };
 
+constexpr int kMaxLocalRadius = 32;  ///< the largest window fillLocally() grows to
+
+std::vector<std::vector<double>> gaussianTables() {
+  std::vector<std::vector<double>> tables(kMaxLocalRadius + 1);
+  for (int radius = 1; radius <= kMaxLocalRadius; ++radius) {
+    std::vector<double>& g = tables[static_cast<std::size_t>(radius)];
+    g.resize(2 * static_cast<std::size_t>(radius * radius) + 1);
+    for (std::size_t d2 = 0; d2 < g.size(); ++d2)
+      g[d2] = std::exp(-static_cast<double>(d2) / (0.5 * radius * radius));
+  }
+  return tables;
+}
+
 // One hole's solve, with buffers reused from hole to hole.
 struct HoleSolver {
   const DepthRays& rays;
   const HoleFillerOptions& options;
   const cv::Mat& clean;  // CV_32F input, 0 = no measurement
   const cv::Mat& local;  // CV_32S index of a hole pixel within its hole
+  // exp(-d^2 / (r^2 / 2)) against the squared distance d^2, per window radius r (up to
+  // kMaxLocalRadius): the local fits weigh the nearer measurements more, so that the fill
+  // changes smoothly from pixel to pixel as the windows move. Tabulated once per filler.
+  const std::vector<std::vector<double>>& gaussians;
 
   std::vector<int> border;
   std::vector<float> sorted;
@@ -74,22 +91,6 @@ struct HoleSolver {
     int dv;
   };
   std::vector<Sample> samples;
-  // exp(-d^2 / (r^2 / 2)) against the squared distance d^2, per window radius r: the local
-  // fits weigh the nearer measurements more, so that the fill changes smoothly from pixel to
-  // pixel as the windows move.
-  std::vector<std::vector<double>> gaussians;
-  const std::vector<double>& gaussian(int radius) {
-    const auto ri = static_cast<std::size_t>(radius);
-    if (gaussians.size() <= ri) gaussians.resize(ri + 1);
-    std::vector<double>& g = gaussians[ri];
-    if (g.empty()) {
-      g.resize(2 * ri * ri + 1);
-      for (std::size_t d2 = 0; d2 < g.size(); ++d2)
-        g[d2] = std::exp(-static_cast<double>(d2) / (0.5 * radius * radius));
-    }
-    return g;
-  }
-
   struct Result {
     Outcome outcome = Outcome::None;
     bool discontinuity = false;
@@ -121,19 +122,29 @@ struct HoleSolver {
       const int v = p / width;
       samples.clear();
       float value = 0.0f;
+      // Measurements of the hole's chosen side only.
+      const float keep_lo = hole.keep_lo;
+      const float keep_hi = hole.keep_hi;
+      auto take = [&](int uu, int vv) {
+        const int q = vv * width + uu;
+        const float zq = z[q];
+        if (zq > 0.0f && zq >= keep_lo && zq <= keep_hi) samples.push_back({q, zq, uu - u, vv - v});
+      };
       for (int radius = 1; radius <= max_radius; ++radius) {
-        // The ring at this radius.
-        for (int dv = -radius; dv <= radius; ++dv) {
-          const int vv = v + dv;
-          if (vv < 0 || vv >= height) continue;
-          const bool edge_row = dv == -radius || dv == radius;
-          for (int du = -radius; du <= radius; du += edge_row ? 1 : 2 * radius) {
-            const int uu = u + du;
-            if (uu < 0 || uu >= width) continue;
-            const int q = vv * width + uu;
-            // Measurements of the hole's chosen side only.
-            if (z[q] > 0.0f && z[q] >= hole.keep_lo && z[q] <= hole.keep_hi)
-              samples.push_back({q, z[q], du, dv});
+        // The ring at this radius, row by row (the order the fit sums in): its top and bottom
+        // rows whole, the two ends of the rows between; clipped to the image.
+        const int top = v - radius;
+        const int bottom = v + radius;
+        const int left = u - radius;
+        const int right = u + radius;
+        const int u_begin = std::max(0, left);
+        const int u_end = std::min(width - 1, right);
+        for (int vv = std::max(0, top); vv <= std::min(height - 1, bottom); ++vv) {
+          if (vv == top || vv == bottom) {
+            for (int uu = u_begin; uu <= u_end; ++uu) take(uu, vv);
+          } else {
+            if (left >= 0) take(left, vv);
+            if (right < width) take(right, vv);
           }
         }
         if (samples.size() < kEnough || radius < 2) continue;
@@ -169,7 +180,7 @@ struct HoleSolver {
         const auto yp = static_cast<double>(rays.y(i));
         double s0 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sw = 0, sxw = 0, syw = 0;
         std::size_t used = 0;
-        const std::vector<double>& gauss = gaussian(radius);
+        const std::vector<double>& gauss = gaussians[static_cast<std::size_t>(radius)];
         for (const Sample& s : samples) {
           if (s.z < lo || s.z > hi) continue;
           ++used;
@@ -220,7 +231,7 @@ struct HoleSolver {
   /// The window radius fillLocally() may grow to for a hole whose farthest pixel is max_dist
   /// from a measurement.
   static int localRadius(double max_dist) {
-    return std::min(32, static_cast<int>(std::ceil(2.0 * max_dist)) + 2);
+    return std::min(kMaxLocalRadius, static_cast<int>(std::ceil(2.0 * max_dist)) + 2);
   }
 
   // Fills the hole of pixels pix[0..n) (indices v * width + u), into depth_out / filled_out.
@@ -548,11 +559,13 @@ void HoleFiller::fill(const cv::Mat& depth, HoleFillResult& result) {
     }
   }
 
+  static const std::vector<std::vector<double>> gaussians = gaussianTables();
   // Holes are independent (each writes its own pixels, reads only measured ones), so solving
   // them in parallel gives the same image whatever the split.
   std::vector<HoleSolver::Result> outcomes(accepted.size());
   cv::parallel_for_(cv::Range(0, static_cast<int>(accepted.size())), [&](const cv::Range& range) {
-    HoleSolver solver{*rays_, options_, clean, local, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}};
+    HoleSolver solver{*rays_, options_, clean, local, gaussians, {}, {}, {},
+                      {},     {},       {},    {},    {},        {}, {}};
     for (int a = range.start; a < range.end; ++a) {
       const int l = accepted[static_cast<std::size_t>(a)];
       const auto ls = static_cast<std::size_t>(l);
@@ -577,7 +590,8 @@ void HoleFiller::fill(const cv::Mat& depth, HoleFillResult& result) {
       work.push_back({pixels[static_cast<std::size_t>(k)], radius, static_cast<int>(a)});
   }
   cv::parallel_for_(cv::Range(0, static_cast<int>(work.size())), [&](const cv::Range& range) {
-    HoleSolver solver{*rays_, options_, clean, local, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}};
+    HoleSolver solver{*rays_, options_, clean, local, gaussians, {}, {}, {},
+                      {},     {},       {},    {},    {},        {}, {}};
     for (int k = range.start; k < range.end; ++k) {
       const LocalWork& w = work[static_cast<std::size_t>(k)];
       solver.fillLocally(w.pixel, w.radius, outcomes[static_cast<std::size_t>(w.hole)],

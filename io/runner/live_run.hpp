@@ -2,9 +2,9 @@
 // The live loop on a real rig (`air run --front DEVICE ...`): an RGB-D camera in front, an
 // optional one behind for the head, an optional pan/tilt drive (commanded to `fixed` at the start
 // and parked at the end; without one the platform is taken to stand at `fixed`), through the same
-// FramePipeline as the virtual rig. Every device is
-// opened by the name `air devices` lists (io/devices' device factory), with the intrinsics of the
-// calibrated rig.yaml where the device reports none.
+// FramePipeline as the virtual rig. Every device is opened by the name `air devices` lists
+// (io/devices' device factory), with the intrinsics of the calibrated rig.yaml where the device
+// reports none.
 #include <functional>
 #include <memory>
 #include <string>

@@ -33,20 +33,23 @@ void moveTo(PanTiltDrive& drive, const PanTilt& target,
             const std::function<void(const std::string&)>& log) {
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
   drive.command(target.pan, target.tilt);
-  const MotorReading from = drive.read();
   const PanTiltLimits limits = drive.limits();
   const double span = std::max(limits.pan_max - limits.pan_min, limits.tilt_max - limits.tilt_min);
   const double timeout_s = 1.0 + (limits.max_speed > 0.0 ? span / limits.max_speed : 10.0);
-  std::ostringstream line;
-  line.setf(std::ios::fixed);
-  line.precision(1);
+  auto fixed1 = [](double value) {  // one decimal
+    std::ostringstream s;
+    s.setf(std::ios::fixed);
+    s.precision(1);
+    s << value;
+    return s.str();
+  };
+  auto deg = [&fixed1](double radians) { return fixed1(radians / kDeg) + " deg"; };
   // Where it will go: a command beyond a limit is clamped (and logged) by the drive itself.
-  line << drive.name() << ": moving to pan "
-       << std::clamp(target.pan, limits.pan_min, limits.pan_max) / kDeg << " deg, tilt "
-       << std::clamp(target.tilt, limits.tilt_min, limits.tilt_max) / kDeg << " deg";
-  log(line.str());
+  log(drive.name() + ": moving to pan " +
+      deg(std::clamp(target.pan, limits.pan_min, limits.pan_max)) + ", tilt " +
+      deg(std::clamp(target.tilt, limits.tilt_min, limits.tilt_max)));
   const auto t0 = WallClock::now();
-  MotorReading at = from;
+  MotorReading at = drive.read();
   while (at.moving && drive.lostReason().empty() && msSince(t0) < 1000.0 * timeout_s) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     at = drive.read();
@@ -55,12 +58,8 @@ void moveTo(PanTiltDrive& drive, const PanTilt& target,
     throw DeviceError("run: " + drive.name() +
                       " lost before the first frame: " + drive.lostReason());
   if (at.moving) {
-    std::ostringstream late;
-    late.setf(std::ios::fixed);
-    late.precision(1);
-    late << drive.name() << ": still moving after " << timeout_s << " s (at pan " << at.pan / kDeg
-         << " deg, tilt " << at.tilt / kDeg << " deg); going on";
-    log(late.str());
+    log(drive.name() + ": still moving after " + fixed1(timeout_s) + " s (at pan " + deg(at.pan) +
+        ", tilt " + deg(at.tilt) + "); going on");
   }
 }
 

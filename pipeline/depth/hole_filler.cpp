@@ -53,6 +53,21 @@ enum class Outcome : std::uint8_t { None, Filled, Empty, Local };
 
 constexpr int kMaxLocalRadius = 32;  ///< the largest window fillLocally() grows to
 
+// Ascending. A window holds ten or so samples: insertion sort, without std::sort's call and
+// partitioning (the same order: the values are what is sorted).
+void sortDepths(std::vector<float>& depths) {
+  if (depths.size() > 32) {
+    std::sort(depths.begin(), depths.end());
+    return;
+  }
+  for (std::size_t i = 1; i < depths.size(); ++i) {
+    const float value = depths[i];
+    std::size_t j = i;
+    for (; j > 0 && depths[j - 1] > value; --j) depths[j] = depths[j - 1];
+    depths[j] = value;
+  }
+}
+
 std::vector<std::vector<double>> gaussianTables() {
   std::vector<std::vector<double>> tables(kMaxLocalRadius + 1);
   for (int radius = 1; radius <= kMaxLocalRadius; ++radius) {
@@ -63,6 +78,76 @@ std::vector<std::vector<double>> gaussianTables() {
   }
   return tables;
 }
+
+// The measurements a hole at a discontinuity is filled from (those of the side it is filled
+// from), over its bounding box grown by the largest window: their count as a summed-area table,
+// and the measurements themselves row by row. A pixel's window is then sized with four lookups
+// per radius and gathered without visiting the pixels it does not use: on a slope most of a
+// window is the other surface or more dropouts.
+struct SideSamples {
+  struct Sample {
+    int index;  // v * image width + u
+    float z;
+    int u;
+    int v;
+  };
+  int u0 = 0;  // the region in the image: columns u0 .. u0 + width, rows v0 .. v0 + height
+  int v0 = 0;
+  int width = 0;
+  int height = 0;
+  std::vector<int> counts;      // (height + 1) x (width + 1): the samples in rows < r, columns < c
+  std::vector<Sample> samples;  // row by row, left to right
+
+  int at(int r, int c) const {
+    return counts[static_cast<std::size_t>(r) * static_cast<std::size_t>(width + 1) +
+                  static_cast<std::size_t>(c)];
+  }
+  /// The samples in the region's rows [r0, r1) and columns [c0, c1).
+  int count(int r0, int r1, int c0, int c1) const {
+    return at(r1, c1) - at(r0, c1) - at(r1, c0) + at(r0, c0);
+  }
+  /// Row r's samples in columns [c0, c1), as [first, last) into `samples`.
+  std::pair<int, int> rowRange(int r, int c0, int c1) const {
+    const int before = at(r, width);
+    return {before + at(r + 1, c0) - at(r, c0), before + at(r + 1, c1) - at(r, c1)};
+  }
+
+  /// The measurements of `clean` in [keep_lo, keep_hi] within `radius` of the hole's pixels
+  /// pix[0..n) (indices v * width + u).
+  void build(const cv::Mat& clean, const int* pix, int n, int radius, float keep_lo,
+             float keep_hi) {
+    int u_min = clean.cols, u_max = -1, v_min = clean.rows, v_max = -1;
+    for (int k = 0; k < n; ++k) {
+      const int u = pix[k] % clean.cols;
+      const int v = pix[k] / clean.cols;
+      u_min = std::min(u_min, u);
+      u_max = std::max(u_max, u);
+      v_min = std::min(v_min, v);
+      v_max = std::max(v_max, v);
+    }
+    u0 = std::max(0, u_min - radius);
+    v0 = std::max(0, v_min - radius);
+    width = std::max(0, std::min(clean.cols, u_max + radius + 1) - u0);
+    height = std::max(0, std::min(clean.rows, v_max + radius + 1) - v0);
+    const auto stride = static_cast<std::size_t>(width + 1);
+    counts.assign(static_cast<std::size_t>(height + 1) * stride, 0);
+    samples.clear();
+    for (int r = 0; r < height; ++r) {
+      const float* z = clean.ptr<float>(v0 + r) + u0;
+      const int* above = counts.data() + static_cast<std::size_t>(r) * stride;
+      int* here = counts.data() + static_cast<std::size_t>(r + 1) * stride;
+      int in_row = 0;
+      for (int c = 0; c < width; ++c) {
+        const float zc = z[c];
+        if (zc > 0.0f && zc >= keep_lo && zc <= keep_hi) {
+          samples.push_back({(v0 + r) * clean.cols + u0 + c, zc, u0 + c, v0 + r});
+          ++in_row;
+        }
+        here[c + 1] = above[c + 1] + in_row;
+      }
+    }
+  }
+};
 
 // One hole's solve, with buffers reused from hole to hole.
 struct HoleSolver {
@@ -84,13 +169,7 @@ struct HoleSolver {
   std::vector<int> weight;
   std::vector<double> r;
   std::vector<int> colour[2];
-  struct Sample {
-    int index;
-    float z;
-    int du;
-    int dv;
-  };
-  std::vector<Sample> samples;
+  std::vector<SideSamples::Sample> taken;  // a pixel's window, fillLocally()
   struct Result {
     Outcome outcome = Outcome::None;
     bool discontinuity = false;
@@ -107,123 +186,104 @@ struct HoleSolver {
   // gap), the window growing until it holds enough of them, nearer ones weighing more. A
   // slope's dropouts are thus filled from the slope's own surviving pixels around each one, and
   // a shadow beside an object from the background around it. Inside the window the same split
-  // is made again, for a third surface the hole's border did not show.
-  bool fillLocally(int p, int max_radius, const Result& hole, cv::Mat& depth_out,
-                   cv::Mat& filled_out) {
+  // is made again, for a third surface the hole's border did not show. `side`: that side's
+  // measurements around the hole.
+  bool fillLocally(int p, int max_radius, const Result& hole, const SideSamples& side,
+                   cv::Mat& depth_out, cv::Mat& filled_out) {
     const int width = clean.cols;
-    const int height = clean.rows;
-    const float* z = clean.ptr<float>();
     float* out = depth_out.ptr<float>();
     std::uint8_t* filled = filled_out.ptr<std::uint8_t>();
     const bool foreground = options.at_discontinuity == DiscontinuityFill::Foreground;
-    constexpr std::size_t kEnough = 8;  // samples on the chosen side: a plane and some averaging
-    {
-      const int u = p % width;
-      const int v = p / width;
-      samples.clear();
-      float value = 0.0f;
-      // Measurements of the hole's chosen side only.
-      const float keep_lo = hole.keep_lo;
-      const float keep_hi = hole.keep_hi;
-      auto take = [&](int uu, int vv) {
-        const int q = vv * width + uu;
-        const float zq = z[q];
-        if (zq > 0.0f && zq >= keep_lo && zq <= keep_hi) samples.push_back({q, zq, uu - u, vv - v});
-      };
-      for (int radius = 1; radius <= max_radius; ++radius) {
-        // The ring at this radius, row by row (the order the fit sums in): its top and bottom
-        // rows whole, the two ends of the rows between; clipped to the image.
-        const int top = v - radius;
-        const int bottom = v + radius;
-        const int left = u - radius;
-        const int right = u + radius;
-        const int u_begin = std::max(0, left);
-        const int u_end = std::min(width - 1, right);
-        for (int vv = std::max(0, top); vv <= std::min(height - 1, bottom); ++vv) {
-          if (vv == top || vv == bottom) {
-            for (int uu = u_begin; uu <= u_end; ++uu) take(uu, vv);
-          } else {
-            if (left >= 0) take(left, vv);
-            if (right < width) take(right, vv);
-          }
-        }
-        if (samples.size() < kEnough || radius < 2) continue;
-        // The chosen side: below the first separating gap, or above the last (sorting only when
-        // the window's depth range could hold a gap at all).
-        float lo = samples.front().z;
-        float hi = lo;
-        for (const Sample& sample : samples) {
-          lo = std::min(lo, sample.z);
-          hi = std::max(hi, sample.z);
-        }
-        float bound_lo = hole.bound_lo;
-        float bound_hi = hole.bound_hi;
-        if (options.edges.separates(lo, hi)) {
-          sorted.resize(samples.size());
-          for (std::size_t i = 0; i < samples.size(); ++i) sorted[i] = samples[i].z;
-          std::sort(sorted.begin(), sorted.end());
-          for (std::size_t i = 0; i + 1 < sorted.size(); ++i)
-            if (options.edges.separates(sorted[i], sorted[i + 1])) {
-              if (foreground) {
-                hi = sorted[i];
-                bound_hi = sorted[i + 1];
-                break;
-              }
-              lo = sorted[i + 1];
-              bound_lo = sorted[i];
+    constexpr int kEnough = 8;  // samples on the chosen side: a plane and some averaging
+    const int u = p % width;
+    const int v = p / width;
+    const int su = u - side.u0;  // the pixel in the region
+    const int sv = v - side.v0;
+    // From radius 2: a plane through fewer rings is all but extrapolated.
+    for (int radius = 2; radius <= max_radius; ++radius) {
+      const int r0 = std::max(0, sv - radius);
+      const int r1 = std::min(side.height, sv + radius + 1);
+      const int c0 = std::max(0, su - radius);
+      const int c1 = std::min(side.width, su + radius + 1);
+      if (side.count(r0, r1, c0, c1) < kEnough) continue;
+      taken.clear();
+      for (int row = r0; row < r1; ++row) {
+        const std::pair<int, int> range = side.rowRange(row, c0, c1);
+        taken.insert(taken.end(), side.samples.begin() + range.first,
+                     side.samples.begin() + range.second);
+      }
+      // The chosen side: below the first separating gap, or above the last (sorting only when
+      // the window's depth range could hold a gap at all).
+      float lo = taken.front().z;
+      float hi = lo;
+      for (const SideSamples::Sample& sample : taken) {
+        lo = std::min(lo, sample.z);
+        hi = std::max(hi, sample.z);
+      }
+      float bound_lo = hole.bound_lo;
+      float bound_hi = hole.bound_hi;
+      if (options.edges.separates(lo, hi)) {
+        sorted.resize(taken.size());
+        for (std::size_t i = 0; i < taken.size(); ++i) sorted[i] = taken[i].z;
+        sortDepths(sorted);
+        for (std::size_t i = 0; i + 1 < sorted.size(); ++i)
+          if (options.edges.separates(sorted[i], sorted[i + 1])) {
+            if (foreground) {
+              hi = sorted[i];
+              bound_hi = sorted[i + 1];
+              break;
             }
-        }
-        // Weighted least squares of w = w0 + a (x - xp) + b (y - yp), about the pixel itself
-        // (well conditioned, and w0 is the answer).
-        const auto i = static_cast<std::size_t>(p);
-        const auto xp = static_cast<double>(rays.x(i));
-        const auto yp = static_cast<double>(rays.y(i));
-        double s0 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sw = 0, sxw = 0, syw = 0;
-        std::size_t used = 0;
-        const std::vector<double>& gauss = gaussians[static_cast<std::size_t>(radius)];
-        for (const Sample& s : samples) {
-          if (s.z < lo || s.z > hi) continue;
-          ++used;
-          const auto qi = static_cast<std::size_t>(s.index);
-          const double g =
-              gauss[static_cast<std::size_t>(s.du * s.du) + static_cast<std::size_t>(s.dv * s.dv)];
-          const double x = static_cast<double>(rays.x(qi)) - xp;
-          const double y = static_cast<double>(rays.y(qi)) - yp;
-          const double w = 1.0 / static_cast<double>(s.z);
-          s0 += g;
-          sx += g * x;
-          sy += g * y;
-          sxx += g * x * x;
-          sxy += g * x * y;
-          syy += g * y * y;
-          sw += g * w;
-          sxw += g * x * w;
-          syw += g * y * w;
-        }
-        if (used < kEnough && radius < max_radius) continue;
-        if (used < 3) break;
-        // A tiny ridge on the slopes: samples on one line leave the slope across it open, and
-        // flat is the least surprising guess there.
-        const double ridge = 1e-9 * s0;
-        const double mxx = sxx + ridge;
-        const double myy = syy + ridge;
-        // w0 of the 3x3 normal equations by Cramer's rule (the slopes are not needed).
-        const double det =
-            s0 * (mxx * myy - sxy * sxy) - sx * (sx * myy - sxy * sy) + sy * (sx * sxy - mxx * sy);
-        const double det0 = sw * (mxx * myy - sxy * sxy) - sx * (sxw * myy - sxy * syw) +
-                            sy * (sxw * sxy - mxx * syw);
-        const double w = det > 1e-30 ? det0 / det : sw / s0;
-        if (w > 1e-3) {
-          const auto zf = static_cast<float>(1.0 / w);
-          if (zf > bound_lo && zf < bound_hi) value = zf;
-        }
-        break;
+            lo = sorted[i + 1];
+            bound_lo = sorted[i];
+          }
       }
-      if (value > 0.0f) {
-        out[p] = value;
-        filled[p] = 1;
-        return true;
+      // Weighted least squares of w = w0 + a (x - xp) + b (y - yp), about the pixel itself
+      // (well conditioned, and w0 is the answer).
+      const auto i = static_cast<std::size_t>(p);
+      const auto xp = static_cast<double>(rays.x(i));
+      const auto yp = static_cast<double>(rays.y(i));
+      double s0 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sw = 0, sxw = 0, syw = 0;
+      int used = 0;
+      const std::vector<double>& gauss = gaussians[static_cast<std::size_t>(radius)];
+      for (const SideSamples::Sample& s : taken) {
+        if (s.z < lo || s.z > hi) continue;
+        ++used;
+        const auto qi = static_cast<std::size_t>(s.index);
+        const int du = s.u - u;
+        const int dv = s.v - v;
+        const double g = gauss[static_cast<std::size_t>(du * du + dv * dv)];
+        const double x = static_cast<double>(rays.x(qi)) - xp;
+        const double y = static_cast<double>(rays.y(qi)) - yp;
+        const double w = 1.0 / static_cast<double>(s.z);
+        s0 += g;
+        sx += g * x;
+        sy += g * y;
+        sxx += g * x * x;
+        sxy += g * x * y;
+        syy += g * y * y;
+        sw += g * w;
+        sxw += g * x * w;
+        syw += g * y * w;
       }
+      if (used < kEnough && radius < max_radius) continue;
+      if (used < 3) return false;
+      // A tiny ridge on the slopes: samples on one line leave the slope across it open, and
+      // flat is the least surprising guess there.
+      const double ridge = 1e-9 * s0;
+      const double mxx = sxx + ridge;
+      const double myy = syy + ridge;
+      // w0 of the 3x3 normal equations by Cramer's rule (the slopes are not needed).
+      const double det =
+          s0 * (mxx * myy - sxy * sxy) - sx * (sx * myy - sxy * sy) + sy * (sx * sxy - mxx * sy);
+      const double det0 = sw * (mxx * myy - sxy * sxy) - sx * (sxw * myy - sxy * syw) +
+                          sy * (sxw * sxy - mxx * syw);
+      const double w = det > 1e-30 ? det0 / det : sw / s0;
+      if (!(w > 1e-3)) return false;
+      const auto zf = static_cast<float>(1.0 / w);
+      if (!(zf > bound_lo && zf < bound_hi)) return false;
+      out[p] = zf;
+      filled[p] = 1;
+      return true;
     }
     return false;
   }
@@ -579,23 +639,36 @@ void HoleFiller::fill(const cv::Mat& depth, HoleFillResult& result) {
   struct LocalWork {
     int pixel;
     int radius;
-    int hole;  // index into accepted / outcomes
+    int hole;  // index into accepted / outcomes / sides
   };
   std::vector<LocalWork> work;
+  std::vector<int> local_holes;
   for (std::size_t a = 0; a < accepted.size(); ++a) {
     if (outcomes[a].outcome != Outcome::Local) continue;
+    local_holes.push_back(static_cast<int>(a));
     const auto ls = static_cast<std::size_t>(accepted[a]);
     const int radius = HoleSolver::localRadius(static_cast<double>(max_dist[ls]));
     for (int k = start[ls]; k < start[ls + 1]; ++k)
       work.push_back({pixels[static_cast<std::size_t>(k)], radius, static_cast<int>(a)});
   }
+  std::vector<SideSamples> sides(accepted.size());  // built for the holes at a discontinuity
+  cv::parallel_for_(
+      cv::Range(0, static_cast<int>(local_holes.size())), [&](const cv::Range& range) {
+        for (int h = range.start; h < range.end; ++h) {
+          const auto a = static_cast<std::size_t>(local_holes[static_cast<std::size_t>(h)]);
+          const auto ls = static_cast<std::size_t>(accepted[a]);
+          sides[a].build(clean, pixels.data() + start[ls], start[ls + 1] - start[ls],
+                         HoleSolver::localRadius(static_cast<double>(max_dist[ls])),
+                         outcomes[a].keep_lo, outcomes[a].keep_hi);
+        }
+      });
   cv::parallel_for_(cv::Range(0, static_cast<int>(work.size())), [&](const cv::Range& range) {
     HoleSolver solver{*rays_, options_, clean, local, gaussians, {}, {}, {},
                       {},     {},       {},    {},    {},        {}, {}};
     for (int k = range.start; k < range.end; ++k) {
       const LocalWork& w = work[static_cast<std::size_t>(k)];
-      solver.fillLocally(w.pixel, w.radius, outcomes[static_cast<std::size_t>(w.hole)],
-                         result.depth, result.filled);
+      const auto a = static_cast<std::size_t>(w.hole);
+      solver.fillLocally(w.pixel, w.radius, outcomes[a], sides[a], result.depth, result.filled);
     }
   });
   const std::uint8_t* filled = result.filled.ptr<std::uint8_t>();

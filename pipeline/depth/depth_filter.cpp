@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <opencv2/core/hal/intrin.hpp>
 #include <vector>
 
 #include "depth/depth_checks.hpp"
@@ -159,9 +160,45 @@ void DepthFilter::temporalInto(const cv::Mat& depth, cv::Mat& out) {
       float* missing = missing_.ptr<float>(v);
       float* o = out.ptr<float>(v);
       const int cols = depth.cols;
-      // Selects, no branches (the loop vectorises); the state is float for the same reason
-      // (counts are small integers, exact in float).
-      for (int u = 0; u < cols; ++u) {
+      int u = 0;
+#if CV_SIMD
+      // The same steps as the loop below, lane by lane (the compiler does not vectorise that
+      // loop itself: it keeps the division under the condition that uses it). Bit for bit the
+      // same results.
+      {
+        using V = cv::v_float32;
+        const V zero = cv::vx_setzero_f32();
+        const V one = cv::vx_setall_f32(1.0f);
+        const V huge = cv::vx_setall_f32(1e30f);
+        const V va = cv::vx_setall_f32(a), vb = cv::vx_setall_f32(b), vc = cv::vx_setall_f32(c);
+        const V vk = cv::vx_setall_f32(k);
+        const V vmax = cv::vx_setall_f32(max_count);
+        const V vhold = cv::vx_setall_f32(hold);
+        for (; u + V::nlanes <= cols; u += V::nlanes) {
+          const V z = cv::vx_load(in + u);
+          const V m = cv::vx_load(mean + u);
+          const V n = cv::vx_load(count + u);
+          const V gone = cv::vx_load(missing + u);
+          const V valid = (z > zero) & (z < huge);
+          const V zv = cv::v_select(valid, z, zero);
+          const V sigma = va + (vb + vc * m) * m;
+          const V diff = zv - m;
+          const V seen = n > zero;
+          const V keep = valid & seen & (cv::v_abs(diff) <= vk * sigma);
+          const V n_next = cv::v_select(keep, cv::v_min(n + one, vmax), one);
+          const V m_next = cv::v_select(keep, m + diff / n_next, zv);
+          const V held = ~valid & seen & (gone < vhold);
+          const V m_out = cv::v_select(valid, m_next, cv::v_select(held, m, zero));
+          cv::v_store(mean + u, m_out);
+          cv::v_store(count + u, cv::v_select(valid, n_next, cv::v_select(held, n, zero)));
+          cv::v_store(missing + u, cv::v_select(held, gone + one, zero));
+          cv::v_store(o + u, m_out);
+        }
+      }
+#endif
+      // Selects, no branches; the state is float for the same reason (counts are small
+      // integers, exact in float).
+      for (; u < cols; ++u) {
         const float z = in[u];
         const float m = mean[u];
         const float n = count[u];
@@ -256,38 +293,66 @@ void DepthFilter::spatialInto(const cv::Mat& padded, cv::Mat& out) {
   // (steps: -r..r, 0 excluded, times `stride` floats).
   auto pass = [&](const cv::Mat& in, cv::Mat& result, bool along_rows) {
     cv::parallel_for_(cv::Range(0, in.rows), [&](const cv::Range& rows) {
-      std::vector<float> inv_support2(static_cast<std::size_t>(width));
-      std::vector<float> sum(static_cast<std::size_t>(width));
-      std::vector<float> wsum(static_cast<std::size_t>(width));
+      // Locals: a store through a row pointer could alias anything captured by reference.
+      const float la = a, lb = b, lc = c, lsupport = support;
+      const int taps = 2 * r;
+      std::vector<const float*> neighbour(static_cast<std::size_t>(taps));
+      std::vector<float> tap_weight(static_cast<std::size_t>(taps));
+      for (int d = -r, t = 0; d <= r; ++d) {
+        if (d == 0) continue;
+        tap_weight[static_cast<std::size_t>(t++)] =
+            weights[static_cast<std::size_t>(std::abs(d) - 1)];
+      }
       for (int v = rows.start; v < rows.end; ++v) {
         const float* centre = row(in, v, 0);
-        for (int u = 0; u < width; ++u) {
-          const float z = centre[u];
-          const float s = support * (a + (b + c * z) * z);
-          inv_support2[static_cast<std::size_t>(u)] = z > 0.0f ? 1.0f / (s * s) : 0.0f;
-          sum[static_cast<std::size_t>(u)] = z;  // the centre's own weight is 1
-          wsum[static_cast<std::size_t>(u)] = 1.0f;
-        }
-        const float* is2 = inv_support2.data();
-        float* sp = sum.data();
-        float* wp = wsum.data();
-        for (int d = -r; d <= r; ++d) {
-          if (d == 0) continue;
-          const float* n = along_rows ? centre + d : row(in, v, d);
-          const float ws = weights[static_cast<std::size_t>(std::abs(d) - 1)];
-          // Branch-free so that it vectorises. An invalid neighbour (0) is further from the
-          // centre than the support (z > range_sigmas sigma(z) for any real sensor): weight 0.
-          for (int u = 0; u < width; ++u) {
-            const float zn = n[u];
-            const float diff = zn - centre[u];
-            const float t = std::max(1.0f - diff * diff * is2[u], 0.0f);
-            const float w = ws * t * t;
-            sp[u] += w * zn;
-            wp[u] += w;
-          }
-        }
+        for (int d = -r, t = 0; d <= r; ++d)
+          if (d != 0)
+            neighbour[static_cast<std::size_t>(t++)] = along_rows ? centre + d : row(in, v, d);
         float* o = result.ptr<float>(v);
-        for (int u = 0; u < width; ++u) o[u] = centre[u] > 0.0f ? sp[u] / wp[u] : 0.0f;
+        int u = 0;
+#if CV_SIMD
+        // The loop below, lane by lane, bit for bit (the compiler keeps its divisions scalar).
+        using V = cv::v_float32;
+        const V zero = cv::vx_setzero_f32();
+        const V one = cv::vx_setall_f32(1.0f);
+        const V va = cv::vx_setall_f32(la), vb = cv::vx_setall_f32(lb), vc = cv::vx_setall_f32(lc);
+        const V vsupport = cv::vx_setall_f32(lsupport);
+        for (; u + V::nlanes <= width; u += V::nlanes) {
+          const V z = cv::vx_load(centre + u);
+          const V spread = vsupport * (va + (vb + vc * z) * z);
+          const V valid = z > zero;
+          const V inv_support2 = cv::v_select(valid, one / (spread * spread), zero);
+          V sum = z;  // the centre's own weight is 1
+          V wsum = one;
+          for (int t = 0; t < taps; ++t) {
+            const V zn = cv::vx_load(neighbour[static_cast<std::size_t>(t)] + u);
+            const V diff = zn - z;
+            const V tent = cv::v_max(one - diff * diff * inv_support2, zero);
+            const V w = cv::vx_setall_f32(tap_weight[static_cast<std::size_t>(t)]) * tent * tent;
+            sum = sum + w * zn;
+            wsum = wsum + w;
+          }
+          cv::v_store(o + u, cv::v_select(valid, sum / wsum, zero));
+        }
+#endif
+        for (; u < width; ++u) {
+          const float z = centre[u];
+          const float spread = lsupport * (la + (lb + lc * z) * z);
+          const float inv_support2 = z > 0.0f ? 1.0f / (spread * spread) : 0.0f;
+          float sum = z;  // the centre's own weight is 1
+          float wsum = 1.0f;
+          // An invalid neighbour (0) is further from the centre than the support (z >
+          // range_sigmas sigma(z) for any real sensor): weight 0.
+          for (int t = 0; t < taps; ++t) {
+            const float zn = neighbour[static_cast<std::size_t>(t)][u];
+            const float diff = zn - z;
+            const float tent = std::max(1.0f - diff * diff * inv_support2, 0.0f);
+            const float w = tap_weight[static_cast<std::size_t>(t)] * tent * tent;
+            sum += w * zn;
+            wsum += w;
+          }
+          o[u] = z > 0.0f ? sum / wsum : 0.0f;
+        }
       }
     });
   };

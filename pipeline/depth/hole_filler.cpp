@@ -53,19 +53,59 @@ enum class Outcome : std::uint8_t { None, Filled, Empty, Local };
 
 constexpr int kMaxLocalRadius = 32;  ///< the largest window fillLocally() grows to
 
-// Ascending. A window holds ten or so samples: insertion sort, without std::sort's call and
-// partitioning (the same order: the values are what is sorted).
-void sortDepths(std::vector<float>& depths) {
-  if (depths.size() > 32) {
-    std::sort(depths.begin(), depths.end());
-    return;
+// A separating gap among depths[0..n), which lie in [lo, hi]: two values, consecutive in sorted
+// order, that `edges` separates; the first (from the nearest) or the last. Returns false when
+// there is none. Without sorting: in buckets narrower than half the smallest distance that can
+// separate (edges' threshold at lo), two values in one bucket or in neighbouring ones cannot be
+// separated, so a separating pair has empty buckets between them, and the consecutive values
+// across a run of empty buckets are the largest below it and the smallest above. Sorts only
+// when the range needs more than 64 buckets (then `depths` is left sorted).
+bool separatingGap(float* depths, std::size_t n, float lo, float hi,
+                   const DepthDiscontinuity& edges, bool first, float& below, float& above) {
+  constexpr int kBuckets = 64;
+  const double bucket = 0.45 * edges.threshold(static_cast<double>(lo));
+  bool found = false;
+  if (bucket > 0.0 && static_cast<double>(hi - lo) < bucket * (kBuckets - 1)) {
+    std::uint64_t occupied = 0;
+    std::array<float, kBuckets> nearest{};
+    std::array<float, kBuckets> farthest{};
+    for (std::size_t i = 0; i < n; ++i) {
+      const float z = depths[i];
+      const int b = std::min(kBuckets - 1, static_cast<int>(static_cast<double>(z - lo) / bucket));
+      const std::uint64_t bit = std::uint64_t{1} << b;
+      const auto bs = static_cast<std::size_t>(b);
+      if (!(occupied & bit)) {
+        occupied |= bit;
+        nearest[bs] = farthest[bs] = z;
+      } else {
+        nearest[bs] = std::min(nearest[bs], z);
+        farthest[bs] = std::max(farthest[bs], z);
+      }
+    }
+    int previous = __builtin_ctzll(occupied);
+    for (std::uint64_t rest = occupied & (occupied - 1); rest != 0; rest &= rest - 1) {
+      const int b = __builtin_ctzll(rest);
+      const auto ps = static_cast<std::size_t>(previous);
+      const auto bs = static_cast<std::size_t>(b);
+      if (b > previous + 1 && edges.separates(farthest[ps], nearest[bs])) {
+        below = farthest[ps];
+        above = nearest[bs];
+        found = true;
+        if (first) return true;
+      }
+      previous = b;
+    }
+    return found;
   }
-  for (std::size_t i = 1; i < depths.size(); ++i) {
-    const float value = depths[i];
-    std::size_t j = i;
-    for (; j > 0 && depths[j - 1] > value; --j) depths[j] = depths[j - 1];
-    depths[j] = value;
-  }
+  std::sort(depths, depths + n);
+  for (std::size_t i = 0; i + 1 < n; ++i)
+    if (edges.separates(depths[i], depths[i + 1])) {
+      below = depths[i];
+      above = depths[i + 1];
+      found = true;
+      if (first) return true;
+    }
+  return found;
 }
 
 std::vector<std::vector<double>> gaussianTables() {
@@ -209,11 +249,11 @@ struct HoleSolver {
       taken.clear();
       for (int row = r0; row < r1; ++row) {
         const std::pair<int, int> range = side.rowRange(row, c0, c1);
-        taken.insert(taken.end(), side.samples.begin() + range.first,
-                     side.samples.begin() + range.second);
+        for (int k = range.first; k < range.second; ++k)
+          taken.push_back(side.samples[static_cast<std::size_t>(k)]);
       }
-      // The chosen side: below the first separating gap, or above the last (sorting only when
-      // the window's depth range could hold a gap at all).
+      // The chosen side: below the first separating gap, or above the last (looking for one
+      // only when the window's depth range could hold a gap at all).
       float lo = taken.front().z;
       float hi = lo;
       for (const SideSamples::Sample& sample : taken) {
@@ -225,17 +265,18 @@ struct HoleSolver {
       if (options.edges.separates(lo, hi)) {
         sorted.resize(taken.size());
         for (std::size_t i = 0; i < taken.size(); ++i) sorted[i] = taken[i].z;
-        sortDepths(sorted);
-        for (std::size_t i = 0; i + 1 < sorted.size(); ++i)
-          if (options.edges.separates(sorted[i], sorted[i + 1])) {
-            if (foreground) {
-              hi = sorted[i];
-              bound_hi = sorted[i + 1];
-              break;
-            }
-            lo = sorted[i + 1];
-            bound_lo = sorted[i];
+        float below = 0.0f;
+        float above = 0.0f;
+        if (separatingGap(sorted.data(), sorted.size(), lo, hi, options.edges, foreground, below,
+                          above)) {
+          if (foreground) {
+            hi = below;
+            bound_hi = above;
+          } else {
+            lo = above;
+            bound_lo = below;
           }
+        }
       }
       // Weighted least squares of w = w0 + a (x - xp) + b (y - yp), about the pixel itself
       // (well conditioned, and w0 is the answer).

@@ -5,6 +5,7 @@ air_add_library(air_depth
   INCLUDE "${CMAKE_CURRENT_SOURCE_DIR}/.."
   SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/depth_checks.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/depth_discontinuity.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/depth_rays.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/depth_filter.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/hole_filler.cpp

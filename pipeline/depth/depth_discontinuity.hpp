@@ -8,6 +8,7 @@
 // ~ 3 degrees for f = 525 px (Kinect 360); that close to grazing a depth sensor returns nothing
 // anyway (Sarbolandi et al.: almost all pixels lost below 10 degrees). The absolute term keeps
 // noise at close range from breaking surfaces apart.
+#include <cstddef>
 #include <string>
 
 namespace air {
@@ -26,6 +27,12 @@ struct DepthDiscontinuity {
   bool separates(float z1, float z2, double pixels = 1.0) const {
     return separates(static_cast<double>(z1), static_cast<double>(z2), pixels);
   }
+  /// A separating gap among depths[0..n), which all lie in [lo, hi] (lo > 0): two values,
+  /// consecutive in sorted order, that separates() (one pixel apart); the first from the
+  /// nearest when `first`, else the last, as `below` < `above`. False when there is none. May
+  /// reorder `depths`.
+  bool findGap(float* depths, std::size_t n, float lo, float hi, bool first, float& below,
+               float& above) const;
   /// Empty when valid; otherwise "field: reason".
   std::string invalidReason() const;
 };

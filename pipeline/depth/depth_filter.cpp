@@ -22,12 +22,6 @@ std::string DepthNoise::invalidReason() const {
   return {};
 }
 
-std::string DepthDiscontinuity::invalidReason() const {
-  if (!(relative > 0.0) || !std::isfinite(relative)) return "relative: must be positive";
-  if (!(absolute >= 0.0) || !std::isfinite(absolute)) return "absolute: must not be negative";
-  return {};
-}
-
 std::string DepthFilterOptions::invalidReason() const {
   if (std::string r = noise.invalidReason(); !r.empty()) return "noise." + r;
   if (std::string r = edges.invalidReason(); !r.empty()) return "edges." + r;

@@ -53,61 +53,6 @@ enum class Outcome : std::uint8_t { None, Filled, Empty, Local };
 
 constexpr int kMaxLocalRadius = 32;  ///< the largest window fillLocally() grows to
 
-// A separating gap among depths[0..n), which lie in [lo, hi]: two values, consecutive in sorted
-// order, that `edges` separates; the first (from the nearest) or the last. Returns false when
-// there is none. Without sorting: in buckets narrower than half the smallest distance that can
-// separate (edges' threshold at lo), two values in one bucket or in neighbouring ones cannot be
-// separated, so a separating pair has empty buckets between them, and the consecutive values
-// across a run of empty buckets are the largest below it and the smallest above. Sorts only
-// when the range needs more than 64 buckets (then `depths` is left sorted).
-bool separatingGap(float* depths, std::size_t n, float lo, float hi,
-                   const DepthDiscontinuity& edges, bool first, float& below, float& above) {
-  constexpr int kBuckets = 64;
-  const double bucket = 0.45 * edges.threshold(static_cast<double>(lo));
-  bool found = false;
-  if (bucket > 0.0 && static_cast<double>(hi - lo) < bucket * (kBuckets - 1)) {
-    std::uint64_t occupied = 0;
-    std::array<float, kBuckets> nearest{};
-    std::array<float, kBuckets> farthest{};
-    for (std::size_t i = 0; i < n; ++i) {
-      const float z = depths[i];
-      const int b = std::min(kBuckets - 1, static_cast<int>(static_cast<double>(z - lo) / bucket));
-      const std::uint64_t bit = std::uint64_t{1} << b;
-      const auto bs = static_cast<std::size_t>(b);
-      if (!(occupied & bit)) {
-        occupied |= bit;
-        nearest[bs] = farthest[bs] = z;
-      } else {
-        nearest[bs] = std::min(nearest[bs], z);
-        farthest[bs] = std::max(farthest[bs], z);
-      }
-    }
-    int previous = __builtin_ctzll(occupied);
-    for (std::uint64_t rest = occupied & (occupied - 1); rest != 0; rest &= rest - 1) {
-      const int b = __builtin_ctzll(rest);
-      const auto ps = static_cast<std::size_t>(previous);
-      const auto bs = static_cast<std::size_t>(b);
-      if (b > previous + 1 && edges.separates(farthest[ps], nearest[bs])) {
-        below = farthest[ps];
-        above = nearest[bs];
-        found = true;
-        if (first) return true;
-      }
-      previous = b;
-    }
-    return found;
-  }
-  std::sort(depths, depths + n);
-  for (std::size_t i = 0; i + 1 < n; ++i)
-    if (edges.separates(depths[i], depths[i + 1])) {
-      below = depths[i];
-      above = depths[i + 1];
-      found = true;
-      if (first) return true;
-    }
-  return found;
-}
-
 std::vector<std::vector<double>> gaussianTables() {
   std::vector<std::vector<double>> tables(kMaxLocalRadius + 1);
   for (int radius = 1; radius <= kMaxLocalRadius; ++radius) {
@@ -267,8 +212,7 @@ struct HoleSolver {
         for (std::size_t i = 0; i < taken.size(); ++i) sorted[i] = taken[i].z;
         float below = 0.0f;
         float above = 0.0f;
-        if (separatingGap(sorted.data(), sorted.size(), lo, hi, options.edges, foreground, below,
-                          above)) {
+        if (options.edges.findGap(sorted.data(), sorted.size(), lo, hi, foreground, below, above)) {
           if (foreground) {
             hi = below;
             bound_hi = above;
@@ -369,23 +313,29 @@ struct HoleSolver {
       return result;
     }
 
-    // Two surfaces on the border: a gap in its sorted depths that separates them.
+    // Two surfaces on the border: a gap in its sorted depths that separates them. The side
+    // filled from: the border below the first gap (foreground) or above the last.
     sorted.resize(border.size());
-    for (std::size_t b = 0; b < border.size(); ++b)
+    float lo = std::numeric_limits<float>::max();
+    float hi = 0.0f;
+    for (std::size_t b = 0; b < border.size(); ++b) {
       sorted[b] = z[static_cast<std::size_t>(border[b])];
-    std::sort(sorted.begin(), sorted.end());
-    for (std::size_t b = 0; b + 1 < sorted.size(); ++b) {
-      if (!options.edges.separates(sorted[b], sorted[b + 1])) continue;
-      // The side filled from: the border below the first gap (foreground) or above the last.
-      if (!result.discontinuity && options.at_discontinuity == DiscontinuityFill::Foreground) {
-        result.keep_hi = sorted[b];
-        result.bound_hi = sorted[b + 1];
-      }
-      if (options.at_discontinuity == DiscontinuityFill::Background) {
-        result.keep_lo = sorted[b + 1];
-        result.bound_lo = sorted[b];
-      }
+      lo = std::min(lo, sorted[b]);
+      hi = std::max(hi, sorted[b]);
+    }
+    float below = 0.0f;
+    float above = 0.0f;
+    const bool background = options.at_discontinuity == DiscontinuityFill::Background;
+    if (options.edges.findGap(sorted.data(), sorted.size(), lo, hi, !background, below, above)) {
       result.discontinuity = true;
+      if (options.at_discontinuity == DiscontinuityFill::Foreground) {
+        result.keep_hi = below;
+        result.bound_hi = above;
+      }
+      if (background) {
+        result.keep_lo = above;
+        result.bound_lo = below;
+      }
     }
     if (result.discontinuity) {
       if (options.at_discontinuity == DiscontinuityFill::LeaveEmpty) {

@@ -3,8 +3,11 @@
 // holes between two surfaces from the side the policy names, and big holes not at all.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
+#include <vector>
 
 #include "depth/hole_filler.hpp"
 #include "depth_test_util.hpp"
@@ -223,6 +226,63 @@ TEST(HoleFiller, IsDeterministicWhateverTheThreads) {
   cv::setNumThreads(threads);
   EXPECT_EQ(cv::countNonZero(a.depth != b.depth), 0);
   EXPECT_GT(a.pixels_filled, 0);
+}
+
+// The hole filler's windows look for a depth gap without sorting (DepthDiscontinuity::findGap,
+// by buckets). Against the plain way on windows of every kind: one surface sampled densely (a
+// slope), two and three surfaces, ties, values on bucket edges, ranges too wide for the buckets
+// (then it sorts), near and far.
+TEST(DepthDiscontinuity, FindGapAgreesWithSortingAndScanningOnEveryKindOfWindow) {
+  const DepthDiscontinuity edges;
+  std::mt19937 random(11);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  int with_gap = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const float base = 0.4f + 6.0f * unit(random);
+    const auto step = static_cast<float>(edges.threshold(base));
+    std::vector<float> depths;
+    const int surfaces = 1 + trial % 3;
+    const int n = 2 + static_cast<int>(unit(random) * 30.0f);
+    for (int k = 0; k < n; ++k) {
+      const int surface = static_cast<int>(unit(random) * static_cast<float>(surfaces));
+      // Surfaces 0.5-3 thresholds apart; within one, spacing up to about one threshold (a
+      // slope), on a grid of half thresholds one time in four (bucket edges, ties).
+      float z = base + static_cast<float>(surface) * step * (0.5f + 2.5f * unit(random));
+      z += trial % 4 == 0 ? 0.5f * step * std::floor(unit(random) * 6.0f)
+                          : step * 3.0f * unit(random);
+      if (trial % 50 == 0) z = base + 80.0f * step * unit(random);  // past 64 buckets
+      depths.push_back(z);
+    }
+    const float lo = *std::min_element(depths.begin(), depths.end());
+    const float hi = *std::max_element(depths.begin(), depths.end());
+    std::vector<float> sorted = depths;
+    std::sort(sorted.begin(), sorted.end());
+    for (const bool first : {true, false}) {
+      bool expected = false;
+      float below = 0.0f;
+      float above = 0.0f;
+      for (std::size_t i = 0; i + 1 < sorted.size(); ++i)
+        if (edges.separates(sorted[i], sorted[i + 1])) {
+          expected = true;
+          below = sorted[i];
+          above = sorted[i + 1];
+          if (first) break;
+        }
+      std::vector<float> work = depths;
+      float got_below = -1.0f;
+      float got_above = -1.0f;
+      const bool found =
+          edges.findGap(work.data(), work.size(), lo, hi, first, got_below, got_above);
+      ASSERT_EQ(found, expected) << "trial " << trial << (first ? " first" : " last");
+      if (!expected) continue;
+      with_gap += first;
+      ASSERT_EQ(got_below, below) << "trial " << trial << (first ? " first" : " last");
+      ASSERT_EQ(got_above, above) << "trial " << trial << (first ? " first" : " last");
+    }
+  }
+  // Both kinds of window were met often.
+  EXPECT_GT(with_gap, 4000);
+  EXPECT_LT(with_gap, 16000);
 }
 
 TEST(HoleFiller, RefusesInputOfTheWrongKindByName) {

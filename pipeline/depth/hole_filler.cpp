@@ -49,7 +49,7 @@ HoleFiller::HoleFiller(const PinholeCamera& camera, HoleFillerOptions options)
 
 namespace {
 
-enum class Outcome : std::uint8_t { None, Filled, Empty, Local };
+enum class Outcome : std::uint8_t { None, Filled, Empty, Local, Membrane };
 
 constexpr int kMaxLocalRadius = 32;  ///< the largest window fillLocally() grows to
 
@@ -145,7 +145,6 @@ struct HoleSolver {
   // changes smoothly from pixel to pixel as the windows move. Tabulated once per filler.
   const std::vector<std::vector<double>>& gaussians;
 
-  std::vector<int> border;
   std::vector<float> sorted;
   std::vector<std::uint8_t> dirichlet;
   std::vector<double> residual;  // of the border pixels against the fitted plane of w
@@ -158,6 +157,7 @@ struct HoleSolver {
   struct Result {
     Outcome outcome = Outcome::None;
     bool discontinuity = false;
+    bool touches_image_border = false;
     // At a discontinuity: the depths of the side filled from, and what a fill must stay beyond
     // (the other side's nearest depth towards it).
     float keep_lo = 0.0f;
@@ -190,12 +190,14 @@ struct HoleSolver {
       const int r1 = std::min(side.height, sv + radius + 1);
       const int c0 = std::max(0, su - radius);
       const int c1 = std::min(side.width, su + radius + 1);
-      if (side.count(r0, r1, c0, c1) < kEnough) continue;
-      taken.clear();
+      const int in_window = side.count(r0, r1, c0, c1);
+      if (in_window < kEnough) continue;
+      taken.resize(static_cast<std::size_t>(in_window));
+      SideSamples::Sample* into = taken.data();
       for (int row = r0; row < r1; ++row) {
         const std::pair<int, int> range = side.rowRange(row, c0, c1);
         for (int k = range.first; k < range.second; ++k)
-          taken.push_back(side.samples[static_cast<std::size_t>(k)]);
+          *into++ = side.samples[static_cast<std::size_t>(k)];
       }
       // The chosen side: below the first separating gap, or above the last (looking for one
       // only when the window's depth range could hold a gap at all).
@@ -279,13 +281,20 @@ struct HoleSolver {
     return std::min(kMaxLocalRadius, static_cast<int>(std::ceil(2.0 * max_dist)) + 2);
   }
 
-  // Fills the hole of pixels pix[0..n) (indices v * width + u), into depth_out / filled_out.
-  Result solve(const int* pix, int n, double max_dist, cv::Mat& depth_out, cv::Mat& filled_out) {
+  static void uniqueBorder(std::vector<int>& border) {
+    std::sort(border.begin(), border.end());
+    border.erase(std::unique(border.begin(), border.end()), border.end());
+  }
+
+  // What becomes of the hole of pixels pix[0..n) (indices v * width + u): Empty (too little
+  // border), Local (two surfaces on its border: fillLocally(), pixel by pixel) or Membrane
+  // (membrane()). Its border into `border` (the measured 4-neighbours of its pixels, each
+  // possibly more than once).
+  Result classify(const int* pix, int n, std::vector<int>& border) {
     Result result;
     const int width = clean.cols;
     const int height = clean.rows;
     const float* z = clean.ptr<float>();
-    const int* loc = local.ptr<int>();
 
     border.clear();
     bool touches_image_border = false;
@@ -306,8 +315,10 @@ struct HoleSolver {
       consider(u, v - 1);
       consider(u, v + 1);
     }
-    std::sort(border.begin(), border.end());
-    border.erase(std::unique(border.begin(), border.end()), border.end());
+    // A border pixel is met once from each of its neighbours in the hole (at most 4): the depth
+    // gap does not need it once, only the count below and membrane() do.
+    if (border.size() < 4 * static_cast<std::size_t>(options.min_border_pixels))
+      uniqueBorder(border);
     if (static_cast<int>(border.size()) < options.min_border_pixels) {
       result.outcome = Outcome::Empty;
       return result;
@@ -345,7 +356,20 @@ struct HoleSolver {
       result.outcome = Outcome::Local;  // pixel by pixel, see fillLocally()
       return result;
     }
+    result.outcome = Outcome::Membrane;
+    result.touches_image_border = touches_image_border;
+    return result;
+  }
 
+  // Fills a hole of one surface (classify() said Membrane; `border` is what it gathered) into
+  // depth_out / filled_out: Filled, or Empty when no pixel could be.
+  Outcome membrane(const int* pix, int n, double max_dist, std::vector<int>& border,
+                   bool touches_image_border, cv::Mat& depth_out, cv::Mat& filled_out) {
+    uniqueBorder(border);  // sorted: looked up below
+    const int width = clean.cols;
+    const int height = clean.rows;
+    const float* z = clean.ptr<float>();
+    const int* loc = local.ptr<int>();
     // The plane of w = 1/z over the border pixels kept: w = a x + b y + c.
     dirichlet.assign(border.size(), 0);
     Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
@@ -363,10 +387,7 @@ struct HoleSolver {
       normal += row * row.transpose();
       rhs += row / static_cast<double>(zb);
     }
-    if (kept < options.min_border_pixels) {
-      result.outcome = Outcome::Empty;
-      return result;
-    }
+    if (kept < options.min_border_pixels) return Outcome::Empty;
     // A tiny ridge on the slopes: a border on one line (a hole along the image border) leaves
     // the slope across it undetermined, and flat is the least surprising guess.
     const double ridge = 1e-9 * kept;
@@ -386,7 +407,8 @@ struct HoleSolver {
 
     // The membrane of the residuals: each hole pixel the mean of its 4 neighbours, kept border
     // pixels fixed, other neighbours (the other surface, outside the image) free edges.
-    neighbours.assign(static_cast<std::size_t>(n), {-1, -1, -1, -1});
+    // A missing neighbour reads slot n of r, which stays 0 (no branch in the sweeps).
+    neighbours.assign(static_cast<std::size_t>(n), {n, n, n, n});
     constant.assign(static_cast<std::size_t>(n), 0.0);
     weight.assign(static_cast<std::size_t>(n), 0);
     colour[0].clear();
@@ -425,7 +447,7 @@ struct HoleSolver {
     const double strip = (free_edges ? 4.0 : 2.0) * std::max(1.0, max_dist) + 1.0;
     const double omega = 2.0 / (1.0 + std::sin(3.14159265358979323846 / strip));
     const double tolerance_w = options.tolerance / (z_max * z_max);
-    r.assign(static_cast<std::size_t>(n), 0.0);
+    r.assign(static_cast<std::size_t>(n) + 1, 0.0);
     for (int it = 0; it < options.max_iterations; ++it) {
       double largest = 0.0;
       for (const std::vector<int>& list : colour)
@@ -433,8 +455,7 @@ struct HoleSolver {
           const auto ks = static_cast<std::size_t>(k);
           if (weight[ks] == 0) continue;
           double s = constant[ks];
-          for (int j : neighbours[ks])
-            if (j >= 0) s += r[static_cast<std::size_t>(j)];
+          for (int j : neighbours[ks]) s += r[static_cast<std::size_t>(j)];
           const double step = omega * (s / weight[ks] - r[ks]);
           r[ks] += step;
           largest = std::max(largest, std::abs(step));
@@ -453,8 +474,7 @@ struct HoleSolver {
       filled[i] = 1;
       ++written;
     }
-    result.outcome = written > 0 ? Outcome::Filled : Outcome::Empty;
-    return result;
+    return written > 0 ? Outcome::Filled : Outcome::Empty;
   }
 };
 
@@ -479,86 +499,106 @@ void HoleFiller::fill(const cv::Mat& depth, HoleFillResult& result) {
   result.depth.create(depth.size(), CV_32FC1);
   result.filled.create(depth.size(), CV_8UC1);
   cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
+    const int cols = width;  // a local: the stores below could alias a capture
     for (int v = rows.start; v < rows.end; ++v) {
       const float* in = depth.ptr<float>(v);
       float* c = clean.ptr<float>(v);
       float* o = result.depth.ptr<float>(v);
       std::uint8_t* m = invalid.ptr<std::uint8_t>(v);
       std::uint8_t* f = result.filled.ptr<std::uint8_t>(v);
-      for (int u = 0; u < width; ++u) {
-        const bool ok = depth_detail::measured(in[u]);
-        c[u] = ok ? in[u] : 0.0f;
-        o[u] = c[u];
-        m[u] = ok ? 0 : 255;
-        f[u] = 0;
+      // 0/1 masks as integers, no branches (bools would be turned back into branches, and the
+      // loop would not vectorise).
+      for (int u = 0; u < cols; ++u) {
+        const float z = in[u];
+        const std::uint32_t ok =
+            static_cast<std::uint32_t>(z > 0.0f) & static_cast<std::uint32_t>(z < 1e30f);
+        const float kept = ok ? z : 0.0f;  // depth_detail::measured(), spelled out
+        c[u] = kept;
+        o[u] = kept;
+        m[u] = static_cast<std::uint8_t>((ok - 1u) & 255u);  // 255 where not measured
       }
+      std::fill(f, f + cols, std::uint8_t{0});
     }
   });
 
-  // The holes: runs of unmeasured pixels per row, joined with the overlapping runs of the row
-  // above (4-connectivity) by union-find. Holes are few and small next to the image, so this
-  // touches far less memory than labelling every pixel.
-  runs_.clear();
-  std::vector<int>& row_start = row_start_;
-  row_start.assign(static_cast<std::size_t>(height) + 1, 0);
-  for (int v = 0; v < height; ++v) {
-    row_start[static_cast<std::size_t>(v)] = static_cast<int>(runs_.size());
-    const std::uint8_t* m = invalid.ptr<std::uint8_t>(v);
-    for (int u = 0; u < width;) {
-      if (!m[u]) {
-        ++u;
-        continue;
-      }
-      const int u0 = u;
-      while (u < width && m[u]) ++u;
-      runs_.push_back({v, u0, u, static_cast<int>(runs_.size())});
-    }
-  }
-  row_start[static_cast<std::size_t>(height)] = static_cast<int>(runs_.size());
-  auto root = [&](int i) {
-    while (runs_[static_cast<std::size_t>(i)].parent != i) {
-      Run& r = runs_[static_cast<std::size_t>(i)];
-      r.parent = runs_[static_cast<std::size_t>(r.parent)].parent;  // path halving
-      i = r.parent;
-    }
-    return i;
-  };
-  for (int v = 1; v < height; ++v) {
-    int above = row_start[static_cast<std::size_t>(v) - 1];
-    const int above_end = row_start[static_cast<std::size_t>(v)];
-    for (int i = row_start[static_cast<std::size_t>(v)];
-         i < row_start[static_cast<std::size_t>(v) + 1]; ++i) {
-      const Run& run = runs_[static_cast<std::size_t>(i)];
-      while (above < above_end && runs_[static_cast<std::size_t>(above)].u1 <= run.u0) ++above;
-      for (int j = above; j < above_end && runs_[static_cast<std::size_t>(j)].u0 < run.u1; ++j) {
-        const int ri = root(i);
-        const int rj = root(j);
-        if (ri != rj) runs_[static_cast<std::size_t>(std::max(ri, rj))].parent = std::min(ri, rj);
-      }
-    }
-  }
-  // Holes numbered by their first run (scan order), with area and whether they touch the image
-  // border.
   std::vector<int>& hole_of_run = hole_of_run_;
-  hole_of_run.resize(runs_.size());
-  std::vector<int> area;
-  std::vector<std::uint8_t> at_border;
-  for (std::size_t i = 0; i < runs_.size(); ++i) {
-    const int r = root(static_cast<int>(i));
-    int hole;
-    if (r == static_cast<int>(i)) {
-      hole = static_cast<int>(area.size());
-      area.push_back(0);
-      at_border.push_back(0);
-    } else {
-      hole = hole_of_run[static_cast<std::size_t>(r)];
+  std::vector<int> area;                // per hole
+  std::vector<std::uint8_t> at_border;  // per hole: touches the image border
+  auto label = [&] {
+    // The holes: runs of unmeasured pixels per row, joined with the overlapping runs of the row
+    // above (4-connectivity) by union-find. Holes are few and small next to the image, so this
+    // touches far less memory than labelling every pixel.
+    runs_.clear();
+    std::vector<int>& row_start = row_start_;
+    row_start.assign(static_cast<std::size_t>(height) + 1, 0);
+    for (int v = 0; v < height; ++v) {
+      row_start[static_cast<std::size_t>(v)] = static_cast<int>(runs_.size());
+      const std::uint8_t* m = invalid.ptr<std::uint8_t>(v);
+      for (int u = 0; u < width;) {
+        if (!m[u]) {
+          ++u;
+          continue;
+        }
+        const int u0 = u;
+        while (u < width && m[u]) ++u;
+        runs_.push_back({v, u0, u, static_cast<int>(runs_.size())});
+      }
     }
-    hole_of_run[i] = hole;
-    const Run& run = runs_[i];
-    area[static_cast<std::size_t>(hole)] += run.u1 - run.u0;
-    if (run.u0 == 0 || run.u1 == width || run.v == 0 || run.v == height - 1)
-      at_border[static_cast<std::size_t>(hole)] = 1;
-  }
+    row_start[static_cast<std::size_t>(height)] = static_cast<int>(runs_.size());
+    auto root = [&](int i) {
+      while (runs_[static_cast<std::size_t>(i)].parent != i) {
+        Run& r = runs_[static_cast<std::size_t>(i)];
+        r.parent = runs_[static_cast<std::size_t>(r.parent)].parent;  // path halving
+        i = r.parent;
+      }
+      return i;
+    };
+    for (int v = 1; v < height; ++v) {
+      int above = row_start[static_cast<std::size_t>(v) - 1];
+      const int above_end = row_start[static_cast<std::size_t>(v)];
+      for (int i = row_start[static_cast<std::size_t>(v)];
+           i < row_start[static_cast<std::size_t>(v) + 1]; ++i) {
+        const Run& run = runs_[static_cast<std::size_t>(i)];
+        while (above < above_end && runs_[static_cast<std::size_t>(above)].u1 <= run.u0) ++above;
+        for (int j = above; j < above_end && runs_[static_cast<std::size_t>(j)].u0 < run.u1; ++j) {
+          const int ri = root(i);
+          const int rj = root(j);
+          if (ri != rj) runs_[static_cast<std::size_t>(std::max(ri, rj))].parent = std::min(ri, rj);
+        }
+      }
+    }
+    // Holes numbered by their first run (scan order), with area and whether they touch the image
+    // border.
+    hole_of_run.resize(runs_.size());
+    for (std::size_t i = 0; i < runs_.size(); ++i) {
+      const int r = root(static_cast<int>(i));
+      int hole;
+      if (r == static_cast<int>(i)) {
+        hole = static_cast<int>(area.size());
+        area.push_back(0);
+        at_border.push_back(0);
+      } else {
+        hole = hole_of_run[static_cast<std::size_t>(r)];
+      }
+      hole_of_run[i] = hole;
+      const Run& run = runs_[i];
+      area[static_cast<std::size_t>(hole)] += run.u1 - run.u0;
+      if (run.u0 == 0 || run.u1 == width || run.v == 0 || run.v == height - 1)
+        at_border[static_cast<std::size_t>(hole)] = 1;
+    }
+  };
+  // The distance of each unmeasured pixel to the nearest measurement (the holes' radii), beside
+  // the labelling: both only read `invalid`, and OpenCV's transform is one sequential pass.
+  cv::Mat& distance = distance_;
+  cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& tasks) {
+    for (int t = tasks.start; t < tasks.end; ++t) {
+      if (t == 0) {
+        cv::distanceTransform(invalid, distance, cv::DIST_L2, cv::DIST_MASK_3);
+      } else {
+        label();
+      }
+    }
+  });
   const int count = static_cast<int>(area.size());
   result.holes = count;
   if (count == 0) return;
@@ -578,8 +618,6 @@ void HoleFiller::fill(const cv::Mat& depth, HoleFillResult& result) {
     start[ls + 1] = start[ls] + (candidate[ls] ? area[ls] : 0);
   }
   if (!any) return;
-  cv::Mat& distance = distance_;
-  cv::distanceTransform(invalid, distance, cv::DIST_L2, cv::DIST_MASK_3);
   std::vector<int> pixels(static_cast<std::size_t>(start.back()));
   std::vector<int> next(start.begin(), start.end() - 1);
   std::vector<float> max_dist(static_cast<std::size_t>(count), 0.0f);
@@ -611,55 +649,84 @@ void HoleFiller::fill(const cv::Mat& depth, HoleFillResult& result) {
   }
 
   static const std::vector<std::vector<double>> gaussians = gaussianTables();
-  // Holes are independent (each writes its own pixels, reads only measured ones), so solving
-  // them in parallel gives the same image whatever the split.
+  auto holePixels = [&](std::size_t a) {
+    return pixels.data() + start[static_cast<std::size_t>(accepted[a])];
+  };
+  auto holeSize = [&](std::size_t a) {
+    const auto ls = static_cast<std::size_t>(accepted[a]);
+    return start[ls + 1] - start[ls];
+  };
+  auto holeDistance = [&](std::size_t a) {
+    return static_cast<double>(max_dist[static_cast<std::size_t>(accepted[a])]);
+  };
+  // Holes are independent (each writes its own pixels, reads only measured ones), so they are
+  // solved in parallel, and the image is the same whatever the split. First what becomes of
+  // each: one surface on its border or two.
   std::vector<HoleSolver::Result> outcomes(accepted.size());
+  std::vector<std::vector<int>>& borders = borders_;
+  if (borders.size() < accepted.size()) borders.resize(accepted.size());
   cv::parallel_for_(cv::Range(0, static_cast<int>(accepted.size())), [&](const cv::Range& range) {
-    HoleSolver solver{*rays_, options_, clean, local, gaussians, {}, {}, {},
+    HoleSolver solver{*rays_, options_, clean, local, gaussians, {}, {},
                       {},     {},       {},    {},    {},        {}, {}};
     for (int a = range.start; a < range.end; ++a) {
-      const int l = accepted[static_cast<std::size_t>(a)];
-      const auto ls = static_cast<std::size_t>(l);
-      outcomes[static_cast<std::size_t>(a)] =
-          solver.solve(pixels.data() + start[ls], start[ls + 1] - start[ls],
-                       static_cast<double>(max_dist[ls]), result.depth, result.filled);
+      const auto as = static_cast<std::size_t>(a);
+      outcomes[as] = solver.classify(holePixels(as), holeSize(as), borders[as]);
     }
   });
-  // The holes at a discontinuity, pixel by pixel: independent too (each reads measurements
-  // only), and one hole can be most of the work (a slope's dropouts joined into one region).
-  struct LocalWork {
-    int pixel;
-    int radius;
-    int hole;  // index into accepted / outcomes / sides
-  };
-  std::vector<LocalWork> work;
+  // Then the work, in one pool so that a large membrane (a slope's dropouts joined into one
+  // region of one surface) runs beside the rest instead of after it: the membranes, largest
+  // first, then the pixels of the holes at a discontinuity, in runs of kRun, each filled from a
+  // plane fitted around it (fillLocally(), from that hole's side of it: `sides`).
+  std::vector<int> membranes;
+  std::vector<SideSamples> sides(accepted.size());
   std::vector<int> local_holes;
+  struct LocalRun {
+    int hole;   // index into accepted / outcomes / sides
+    int first;  // its pixels first .. first + count
+    int count;
+  };
+  constexpr int kRun = 64;
+  std::vector<LocalRun> local_runs;
   for (std::size_t a = 0; a < accepted.size(); ++a) {
+    if (outcomes[a].outcome == Outcome::Membrane) membranes.push_back(static_cast<int>(a));
     if (outcomes[a].outcome != Outcome::Local) continue;
     local_holes.push_back(static_cast<int>(a));
-    const auto ls = static_cast<std::size_t>(accepted[a]);
-    const int radius = HoleSolver::localRadius(static_cast<double>(max_dist[ls]));
-    for (int k = start[ls]; k < start[ls + 1]; ++k)
-      work.push_back({pixels[static_cast<std::size_t>(k)], radius, static_cast<int>(a)});
+    for (int k = 0; k < holeSize(a); k += kRun)
+      local_runs.push_back({static_cast<int>(a), k, std::min(kRun, holeSize(a) - k)});
   }
-  std::vector<SideSamples> sides(accepted.size());  // built for the holes at a discontinuity
+  std::sort(membranes.begin(), membranes.end(), [&](int x, int y) {
+    const int nx = holeSize(static_cast<std::size_t>(x));
+    const int ny = holeSize(static_cast<std::size_t>(y));
+    return nx != ny ? nx > ny : x < y;
+  });
   cv::parallel_for_(
       cv::Range(0, static_cast<int>(local_holes.size())), [&](const cv::Range& range) {
         for (int h = range.start; h < range.end; ++h) {
           const auto a = static_cast<std::size_t>(local_holes[static_cast<std::size_t>(h)]);
-          const auto ls = static_cast<std::size_t>(accepted[a]);
-          sides[a].build(clean, pixels.data() + start[ls], start[ls + 1] - start[ls],
-                         HoleSolver::localRadius(static_cast<double>(max_dist[ls])),
-                         outcomes[a].keep_lo, outcomes[a].keep_hi);
+          sides[a].build(clean, holePixels(a), holeSize(a),
+                         HoleSolver::localRadius(holeDistance(a)), outcomes[a].keep_lo,
+                         outcomes[a].keep_hi);
         }
       });
-  cv::parallel_for_(cv::Range(0, static_cast<int>(work.size())), [&](const cv::Range& range) {
-    HoleSolver solver{*rays_, options_, clean, local, gaussians, {}, {}, {},
+  const int tasks = static_cast<int>(membranes.size() + local_runs.size());
+  cv::parallel_for_(cv::Range(0, tasks), [&](const cv::Range& range) {
+    HoleSolver solver{*rays_, options_, clean, local, gaussians, {}, {},
                       {},     {},       {},    {},    {},        {}, {}};
-    for (int k = range.start; k < range.end; ++k) {
-      const LocalWork& w = work[static_cast<std::size_t>(k)];
-      const auto a = static_cast<std::size_t>(w.hole);
-      solver.fillLocally(w.pixel, w.radius, outcomes[a], sides[a], result.depth, result.filled);
+    for (int t = range.start; t < range.end; ++t) {
+      const auto ts = static_cast<std::size_t>(t);
+      if (ts < membranes.size()) {
+        const auto a = static_cast<std::size_t>(membranes[ts]);
+        outcomes[a].outcome =
+            solver.membrane(holePixels(a), holeSize(a), holeDistance(a), borders[a],
+                            outcomes[a].touches_image_border, result.depth, result.filled);
+        continue;
+      }
+      const LocalRun& run = local_runs[ts - membranes.size()];
+      const auto a = static_cast<std::size_t>(run.hole);
+      const int radius = HoleSolver::localRadius(holeDistance(a));
+      const int* pix = holePixels(a) + run.first;
+      for (int k = 0; k < run.count; ++k)
+        solver.fillLocally(pix[k], radius, outcomes[a], sides[a], result.depth, result.filled);
     }
   });
   const std::uint8_t* filled = result.filled.ptr<std::uint8_t>();

@@ -100,6 +100,7 @@ class HoleFiller {
   std::vector<Run> runs_;
   std::vector<int> row_start_;
   std::vector<int> hole_of_run_;
+  std::vector<std::vector<int>> borders_;  // per hole
 };
 
 }  // namespace air

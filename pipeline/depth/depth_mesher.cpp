@@ -174,22 +174,24 @@ void DepthMesher::mesh(const cv::Mat& depth, const cv::Mat& filled,
       }
       std::uint8_t* code =
           codes_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(quads_w);
-      int n = 0;
-      const int* row_top =
-          index_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(gw);
-      const int* row_bottom = row_top + gw;
-      for (int i = 0; i < quads_w; ++i) {
-        auto cbits = static_cast<std::uint8_t>(q[i]);
-        if (cbits != 0 && grazing_test_) {
+      std::uint32_t n = 0;
+      if (grazing_test_) {
+        const int* row_top =
+            index_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(gw);
+        const int* row_bottom = row_top + gw;
+        for (int i = 0; i < quads_w; ++i) {
           const int corner[4] = {row_top[i], row_top[i + 1], row_bottom[i], row_bottom[i + 1]};
           for (int t = 0; t < 4; ++t)
-            if ((cbits & (1u << t)) && !facesCamera(out, corner, t, translation))
-              cbits = static_cast<std::uint8_t>(cbits & ~(1u << t));
+            if ((q[i] & (1u << t)) && !facesCamera(out, corner, t, translation)) q[i] &= ~(1u << t);
         }
-        code[i] = cbits;
-        n += (cbits & 1) + ((cbits >> 1) & 1) + ((cbits >> 2) & 1) + ((cbits >> 3) & 1);
       }
-      row_triangles[static_cast<std::size_t>(j) + 1] = n;
+      // Branch-free (vectorises): the codes as bytes, and their triangles counted.
+      for (int i = 0; i < nq; ++i) {
+        const std::uint32_t cbits = q[i];
+        code[i] = static_cast<std::uint8_t>(cbits);
+        n += (cbits & 1u) + ((cbits >> 1) & 1u) + ((cbits >> 2) & 1u) + ((cbits >> 3) & 1u);
+      }
+      row_triangles[static_cast<std::size_t>(j) + 1] = static_cast<int>(n);
     }
   });
   for (int j = 0; j < quads_h; ++j)

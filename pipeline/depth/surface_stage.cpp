@@ -1,8 +1,10 @@
 #include "depth/surface_stage.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include "depth/depth_checks.hpp"
 #include "geometry/errors.hpp"
@@ -168,27 +170,37 @@ void SurfaceStage::process(const RgbdFrame& frame, const PanTilt& angles, bool m
   }
   result.timings.fusion_ms = millisecondsSince(step);
 
-  // Where each pixel came from.
+  // Where each pixel came from, and how many of each, row by row in parallel.
   result.source.create(filtered.size(), CV_8UC1);
-  for (int v = 0; v < result.source.rows; ++v) {
-    const float* m = filtered.ptr<float>(v);
-    const std::uint8_t* f = filled.ptr<std::uint8_t>(v);
-    const std::uint8_t* g = fused.empty() ? nullptr : fused.ptr<std::uint8_t>(v);
-    std::uint8_t* s = result.source.ptr<std::uint8_t>(v);
-    for (int u = 0; u < result.source.cols; ++u) {
-      DepthSource source = DepthSource::None;
-      if (m[u] > 0.0f) {
-        source = DepthSource::Measured;
-      } else if (g != nullptr && g[u]) {
-        source = DepthSource::Fused;
-      } else if (f[u]) {
-        source = DepthSource::Filled;
+  std::vector<std::array<int, 3>> per_row(static_cast<std::size_t>(filtered.rows));
+  cv::parallel_for_(cv::Range(0, filtered.rows), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      const float* m = filtered.ptr<float>(v);
+      const std::uint8_t* f = filled.ptr<std::uint8_t>(v);
+      const std::uint8_t* g = fused.empty() ? nullptr : fused.ptr<std::uint8_t>(v);
+      std::uint8_t* s = result.source.ptr<std::uint8_t>(v);
+      std::array<int, 3> counts{0, 0, 0};  // measured, filled, fused
+      for (int u = 0; u < result.source.cols; ++u) {
+        DepthSource source = DepthSource::None;
+        if (m[u] > 0.0f) {
+          source = DepthSource::Measured;
+        } else if (g != nullptr && g[u]) {
+          source = DepthSource::Fused;
+        } else if (f[u]) {
+          source = DepthSource::Filled;
+        }
+        s[u] = static_cast<std::uint8_t>(source);
+        counts[0] += source == DepthSource::Measured;
+        counts[1] += source == DepthSource::Filled;
+        counts[2] += source == DepthSource::Fused;
       }
-      s[u] = static_cast<std::uint8_t>(source);
-      result.pixels_measured += source == DepthSource::Measured;
-      result.pixels_filled += source == DepthSource::Filled;
-      result.pixels_fused += source == DepthSource::Fused;
+      per_row[static_cast<std::size_t>(v)] = counts;
     }
+  });
+  for (const std::array<int, 3>& counts : per_row) {
+    result.pixels_measured += counts[0];
+    result.pixels_filled += counts[1];
+    result.pixels_fused += counts[2];
   }
 
   step = StageClock::now();

@@ -114,7 +114,7 @@ struct SideSamples {
     v0 = std::max(0, v_min - radius);
     width = std::max(0, std::min(clean.cols, u_max + radius + 1) - u0);
     height = std::max(0, std::min(clean.rows, v_max + radius + 1) - v0);
-    const auto stride = static_cast<std::size_t>(width + 1);
+    const std::size_t stride = static_cast<std::size_t>(width) + 1;
     counts.assign(static_cast<std::size_t>(height + 1) * stride, 0);
     samples.clear();
     for (int r = 0; r < height; ++r) {
@@ -238,7 +238,8 @@ struct HoleSolver {
         const auto qi = static_cast<std::size_t>(s.index);
         const int du = s.u - u;
         const int dv = s.v - v;
-        const double g = gauss[static_cast<std::size_t>(du * du + dv * dv)];
+        const int d2 = du * du + dv * dv;  // at most 2 kMaxLocalRadius^2
+        const double g = gauss[static_cast<std::size_t>(d2)];
         const double x = static_cast<double>(rays.x(qi)) - xp;
         const double y = static_cast<double>(rays.y(qi)) - yp;
         const double w = 1.0 / static_cast<double>(s.z);
@@ -315,8 +316,8 @@ struct HoleSolver {
       consider(u, v - 1);
       consider(u, v + 1);
     }
-    // A border pixel is met once from each of its neighbours in the hole (at most 4): the depth
-    // gap does not need it once, only the count below and membrane() do.
+    // A border pixel is met once from each of its neighbours in the hole (up to 4). The depth
+    // gap is the same with the repeats; only the count below and membrane() need each once.
     if (border.size() < 4 * static_cast<std::size_t>(options.min_border_pixels))
       uniqueBorder(border);
     if (static_cast<int>(border.size()) < options.min_border_pixels) {

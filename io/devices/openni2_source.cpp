@@ -6,9 +6,11 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -22,6 +24,38 @@ namespace air::dev {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Whether OpenNI's recorder, started on its own thread, has written the "data begins" record of
+// `streams` streams to `oni_path` (it does so, then sets the flag that lets frames in; the few
+// instructions between are covered by a millisecond's grace, and by the frame period or more a
+// stream takes to send its first frame after it starts). The file is a 24-byte header and
+// then records, each a 28-byte header (magic "NIR\0", type, node, fields size counting the
+// header, payload size, undo position) and its fields and payload (OpenNI's OniDataRecords).
+bool oniRecorderStarted(const std::string& oni_path, int streams,
+                        std::chrono::steady_clock::duration timeout) {
+  constexpr std::uint32_t kRecordMagic = 0x0052494E;
+  constexpr std::uint32_t kNodeDataBegin = 0x08;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  std::uint64_t pos = 24;
+  int begun = 0;
+  for (;;) {
+    std::ifstream in(oni_path, std::ios::binary);
+    in.seekg(static_cast<std::streamoff>(pos));
+    std::uint32_t header[5] = {};
+    while (in.read(reinterpret_cast<char*>(header), sizeof(header))) {
+      if (header[0] != kRecordMagic || header[3] < 28) break;  // not (yet) a whole header
+      if (header[1] == kNodeDataBegin) ++begun;
+      pos += std::uint64_t{header[3]} + header[4];
+      in.seekg(static_cast<std::streamoff>(pos));
+    }
+    if (begun >= streams) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      return true;
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
 
 // OpenNI's library-wide state: initialize() counts, shutdown() uncounts (OpenNI 2.2).
 class OpenNiLibrary {
@@ -162,6 +196,11 @@ struct OpenNi2Source::Impl : openni::OpenNI::DeviceDisconnectedListener,
   std::deque<std::pair<RgbdFrame, std::uint64_t>> ready;  // paired frames and depth stamps
   std::uint64_t half_period_us = 16666;
   openni::Recorder recorder;
+  // OpenNI's Dummy device cannot stop and start its streams again safely: its stream threads set
+  // their own run flag (a stop soon after a start does not hold, and a thread may go on past the
+  // library's unloading). Its recordings cannot be played back anyway (no cropping property), so
+  // it records with its streams running, as OpenNI's recorder alone does.
+  bool restartable = true;
   bool listening = false;
 
   Impl(OpenNi2Options o, const Clock& c) : options(std::move(o)), clock(c) {}
@@ -183,6 +222,9 @@ struct OpenNi2Source::Impl : openni::OpenNI::DeviceDisconnectedListener,
   void emit(Pending& depth_frame, std::optional<Pending> color_frame);
   void pair(bool flush);
   std::optional<RgbdFrame> grab();
+  void stopStreams();
+  std::string startStreams();  // what failed, or ""
+  void endRecording();
 };
 
 void OpenNi2Source::Impl::openStream(openni::VideoStream& s, openni::SensorType type,
@@ -290,6 +332,7 @@ void OpenNi2Source::Impl::open() {
   const openni::DeviceInfo& info = device.getDeviceInfo();
   uri = info.getUri();
   file = device.isFile();
+  restartable = uri != "Dummy" && uri != "Oz" && uri != "PingPong";  // the Dummy driver's names
   display_name = std::string("OpenNI2 ") + (file ? "recording " : "") + info.getVendor() +
                  (std::string(info.getName()).empty() ? "" : std::string(" ") + info.getName()) +
                  " (" + uri + ")";
@@ -330,7 +373,9 @@ void OpenNi2Source::Impl::open() {
 void OpenNi2Source::Impl::close() {
   if (recorder.isValid()) {
     recorder.stop();
-    recorder.destroy();
+    if (restartable && has_color && color.isValid()) color.stop();
+    if (restartable && depth.isValid()) depth.stop();
+    recorder.destroy();  // after the streams: see endRecording()
   }
   if (depth.isValid()) depth.stop();
   if (color.isValid()) color.stop();
@@ -540,25 +585,82 @@ std::uint64_t OpenNi2Source::droppedColorFrames() const {
   return impl_->dropped_color;
 }
 
+void OpenNi2Source::Impl::stopStreams() {
+  if (!restartable) return;
+  // What waits for its color goes out alone: that color comes after the restart, if at all.
+  pair(true);
+  latest_color.reset();
+  if (has_color) color.stop();
+  depth.stop();
+}
+
+std::string OpenNi2Source::Impl::startStreams() {
+  if (!restartable) return {};
+  // Device timestamps may start again from zero: the clock mapping starts again too.
+  device_clock.reset();
+  if (depth.start() != openni::STATUS_OK || (has_color && color.start() != openni::STATUS_OK))
+    return display_name + ": its streams do not start again around the recording (" + lastError() +
+           ")";
+  // Until each stream has sent a frame (left for grab()), its driver may not have begun.
+  const int wait_ms = static_cast<int>(options.frame_timeout * 1000.0);
+  for (openni::VideoStream* s : {&depth, &color}) {
+    if (s == &color && !has_color) continue;
+    int index = -1;
+    if (openni::OpenNI::waitForAnyStream(&s, 1, &index, wait_ms) != openni::STATUS_OK)
+      return display_name + ": its " + (s == &depth ? "depth" : "color") +
+             " stream sent no frame after starting again around the recording";
+  }
+  return {};
+}
+
 void OpenNi2Source::record(const std::string& oni_path, bool lossy_color) {
   Impl& m = *impl_;
   if (m.recorder.isValid())
     throw DeviceError(oni_path + ": " + m.display_name + " is already recording");
-  if (m.recorder.create(oni_path.c_str()) != openni::STATUS_OK)
-    throw DeviceError(oni_path + ": cannot be written (" + lastError() + ")");
-  if (m.recorder.attach(m.depth, false) != openni::STATUS_OK ||
-      (m.has_color && m.recorder.attach(m.color, lossy_color) != openni::STATUS_OK) ||
-      m.recorder.start() != openni::STATUS_OK) {
-    const std::string e = lastError();
+  if (m.file)
+    throw DeviceError(oni_path + ": " + m.display_name +
+                      " is a recording already: copy its file instead");
+  // The streams stop until the recorder runs (record()'s comment in the header says why).
+  m.stopStreams();
+  std::string failure;
+  if (m.recorder.create(oni_path.c_str()) != openni::STATUS_OK) {
+    failure = oni_path + ": cannot be written (" + lastError() + ")";
+  } else if (m.recorder.attach(m.depth, false) != openni::STATUS_OK ||
+             (m.has_color && m.recorder.attach(m.color, lossy_color) != openni::STATUS_OK) ||
+             m.recorder.start() != openni::STATUS_OK) {
+    failure = oni_path + ": recording does not start (" + lastError() + ")";
+  } else if (m.restartable &&
+             !oniRecorderStarted(oni_path, m.has_color ? 2 : 1, std::chrono::seconds(3))) {
+    failure = oni_path + ": OpenNI's recorder did not start within 3 s";
+  }
+  if (!failure.empty() && m.recorder.isValid()) {
     m.recorder.destroy();
-    throw DeviceError(oni_path + ": recording does not start (" + e + ")");
+    std::error_code ignored;
+    fs::remove(oni_path, ignored);  // the recorder's unfinished file
+  }
+  const std::string restart_failure = m.startStreams();
+  if (!failure.empty()) throw DeviceError(failure);
+  if (!restart_failure.empty()) {
+    m.endRecording();
+    throw DeviceError(restart_failure);
   }
 }
 
+// OpenNI takes two locks in opposite orders when a recorder is destroyed while its streams
+// deliver frames (Recorder::detachAllStreams against VideoStream's frame callback, which
+// records): both threads can hang. The streams therefore stop before the recorder goes.
+void OpenNi2Source::Impl::endRecording() {
+  if (!recorder.isValid()) return;
+  recorder.stop();
+  stopStreams();
+  recorder.destroy();
+}
+
 void OpenNi2Source::stopRecording() {
-  if (!impl_->recorder.isValid()) return;
-  impl_->recorder.stop();
-  impl_->recorder.destroy();
+  Impl& m = *impl_;
+  if (!m.recorder.isValid()) return;
+  m.endRecording();
+  if (const std::string e = m.startStreams(); !e.empty()) throw DeviceError(e);
 }
 
 std::vector<OpenNi2DeviceInfo> OpenNi2Source::listDevices() {

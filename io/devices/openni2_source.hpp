@@ -15,7 +15,8 @@
 //   conversion assumes); a device that reports none (OpenNI's Dummy) needs rig.yaml.
 // - A device unplugged mid-run, or one that sends nothing for frame_timeout, makes grab() throw
 //   DeviceError naming it; an .oni file at its end makes grab() return nullopt.
-// - record() writes what the source delivers to an .oni file through OpenNI's recorder.
+// - record() writes what the source delivers to an .oni file through OpenNI's recorder, with
+//   depth and color starting at one frame (see record()).
 #include <memory>
 #include <optional>
 #include <string>
@@ -93,9 +94,18 @@ class OpenNi2Source final : public RgbdSource {
   std::uint64_t droppedColorFrames() const;
 
   /// Records the frames the streams deliver into `oni_path` (lossless unless `lossy_color`: JPEG
-  /// color), from the first one after OpenNI's recorder thread has started (within a frame
-  /// period). Throws DeviceError naming the file.
+  /// color). OpenNI's recorder counts each stream's time from that stream's own first recorded
+  /// frame, so a recording begun while frames flow can start color a frame ahead of depth, and
+  /// every frame of it then plays back paired with the wrong one. record() therefore stops the
+  /// streams, starts the recorder, waits until the file shows it running, and restarts them:
+  /// both streams' first recorded frames are their first after one restart (the order OpenNI's
+  /// own samples use). Frames waiting for their color go out alone first; the restart costs the
+  /// device's start-up time. Throws DeviceError naming the file (or the device, when its streams
+  /// do not restart); a recording of a recording is refused. OpenNI's Dummy device, whose
+  /// streams cannot restart safely, records with them running.
   void record(const std::string& oni_path, bool lossy_color = false);
+  /// Ends the recording and closes its file. The streams stop meanwhile and start again (OpenNI
+  /// can hang when a recorder is destroyed while frames arrive); DeviceError if they do not.
   void stopRecording();
 
   /// Devices OpenNI2 finds (enumeration; "Dummy" is never listed, it is opened by name).

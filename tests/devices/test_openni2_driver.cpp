@@ -33,6 +33,7 @@ struct Driver {
   void (*plug)() = nullptr;
   void (*stall)(int) = nullptr;
   void (*reset)() = nullptr;
+  void (*color_lag)(int) = nullptr;
   static Driver get() {
     const std::string path =
         std::string(AIR_OPENNI_TEST_ROOT) + "/OpenNI2/Drivers/libAirTestDevice.so.0";
@@ -43,6 +44,7 @@ struct Driver {
     d.plug = reinterpret_cast<void (*)()>(dlsym(h, "airTestDevicePlug"));
     d.stall = reinterpret_cast<void (*)(int)>(dlsym(h, "airTestDeviceStall"));
     d.reset = reinterpret_cast<void (*)()>(dlsym(h, "airTestDeviceReset"));
+    d.color_lag = reinterpret_cast<void (*)(int)>(dlsym(h, "airTestDeviceColorLag"));
     dlclose(h);
     return d;
   }
@@ -86,7 +88,7 @@ int colorPhase(const cv::Mat& color) {
   const int b = color.at<cv::Vec3b>(0, 0)[0];
   for (int y = 0; y < color.rows; ++y)
     for (int x = 0; x < color.cols; ++x) {
-      const cv::Vec3b p = color.at<cv::Vec3b>(y, x);
+      const cv::Vec3b& p = color.at<cv::Vec3b>(y, x);
       if (p[0] != b || p[1] != y % 256 || p[2] != x % 256) return -1;
     }
   return b;
@@ -172,12 +174,31 @@ TEST_F(OpenNi2Driver, RecordsAndPlaysBackEveryFrameThroughOpenNisFilePlayer) {
   fs::create_directories(dir);
   const std::string oni = (dir / "take.oni").string();
   RgbdIntrinsics live;
+  int paired_live = 0;
+  // Color comes 15 ms after its depth, as from a camera that sends it later.
+  ASSERT_NE(driver_.color_lag, nullptr);
+  driver_.color_lag(15000);
   {
     OpenNi2Source source(testOptions());
     live = source.intrinsics();
-    source.grab();
+    // grab() returns once frame n's color is in; frame n+1's depth comes 18 ms later and its
+    // color 33 ms later. OpenNI's recorder thread takes about 10 ms to start, so a recorder
+    // started 13 ms after grab() with the streams running begins between those two: it holds
+    // that color without its depth, and OpenNI's player, which times each stream from its own
+    // first frame, pairs every color of the file with the depth of the frame after it. (Measured
+    // with record() doing just that: waits of 8 to 19 ms gave it every time.)
+    ASSERT_TRUE(source.grab().has_value());
+    std::this_thread::sleep_for(std::chrono::milliseconds(13));
     source.record(oni);
-    for (int i = 0; i < 15; ++i) ASSERT_TRUE(source.grab().has_value());
+    EXPECT_THROW(source.record(oni + ".again"), DeviceError);  // already recording
+    // The depth frames that waited for their color when the streams stopped come out first, alone
+    // (up to the 3 the source lets wait); every frame after the restart comes with its color.
+    for (int i = 0; i < 15; ++i) {
+      const auto f = source.grab();
+      ASSERT_TRUE(f.has_value());
+      if (!f->color.empty()) ++paired_live;
+    }
+    EXPECT_GE(paired_live, 12);
     source.stopRecording();
   }
   OpenNi2Options o;
@@ -186,9 +207,16 @@ TEST_F(OpenNi2Driver, RecordsAndPlaysBackEveryFrameThroughOpenNisFilePlayer) {
   EXPECT_TRUE(play.isFile());
   EXPECT_NE(play.name().find("recording"), std::string::npos) << play.name();
   const int recorded = play.recordedFrames(false);
-  // OpenNI's recorder starts on its own thread: the frame or two that arrive before it runs are
-  // not in the file. Every frame that is in it must play back.
-  EXPECT_GE(recorded, 13);
+  // The streams restarted under a running recorder: every frame since is in the file, color too,
+  // so at least those the source delivered paired. Every frame in it must play back.
+  EXPECT_GE(recorded, paired_live);
+  EXPECT_GE(play.recordedFrames(true), paired_live);
+  try {
+    play.record((dir / "copy.oni").string());
+    ADD_FAILURE() << "a recording was recorded again";
+  } catch (const DeviceError& e) {
+    EXPECT_NE(std::string(e.what()).find("a recording already"), std::string::npos) << e.what();
+  }
   // The recorded fields of view give the same intrinsics as live.
   EXPECT_NEAR(play.intrinsics().depth.fx, live.depth.fx, 1e-3);
   int frames = 0, last_phase = -1;

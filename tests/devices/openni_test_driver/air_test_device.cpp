@@ -1,8 +1,9 @@
 // An OpenNI2 driver for tests: a device that behaves as OpenNI's own PS1080 driver does towards
 // the OpenNI core (fields of view, mirroring on by default, cropping, depth-to-color
 // registration, frames stamped in microseconds) with images the tests can rebuild, and which the
-// test can unplug and plug back in (airTestDeviceUnplug / airTestDevicePlug, found with dlsym)
-// or stall. OpenNI loads it from a driver folder next to a copy of libOpenNI2.so (see
+// test can unplug and plug back in (airTestDeviceUnplug / airTestDevicePlug, found with dlsym),
+// stall, or have it send color a fixed time after depth (airTestDeviceColorLag, from the next
+// stream start). OpenNI loads it from a driver folder next to a copy of libOpenNI2.so (see
 // tests/devices/CMakeLists.txt); the real OpenNI core and its real .oni recorder and player sit
 // between it and the code under test.
 //
@@ -30,6 +31,9 @@ constexpr float kVerticalFov = 0.79661566f;   // 45.64 deg
 std::atomic<bool> g_plugged{true};
 std::atomic<bool> g_stalled{false};
 std::atomic<bool> g_registered{false};
+// How long after its depth frame a color frame arrives (us; both carry the same time stamp), as
+// a device that sends color later than depth does (airTestDeviceColorLag).
+std::atomic<int> g_color_lag_us{0};
 
 class TestStream : public oni::driver::StreamBase {
  public:
@@ -114,6 +118,7 @@ class TestStream : public oni::driver::StreamBase {
 
   void run() {
     auto next = std::chrono::steady_clock::now();
+    if (type_ == ONI_SENSOR_COLOR) next += std::chrono::microseconds(g_color_lag_us.load());
     int n = 0;
     while (running_) {
       next += std::chrono::microseconds(33333);
@@ -273,9 +278,13 @@ ONI_C_API_EXPORT void airTestDevicePlug() {
 ONI_C_API_EXPORT void airTestDeviceStall(int stalled) {
   g_stalled = stalled != 0;
 }
+ONI_C_API_EXPORT void airTestDeviceColorLag(int microseconds) {
+  g_color_lag_us = microseconds;
+}
 ONI_C_API_EXPORT void airTestDeviceReset() {
   g_plugged = true;
   g_stalled = false;
   g_registered = false;
+  g_color_lag_us = 0;
 }
 }

@@ -199,7 +199,8 @@ struct OpenNi2Source::Impl : openni::OpenNI::DeviceDisconnectedListener,
   // OpenNI's Dummy device cannot stop and start its streams again safely: its stream threads set
   // their own run flag (a stop soon after a start does not hold, and a thread may go on past the
   // library's unloading). Its recordings cannot be played back anyway (no cropping property), so
-  // it records with its streams running, as OpenNI's recorder alone does.
+  // it records with its streams running, as OpenNI's recorder alone does (endRecording() says how
+  // it is ended then).
   bool restartable = true;
   bool listening = false;
 
@@ -371,12 +372,7 @@ void OpenNi2Source::Impl::open() {
 }
 
 void OpenNi2Source::Impl::close() {
-  if (recorder.isValid()) {
-    recorder.stop();
-    if (restartable && has_color && color.isValid()) color.stop();
-    if (restartable && depth.isValid()) depth.stop();
-    recorder.destroy();  // after the streams: see endRecording()
-  }
+  endRecording();  // the streams stop before the recorder goes
   if (depth.isValid()) depth.stop();
   if (color.isValid()) color.stop();
   // Some drivers (OpenNI's Dummy) stop a stream without joining its thread, which may still
@@ -648,11 +644,18 @@ void OpenNi2Source::record(const std::string& oni_path, bool lossy_color) {
 
 // OpenNI takes two locks in opposite orders when a recorder is destroyed while its streams
 // deliver frames (Recorder::detachAllStreams against VideoStream's frame callback, which
-// records): both threads can hang. The streams therefore stop before the recorder goes.
+// records): both threads can hang. The streams therefore stop before the recorder goes. The
+// Dummy's keep running (see `restartable`): once the recorder is stopped a new frame no longer
+// takes its lock, and two frame periods let a callback already past that check finish.
 void OpenNi2Source::Impl::endRecording() {
   if (!recorder.isValid()) return;
   recorder.stop();
-  stopStreams();
+  if (restartable) {
+    stopStreams();
+  } else {
+    const int fps = std::max(1, depth.getVideoMode().getFps());
+    std::this_thread::sleep_for(std::chrono::milliseconds(2000 / fps));
+  }
   recorder.destroy();
 }
 

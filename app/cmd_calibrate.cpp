@@ -82,7 +82,10 @@ int runAll(const AllOptions& o) {
   if (!o.report.empty())
     files = report::writeCalibrationReport(
         o.report, r.reports, r.errors, rig.projector().resolution(),
-        "Calibration of the virtual rig (scene " + rig.scene().name + ")");
+        "Calibration of the virtual rig (scene " + rig.scene().name + ", seed " +
+            std::to_string(o.seed) + ")" +
+            (o.factory_intrinsics ? ", camera models trusted as the factory gave them" : ""),
+        compareModels(r.factory, r.rig, rig.truth()));
   nlohmann::json j;
   j["command"] = "calibrate all";
   j["scene"] = rig.scene().name;
@@ -112,7 +115,12 @@ int runAll(const AllOptions& o) {
       j["targets_missed"].push_back(t.key);
       ++missed;
     }
+  for (const ModelRow& m : compareModels(r.factory, r.rig, rig.truth()))
+    j["models"].push_back(
+        {{"name", m.name}, {"factory", m.factory}, {"estimate", m.estimate}, {"truth", m.truth}});
+  j["factory_intrinsics"] = o.factory_intrinsics;
   j["front_color"] = cameraJson(r.rig.front.color);
+  j["front_depth"] = cameraJson(r.rig.front.depth);
   j["projector"] = cameraJson(r.rig.projector);
   writeJson(o.json, j);
   std::printf("wrote %s (%d captures, %d refused); %s\n", o.out.c_str(), r.captures, r.rejected,
@@ -461,10 +469,13 @@ void attach(CLI::App& sub, Action& chosen) {
         ->required()
         ->type_name("FILE");
     all->add_option("--report", o->report, "Folder for report.md and plots")->type_name("DIR");
-    all->add_option("--seed", o->seed, "Noise seed of the virtual rig")->capture_default_str();
     all->add_flag("--quiet", o->quiet, "Print only the result");
     all->add_flag("--factory-intrinsics", o->factory_intrinsics,
-                  "Keep the cameras' factory intrinsics (skip the intrinsics step)");
+                  "Trust the RGB-D cameras' factory models (skip the colour intrinsics and "
+                  "depth-to-colour steps of both cameras): the paper's assumption, a baseline");
+    all->add_option("--seed", o->seed, "Seed of the virtual rig: its noise and its devices' "
+                    "factory models")
+        ->capture_default_str();
     all->add_option("--pan-span-deg", o->sweep.pan_span_deg,
                     "Motor-axis sweep: pan span, symmetric about 0 (degrees)")
         ->capture_default_str();

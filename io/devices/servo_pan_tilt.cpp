@@ -202,6 +202,8 @@ MotorReading ServoPanTilt::read() {
   r.pan = sent_pan_;
   r.tilt = sent_tilt_;
   r.moving = !lost_ && (sent_pan_ != target_pan_ || sent_tilt_ != target_tilt_);
+  r.pan_direction = pan_direction_;
+  r.tilt_direction = tilt_direction_;
   return r;
 }
 
@@ -236,6 +238,9 @@ void ServoPanTilt::step() {
       return;
     }
     sendLocked(pan, tilt);
+    // The side each axis comes from: what a servo's dead band and backlash depend on.
+    if (pan != sent_pan_) pan_direction_ = pan > sent_pan_ ? 1 : -1;
+    if (tilt != sent_tilt_) tilt_direction_ = tilt > sent_tilt_ ? 1 : -1;
     sent_pan_ = pan;
     sent_tilt_ = tilt;
   } catch (const DeviceError& e) {

@@ -101,6 +101,8 @@ class ServoPanTilt final : public PanTiltDrive {
   std::condition_variable wake_;
   double target_pan_, target_tilt_;
   double sent_pan_, sent_tilt_;
+  int pan_direction_ = 0;  ///< sign of the last change sent (0: none since the park)
+  int tilt_direction_ = 0;
   Timestamp last_step_ = 0;
   bool lost_ = false;
   std::string lost_reason_;

@@ -19,6 +19,14 @@ std::vector<Target> calibrationTargets() {
           {"tilt_point_mm", 1.0, ""},
           {"pan_gain_pct", 0.2, ""},
           {"tilt_gain_pct", 0.2, ""},
+          // Where in its dead band a servo stops varies by +-0.2 of half the band from command to
+          // command: the mean hysteresis is what a calibration can find.
+          {"pan_hysteresis_deg", 0.1, ""},
+          {"tilt_hysteresis_deg", 0.1, ""},
+          // The lag fitted at full speed absorbs where in the dead band the platform moves
+          // (about 1 ms at 300 deg/s): it is the effective lag, a few ms from the servo's own.
+          {"pan_lag_ms", 3.0, "effective lag at full speed"},
+          {"tilt_lag_ms", 3.0, "effective lag at full speed"},
           {"pan_offset_deg", 0.05, gauge},
           {"tilt_offset_deg", 0.05, gauge},
           {"rear_rotation_deg", 0.1, ""},
@@ -29,6 +37,17 @@ std::vector<Target> calibrationTargets() {
           {"projector_cy_px", 2.0, ""},
           {"projector_rotation_deg", 0.1, ""},
           {"projector_translation_mm", 2.0, ""},
+          // The figures for the joint depth-colour calibration of the front camera.
+          {"front_depth_fx_pct", 0.3, ""},
+          {"front_depth_fy_pct", 0.3, ""},
+          {"front_color_from_depth_rotation_deg", 0.1, ""},
+          {"front_color_from_depth_translation_mm", 1.0, ""},
+          // The rear Kinect 360 (640x480, a 2 % nominal model to start from) tracks a head, which
+          // a few mm do not move: held to looser limits.
+          {"rear_color_fx_pct", 0.5, ""},
+          {"rear_depth_fx_pct", 0.5, ""},
+          {"rear_color_from_depth_rotation_deg", 0.3, ""},
+          {"rear_color_from_depth_translation_mm", 3.0, ""},
           {"end_to_end_max_px", 1.0,
            "a wall 2 m ahead, over the sweeps: pan -30..30 deg, tilt -20..20 deg"}};
 }
@@ -51,7 +70,8 @@ std::string num(double v, int decimals = -1, int digits = 4) {
 std::vector<std::string> writeCalibrationReport(const std::string& dir,
                                                 const std::vector<StepReport>& steps,
                                                 const std::optional<RigErrors>& errors,
-                                                cv::Size projector_size, const std::string& title) {
+                                                cv::Size projector_size, const std::string& title,
+                                                const std::vector<ModelRow>& models) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw FileError(dir, "", "cannot create the report folder: " + ec.message());
@@ -65,7 +85,10 @@ std::vector<std::string> writeCalibrationReport(const std::string& dir,
     md += "\n";
     if (!s.per_capture_px.empty()) {
       std::vector<std::string> labels;
-      Series rms{"reprojection RMS (px)", {}, cv::Scalar(200, 110, 40)};
+      // The depth steps' per-capture figure is the depth's distance to the board plane.
+      const bool depth = s.step.find("_depth") != std::string::npos;
+      const std::string unit = depth ? "mm" : "px";
+      Series rms{depth ? "depth plane RMS (mm)" : "reprojection RMS (px)", {}, cv::Scalar(200, 110, 40)};
       for (const auto& [label, v] : s.per_capture_px) {
         labels.push_back(label);
         rms.values.push_back(v);
@@ -76,10 +99,12 @@ std::vector<std::string> writeCalibrationReport(const std::string& dir,
           all.push_back({name, values, cv::Scalar(60, 60, 220)});
       const std::string png = s.step + "_per_view.png";
       savePng((fs::path(dir) / png).string(),
-              barChart(s.step + ": reprojection error per capture", "px", labels, all));
+              barChart(s.step + (depth ? ": depth plane error per capture"
+                                       : ": reprojection error per capture"),
+                       unit, labels, all));
       written.push_back(png);
       md += "![per-capture reprojection error](" + png + ")\n\n";
-      md += "| capture | RMS (px) |\n| --- | --- |\n";
+      md += "| capture | RMS (" + unit + ") |\n| --- | --- |\n";
       for (const auto& [label, v] : s.per_capture_px)
         md += "| " + label + " | " + num(v, 3) + " |\n";
       md += "\n";
@@ -107,6 +132,18 @@ std::vector<std::string> writeCalibrationReport(const std::string& dir,
     }
   }
 
+  if (!models.empty()) {
+    md +=
+        "## Camera models: factory, estimate, truth\n\nWhat each RGB-D camera reported before "
+        "calibrating (its factory model), what the calibration found, and (on the virtual rig) "
+        "the truth.\n\n| quantity | factory | estimate | truth | factory error | estimate error "
+        "|\n| --- | --- | --- | --- | --- | --- |\n";
+    for (const ModelRow& r : models)
+      md += "| " + r.name + " | " + num(r.factory, -1, 7) + " | " + num(r.estimate, -1, 7) +
+            " | " + num(r.truth, -1, 7) + " | " + num(r.factory - r.truth, -1, 3) + " | " +
+            num(r.estimate - r.truth, -1, 3) + " |\n";
+    md += "\n";
+  }
   if (errors) {
     md +=
         "## Against the true rig\n\nThe scene's true rig, re-expressed in the calibration's "

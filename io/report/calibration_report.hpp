@@ -24,6 +24,7 @@ std::vector<Target> calibrationTargets();
 std::vector<std::string> writeCalibrationReport(const std::string& dir,
                                                 const std::vector<StepReport>& steps,
                                                 const std::optional<RigErrors>& errors,
-                                                cv::Size projector_size, const std::string& title);
+                                                cv::Size projector_size, const std::string& title,
+                                                const std::vector<ModelRow>& models = {});
 
 }  // namespace air::report

@@ -32,6 +32,7 @@ air_add_library(air_sim
     ${CMAKE_CURRENT_SOURCE_DIR}/projector_light.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/color_renderer.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/virtual_servo.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/factory_models.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/virtual_rig.cpp
   PUBLIC air::sim_world air::ports air::rig
   PRIVATE opencv_imgproc)

@@ -456,6 +456,35 @@ RigCalibration readRig(const Field& f, const SceneDescription& scene) {
   return rig;
 }
 
+Imperfections readImperfections(const Field& f) {
+  Imperfections m;
+  f.allowOnly({"factory_models", "factory_errors", "servo_backlash", "servo_lag"});
+  if (f.has("factory_models")) m.factory_models = f.need("factory_models").boolean();
+  if (f.has("servo_backlash")) m.servo_backlash = f.need("servo_backlash").boolean();
+  if (f.has("servo_lag")) m.servo_lag = f.need("servo_lag").boolean();
+  if (f.has("factory_errors")) {
+    const Field e = f.need("factory_errors");
+    e.allowOnly({"depth_focal_pct", "depth_principal_px", "depth_k1", "depth_k2",
+                 "color_focal_pct", "color_principal_px", "color_k1", "color_k2",
+                 "color_from_depth_deg", "color_from_depth_mm", "rear_scale"});
+    FactoryErrors& x = m.factory;
+    x.depth_focal_pct = e.nonNegative("depth_focal_pct", x.depth_focal_pct);
+    x.depth_principal_px = e.nonNegative("depth_principal_px", x.depth_principal_px);
+    x.depth_k1 = e.nonNegative("depth_k1", x.depth_k1);
+    x.depth_k2 = e.nonNegative("depth_k2", x.depth_k2);
+    x.color_focal_pct = e.nonNegative("color_focal_pct", x.color_focal_pct);
+    x.color_principal_px = e.nonNegative("color_principal_px", x.color_principal_px);
+    x.color_k1 = e.nonNegative("color_k1", x.color_k1);
+    x.color_k2 = e.nonNegative("color_k2", x.color_k2);
+    x.color_from_depth_deg = e.nonNegative("color_from_depth_deg", x.color_from_depth_deg);
+    x.color_from_depth_mm = e.nonNegative("color_from_depth_mm", x.color_from_depth_mm);
+    x.rear_scale = e.nonNegative("rear_scale", x.rear_scale);
+    if (x.depth_focal_pct > 10.0 || x.color_focal_pct > 10.0)
+      e.fail("focal errors above 10 % are not a factory model");
+  }
+  return m;
+}
+
 SensorConfig readSensor(const Field& f, SensorConfig s) {
   if (!f.defined()) return s;
   f.allowOnly({"model", "noise_scale", "rate_hz"});
@@ -688,7 +717,7 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
   if (!root.IsMap()) top.fail("a scene file must be a map of key: value (empty or truncated?)");
   top.allowOnly({"name", "description", "ambient", "color_noise", "materials", "shapes", "people",
                  "boards", "rig", "front_sensor", "rear_sensor", "projector_light", "servos",
-                 "observer", "initial_pan_deg", "initial_tilt_deg"});
+                 "observer", "initial_pan_deg", "initial_tilt_deg", "imperfections"});
   s.name = top.need("name").text();
   s.description = top.text("description", "");
   s.ambient = top.nonNegative("ambient", s.ambient);
@@ -742,12 +771,18 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
   }
   if (top.has("servos")) {
     const Field p = top.need("servos");
-    p.allowOnly({"quantization_deg", "max_speed_deg_s", "settle_time_s"});
+    p.allowOnly({"quantization_deg", "max_speed_deg_s", "settle_time_s", "backlash_deg",
+                 "dead_band_deg", "lag_s"});
     s.servos.quantization =
         degToRad(p.nonNegative("quantization_deg", radToDeg(s.servos.quantization)));
     s.servos.max_speed = degToRad(p.positive("max_speed_deg_s", radToDeg(s.servos.max_speed)));
     s.servos.settle_time = p.nonNegative("settle_time_s", s.servos.settle_time);
+    s.servos.backlash = degToRad(p.nonNegative("backlash_deg", radToDeg(s.servos.backlash)));
+    s.servos.dead_band = degToRad(p.nonNegative("dead_band_deg", radToDeg(s.servos.dead_band)));
+    s.servos.lag_s = p.nonNegative("lag_s", s.servos.lag_s);
+    if (s.servos.lag_s > 1.0) p["lag_s"].fail("must be at most 1 s");
   }
+  if (top.has("imperfections")) s.imperfections = readImperfections(top.need("imperfections"));
   if (top.has("observer")) {
     const Field p = top.need("observer");
     p.allowOnly({"eye", "target", "width", "height", "fov_deg"});
@@ -762,6 +797,14 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
     const double fov = p.positive("fov_deg", 60.0);
     if (fov >= 179.0) p["fov_deg"].fail("must be below 179");
     s.observer.camera = PinholeCamera::fromFov(w, h, fov);
+  }
+  // The true rig's servo model: what a perfect calibration would find for the servos
+  // (sim/virtual_servo.hpp): the hysteresis of a platform at rest, backlash plus twice the mean
+  // of where in its dead band a servo stops (0.8 of half the band), and the lag.
+  for (MotorAxis* a : {&s.truth.motors.pan, &s.truth.motors.tilt}) {
+    a->hysteresis =
+        s.imperfections.servo_backlash ? s.servos.backlash + 0.8 * s.servos.dead_band : 0.0;
+    a->lag_s = s.imperfections.servo_lag ? s.servos.lag_s : 0.0;
   }
   s.initial_pan = degToRad(top.number("initial_pan_deg", 0.0));
   s.initial_tilt = degToRad(top.number("initial_tilt_deg", 0.0));

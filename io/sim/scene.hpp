@@ -101,6 +101,45 @@ struct ServoConfig {
   double quantization = 0.0017;  ///< radians per command step (0.1 deg)
   double max_speed = 5.2;        ///< rad/s (60 deg per 0.2 s)
   double settle_time = 0.15;     ///< seconds after reaching the target before it holds still
+  /// Gear play: on a reversal the output stays put until the motor has taken up this much
+  /// (radians, whole play; Imperfections::servo_backlash).
+  double backlash = 0.008726646259971648;  ///< 0.5 deg
+  /// The servo's control loop stops once within half this of the target (radians; where in the
+  /// band it stops is drawn per command).
+  double dead_band = 0.013089969389957471;  ///< 0.75 deg
+  /// The true platform follows the command this late (seconds; Imperfections::servo_lag).
+  double lag_s = 0.06;
+};
+
+/// How far a device's factory model (what it reports through RgbdSource::intrinsics()) is off the
+/// truth. Each error is drawn per seed: its size times a factor uniform in [0.5, 1], with a random
+/// sign (a random direction for rotations and translations). Sources in resources/scenes/README.md,
+/// "Imperfections".
+struct FactoryErrors {
+  double depth_focal_pct = 0.5;    ///< depth fx and fy, each, per cent
+  double depth_principal_px = 1.5; ///< depth cx and cy, each, pixels
+  double depth_k1 = 0.01;          ///< depth radial distortion k1
+  double depth_k2 = 0.02;          ///< depth radial distortion k2
+  double color_focal_pct = 0.8;    ///< colour fx and fy, each, per cent
+  double color_principal_px = 4.0; ///< colour cx and cy, per 1920 px of width
+  double color_k1 = 0.01;
+  double color_k2 = 0.02;
+  double color_from_depth_deg = 0.2;  ///< rotation of color_from_depth
+  double color_from_depth_mm = 2.0;   ///< translation of color_from_depth
+  double rear_scale = 4.0;  ///< the rear camera's (a nominal model, no per-unit data) sizes x this
+};
+
+/// The virtual rig's imperfections beyond the true rig's own geometry, each on by default in every
+/// scene and each turned off by its key (resources/scenes/README.md, "Imperfections").
+struct Imperfections {
+  /// The RGB-D cameras report factory models off the truth by `factory` (else the truth).
+  bool factory_models = true;
+  FactoryErrors factory;
+  /// Hobby servos: backlash and a dead band (ServoConfig), so the platform stops short of the
+  /// command by an amount that depends on the direction it came from.
+  bool servo_backlash = true;
+  /// The true platform lags the command by ServoConfig::lag_s (the servo's control loop).
+  bool servo_lag = true;
 };
 
 struct ObserverConfig {
@@ -125,6 +164,7 @@ struct SceneDescription {
   ProjectorConfig projector;
   ServoConfig servos;
   ObserverConfig observer;
+  Imperfections imperfections;
   double initial_pan = 0.0;  ///< commanded, radians
   double initial_tilt = 0.0;
 

@@ -92,14 +92,16 @@ SimCalibrationOptions defaultSimCalibrationOptions() {
   return o;
 }
 
-RigCalibration nominalRig(const RigCalibration& truth) {
+RigCalibration nominalRig(VirtualRig& rig) {
   RigCalibration r;
-  r.front = truth.front;  // factory models of the RGB-D cameras
-  r.rear = truth.rear;
-  r.projector = PinholeCamera::fromFov(truth.projector.width, truth.projector.height, 40.0);
-  r.motors.order = truth.motors.order;
+  r.front = rig.front().intrinsics();  // factory models of the RGB-D cameras
+  r.rear = rig.rear().intrinsics();
+  const cv::Size projector = rig.projector().resolution();
+  r.projector = PinholeCamera::fromFov(projector.width, projector.height, 40.0);
+  // The chain order is how the platform was built: known to whoever assembled it.
+  r.motors.order = rig.truth().motors.order;
   r.world_from_rear = poseFromRotationVector({0.0, kPi, 0.0}, {0.0, 0.15, -0.05});
-  r.world_up = truth.world_up;
+  r.world_up = Eigen::Vector3d(0.0, -1.0, 0.0);
   r.source = "nominal (before calibration)";
   return r;
 }
@@ -128,6 +130,7 @@ struct SimCalibrationSession::Impl {
   StepReport pending;
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
   const GrayCodeProjectorStep* graycode = nullptr;
+  RigCalibration start_rig;  // before the first step
 };
 
 SimCalibrationSession::SimCalibrationSession(VirtualRig& rig, const SimCalibrationOptions& o)
@@ -141,31 +144,33 @@ SimCalibrationSession::SimCalibrationSession(VirtualRig& rig, const SimCalibrati
   const int intr = o.intrinsics ? boardIndex(scene, o.intrinsics_board) : -1;
   const int axis = boardIndex(scene, o.axis_board);
   const int rear = boardIndex(scene, o.rear_board);
-  const Board& intr_board = scene.boards[static_cast<size_t>(std::max(intr, 0))];
 
-  RigCalibration start_rig = nominalRig(rig.truth());
-  if (o.intrinsics) {
-    // Before calibrating, only a nominal model of the color lens.
-    start_rig.front.color = PinholeCamera::fromFov(
-        rig.truth().front.color.width, rig.truth().front.color.height,
-        radToDeg(2.0 *
-                 std::atan(0.5 * rig.truth().front.color.width / rig.truth().front.color.fx)));
-  }
+  RigCalibration start_rig = nominalRig(rig);
+  m.start_rig = start_rig;
   m.wizard = std::make_shared<CalibrationWizard>(start_rig);
   CalibrationWizard& w = *m.wizard;
   const cv::Size projector_size = rig.projector().resolution();
   Driver& d = m.driver;
   VirtualRig* r = &rig;
   if (o.intrinsics) {
-    w.add(makeIntrinsicsStep(WhichCamera::FrontColor, specOf(intr_board),
-                             static_cast<int>(intr_board.poses.size()) - 2));
-    const int poses = static_cast<int>(intr_board.poses.size());
-    m.plans.push_back({[&d] {
-                         d.hideBoards();
-                         d.moveTo({0.0, 0.0});
-                       },
-                       [r, intr, poses](int k) { r->setBoardPose(intr, k % poses); }, true, false,
-                       poses});
+    // Each RGB-D camera: its colour lens from the board's poses, then its depth camera and
+    // color_from_depth from the same poses seen in both images.
+    const int rear_intr = boardIndex(scene, o.rear_intrinsics_board);
+    for (const bool front : {true, false}) {
+      const int board = front ? intr : rear_intr;
+      const Board& b = scene.boards[static_cast<size_t>(board)];
+      const int poses = static_cast<int>(b.poses.size());
+      const WhichCamera which = front ? WhichCamera::FrontColor : WhichCamera::RearColor;
+      w.add(makeIntrinsicsStep(which, specOf(b), poses - 2));
+      w.add(makeDepthColorStep(which, specOf(b), poses - 4));
+      for (int step = 0; step < 2; ++step)
+        m.plans.push_back({[&d] {
+                             d.hideBoards();
+                             d.moveTo({0.0, 0.0});
+                           },
+                           [r, board, poses](int k) { r->setBoardPose(board, k % poses); }, front,
+                           !front, poses});
+    }
   }
   w.add(makeMotorAxesStep(specOf(scene.boards[static_cast<size_t>(axis)]), o.sweep));
   m.plans.push_back({[&d, r, axis] {
@@ -173,6 +178,13 @@ SimCalibrationSession::SimCalibrationSession(VirtualRig& rig, const SimCalibrati
                        r->setBoardPose(axis, 0);
                      },
                      [](int) {}, true, false, 60});
+  w.add(makeServoLagStep(specOf(scene.boards[static_cast<size_t>(axis)]), o.servo_lag));
+  const int lag_captures = 2 * (1 + 2 * o.servo_lag.frames_per_move);
+  m.plans.push_back({[&d, r, axis] {
+                       d.hideBoards();
+                       r->setBoardPose(axis, 0);
+                     },
+                     [](int) {}, true, false, lag_captures + 4});
   w.add(makeRearCameraStep(specOf(scene.boards[static_cast<size_t>(rear)]), o.rear_poses));
   const int rear_poses = static_cast<int>(scene.boards[static_cast<size_t>(rear)].poses.size());
   m.plans.push_back({[&d] { d.hideBoards(); },
@@ -190,7 +202,8 @@ void SimCalibrationSession::addGrayCodeOnly() {
   const SceneDescription& scene = r->scene();
   const int board = boardIndex(scene, m.o.graycode_board);
   const Board& b = scene.boards[static_cast<size_t>(board)];
-  RigCalibration start_rig = m.o.start ? *m.o.start : nominalRig(r->truth());
+  RigCalibration start_rig = m.o.start ? *m.o.start : nominalRig(*r);
+  m.start_rig = start_rig;
   m.wizard = std::make_shared<CalibrationWizard>(start_rig);
   GrayCodeStepOptions so;
   so.calibration.board = specOf(b);
@@ -251,7 +264,12 @@ void SimCalibrationSession::prepareCapture() {
   if (finished()) throw InvalidInput("calibration: every step is done");
   WizardStep& step = m.wizard->current();
   m.plans.at(m.wizard->stepIndex()).before(step.progress().accepted + step.progress().rejected);
-  if (const auto pose = step.requestedPose()) m.driver.moveTo(*pose);
+  if (const auto pose = step.requestedPose()) {
+    if (step.waitsForPose())
+      m.driver.moveTo(*pose);
+    else
+      m.rig.motors().command(pose->pan, pose->tilt);  // captured while it moves
+  }
   m.driver.dark(step.patternToShow());
   m.prepared = true;
 }
@@ -328,6 +346,7 @@ SimCalibrationResult SimCalibrationSession::result() const {
   const Impl& m = *impl_;
   SimCalibrationResult out = m.out;
   out.rig = m.wizard->rig();
+  out.factory = m.start_rig;
   out.rig.source = "calibrated on the virtual rig (scene " + m.rig.scene().name + ")";
   out.reports = m.wizard->reports();
   out.errors = compareRigs(out.rig, m.rig.truth());
@@ -392,7 +411,7 @@ SimGrayCodeResult calibrateGrayCodeOnVirtualRig(VirtualRig& rig, const SimGrayCo
     throw InvalidInput(
         "Gray code on the virtual rig: only " + std::to_string(step.progress().accepted) + " of " +
         std::to_string(step.progress().needed) + " board poses passed the checks: " + refusals);
-  RigCalibration calibrated = nominalRig(rig.truth());
+  RigCalibration calibrated = nominalRig(rig);
   if (o.camera) calibrated.front.color = *o.camera;
   out.report = step.solve(&calibrated);
   out.calibration = step.result();

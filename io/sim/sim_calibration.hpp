@@ -16,8 +16,11 @@
 namespace air::sim {
 
 struct SimCalibrationOptions {
-  bool intrinsics = true;  ///< calibrate the front color camera (else its factory values)
+  /// Calibrate both RGB-D cameras (colour intrinsics, then depth intrinsics and color_from_depth
+  /// jointly); false trusts their factory models (the paper's assumption).
+  bool intrinsics = true;
   SweepPlan sweep;
+  ServoLagPlan servo_lag;
   /// Commanded platform poses for the rear step (turned round to face the rear boards).
   std::vector<PanTilt> rear_poses;
   /// Commanded platform poses for the projector step (non-coplanar views of the wall).
@@ -26,6 +29,7 @@ struct SimCalibrationOptions {
   std::string intrinsics_board = "intrinsics_board";
   std::string axis_board = "axis_board";
   std::string rear_board = "rear_board";
+  std::string rear_intrinsics_board = "rear_intrinsics_board";
   /// Called after every capture: step id, progress, verdict.
   std::function<void(const WizardStep&, const CaptureVerdict&)> on_capture;
   /// Called when a step has been solved.
@@ -45,6 +49,8 @@ struct SimCalibrationOptions {
 
 struct SimCalibrationResult {
   RigCalibration rig;  ///< the calibrated rig (commanded-zero gauge)
+  /// What the rig knew before: the devices' factory models, the rest nominal (nominalRig).
+  RigCalibration factory;
   std::vector<StepReport> reports;
   RigErrors errors;  ///< against the scene's true rig
   int captures = 0;
@@ -60,10 +66,11 @@ struct SimCalibrationResult {
 /// Default plans for the shipped calibration scene.
 SimCalibrationOptions defaultSimCalibrationOptions();
 
-/// What the rig knows before calibrating: the cameras' factory depth and color models
-/// (color_from_depth included) from the scene, everything else nominal (ideal axes, a nominal
-/// projector, the rear camera roughly behind).
-RigCalibration nominalRig(const RigCalibration& truth);
+/// What the rig knows before calibrating: what its cameras report (their factory depth and color
+/// models, color_from_depth included: RgbdSource::intrinsics(), never the truth), everything else
+/// nominal (ideal axes in the rig's chain order, a nominal projector of the projector's
+/// resolution, the rear camera roughly behind, up along -y).
+RigCalibration nominalRig(VirtualRig& rig);
 
 /// The whole calibration as a session one action at a time, so a console can show each capture
 /// and let the user accept or redo a step: the same steps, scene moves and captures as

@@ -11,6 +11,7 @@
 #include "geometry/pose.hpp"
 #include "sim/color_renderer.hpp"
 #include "sim/depth_renderer.hpp"
+#include "sim/factory_models.hpp"
 #include "sim/noise_hash.hpp"
 #include "sim/projector_light.hpp"
 #include "sim/virtual_servo.hpp"
@@ -31,6 +32,14 @@ constexpr std::uint64_t kRearColorStream = 4;
 constexpr double kPanLimit = degToRad(170.0);
 constexpr double kTiltLimit = degToRad(60.0);
 
+/// The scene's servos with the imperfections it turned off taken out.
+ServoConfig servoConfig(const SceneDescription& scene) {
+  ServoConfig c = scene.servos;
+  if (!scene.imperfections.servo_backlash) c.backlash = c.dead_band = 0.0;
+  if (!scene.imperfections.servo_lag) c.lag_s = 0.0;
+  return c;
+}
+
 std::string sizeText(const PinholeCamera& c) {
   return std::to_string(c.width) + "x" + std::to_string(c.height);
 }
@@ -50,7 +59,8 @@ struct VirtualRig::Impl {
   /// The light of the image shown now, linearised and blurred: made only when a colour image
   /// is rendered (the depth-only live loop never pays for it).
   const ProjectorLight* litLight();
-  PanTilt servoAt(Timestamp t) const { return {pan.position(t), tilt.position(t)}; }
+  /// Where the platform truly is (commanded units): lag, dead band and backlash included.
+  PanTilt servoAt(Timestamp t) const { return {pan.truePosition(t), tilt.truePosition(t)}; }
   std::string sceneTag() const { return "(scene " + scene.name + ")"; }
 
   SceneDescription scene;
@@ -79,12 +89,14 @@ struct VirtualRig::Impl {
 
 class VirtualRig::Impl::Camera final : public RgbdSource {
  public:
+  /// Renders with the truth `intrinsics`; reports `reported` (its factory model).
   Camera(Impl& rig, bool is_front, const SensorConfig& config, const RgbdIntrinsics& intrinsics,
-         std::uint64_t depth_stream, std::uint64_t color_stream)
+         const RgbdIntrinsics& reported, std::uint64_t depth_stream, std::uint64_t color_stream)
       : rig_(rig),
         is_front_(is_front),
         config_(config),
         intrinsics_(intrinsics),
+        reported_(reported),
         model_(DepthSensorModel::forModel(config.model)),
         depth_(model_, intrinsics.depth, config.noise_scale),
         depth_stream_(depth_stream),
@@ -97,7 +109,8 @@ class VirtualRig::Impl::Camera final : public RgbdSource {
     return std::string("virtual ") + (is_front_ ? "front " : "rear ") + model_.displayName() + " " +
            rig_.sceneTag();
   }
-  RgbdIntrinsics intrinsics() const override { return intrinsics_; }
+  /// The factory model, never the truth (design.md §6).
+  RgbdIntrinsics intrinsics() const override { return reported_; }
 
   std::optional<RgbdFrame> grab() override {
     std::lock_guard<std::mutex> lock(rig_.mutex);
@@ -136,7 +149,8 @@ class VirtualRig::Impl::Camera final : public RgbdSource {
   Impl& rig_;
   bool is_front_;
   SensorConfig config_;
-  RgbdIntrinsics intrinsics_;
+  RgbdIntrinsics intrinsics_;  // the truth: renders
+  RgbdIntrinsics reported_;    // the factory model: reported
   DepthSensorModel model_;
   DepthRenderer depth_;
   std::unique_ptr<ColorRenderer> color_;
@@ -161,8 +175,8 @@ class VirtualRig::Impl::Drive final : public PanTiltDrive {
     rig_.pan.command(pan_rad, now);
     rig_.tilt.command(tilt_rad, now);
   }
-  /// Where the servos are now, in commanded units: what a driver that ramps its commands at the
-  /// servos' speed knows (hobby servos report nothing back).
+  /// The angles sent now, in commanded units: what a driver that ramps its commands at the
+  /// servos' speed knows (hobby servos report nothing back), never where the platform is.
   MotorReading read() override {
     std::lock_guard<std::mutex> lock(rig_.mutex);
     MotorReading r;
@@ -170,6 +184,8 @@ class VirtualRig::Impl::Drive final : public PanTiltDrive {
     r.pan = rig_.pan.position(r.time);
     r.tilt = rig_.tilt.position(r.time);
     r.moving = rig_.pan.moving(r.time) || rig_.tilt.moving(r.time);
+    r.pan_direction = rig_.pan.direction(r.time);
+    r.tilt_direction = rig_.tilt.direction(r.time);
     return r;
   }
 
@@ -213,8 +229,9 @@ VirtualRig::Impl::Impl(SceneDescription s, std::uint64_t seed_value)
       seed(seed_value),
       world(scene),
       clock(0),
-      pan(scene.servos, -kPanLimit, kPanLimit, scene.initial_pan),
-      tilt(scene.servos, -kTiltLimit, kTiltLimit, scene.initial_tilt),
+      pan(servoConfig(scene), -kPanLimit, kPanLimit, scene.initial_pan, 0, mix64(seed_value ^ 11)),
+      tilt(servoConfig(scene), -kTiltLimit, kTiltLimit, scene.initial_tilt, 0,
+           mix64(seed_value ^ 12)),
       light(scene.truth.projector, scene.projector) {
   const std::string tag = "virtual rig " + sceneTag() + ": ";
   for (const auto& [field, camera] : std::vector<std::pair<const char*, const PinholeCamera*>>{
@@ -236,8 +253,10 @@ VirtualRig::Impl::Impl(SceneDescription s, std::uint64_t seed_value)
   observer = std::make_unique<ColorRenderer>(scene.observer.camera);
 
   front = std::make_unique<Camera>(*this, true, scene.front_sensor, scene.truth.front,
+                                   reportedIntrinsics(scene, seed, FactoryCamera::Front),
                                    kFrontDepthStream, kFrontColorStream);
   rear = std::make_unique<Camera>(*this, false, scene.rear_sensor, scene.truth.rear,
+                                  reportedIntrinsics(scene, seed, FactoryCamera::Rear),
                                   kRearDepthStream, kRearColorStream);
   drive = std::make_unique<Drive>(*this);
   projector = std::make_unique<Projector>(*this);

@@ -14,8 +14,9 @@
 // plus scene.color_noise grey levels (times the sensor's noise_scale). Random numbers are a
 // function of (seed, sensor, frame sequence, pixel): frames do not depend on thread count.
 // Pan/tilt: limits +-170 deg pan, +-60 deg tilt (commands beyond are clamped), quantized to
-// scene.servos.quantization; read() reports where the servos are now in commanded units and
-// `moving` until settle_time after arrival. The ports may be used from several threads (one lock
+// scene.servos.quantization; read() reports the angles sent (the ramp towards the command, in
+// commanded units) and `moving` until settle_time after the ramp arrives; the platform itself
+// lags, stops within its dead band and has backlash (sim/virtual_servo.hpp). The ports may be used from several threads (one lock
 // serialises them); world() is not guarded.
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -54,9 +55,10 @@ class VirtualRig {
   PanTiltDrive& motors();
   ProjectorSink& projector();
 
-  /// True servo angles now, in the commanded units (what the commanded angle has physically
-  /// reached, after quantization and speed limit); truth().motors.worldFromFront(servoPosition())
-  /// is the front camera's true pose.
+  /// True servo angles now, in the commanded units (where the platform physically is: after
+  /// quantization, speed limit, lag, dead band and backlash; the truth, for scoring);
+  /// truth().motors.worldFromFront(servoPosition()) is the front camera's true pose. The drive
+  /// port reports only the angles sent.
   PanTilt servoPosition() const;
   Eigen::Isometry3d trueWorldFromFront() const;
   /// What the projector currently shows (BGR, projector resolution); black at start.

@@ -3,20 +3,27 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/noise_hash.hpp"
+
 namespace air::sim {
 
+namespace {
+
+// Commands kept: a live loop commands at its frame rate, so 256 cover seconds, far more than any
+// lag; a time before the oldest kept gets the oldest's start.
+constexpr std::size_t kKept = 256;
+
+}  // namespace
+
 VirtualServo::VirtualServo(const ServoConfig& config, double minimum, double maximum,
-                           double initial, Timestamp start)
-    : config_(config),
-      minimum_(minimum),
-      maximum_(maximum),
-      start_position_(0.0),
-      target_(0.0),
-      start_time_(start),
-      arrival_(start) {
-  start_position_ = target_ = commandable(initial);
+                           double initial, Timestamp start, std::uint64_t seed)
+    : config_(config), minimum_(minimum), maximum_(maximum), seed_(seed) {
+  Segment s;
+  s.sent_from = s.target = s.motor_from = s.out_from = s.stop = commandable(initial);
   // Already at rest at the start: no settling pending.
-  arrival_ = start - fromSeconds(std::max(0.0, config_.settle_time)) - 1;
+  s.when = start - fromSeconds(std::max(0.0, config_.settle_time)) - 1;
+  s.arrival = s.when;
+  segments_.push_back(s);
 }
 
 double VirtualServo::commandable(double target) const {
@@ -27,28 +34,72 @@ double VirtualServo::commandable(double target) const {
   return std::clamp(q, minimum_, maximum_);
 }
 
+const VirtualServo::Segment& VirtualServo::segmentAt(Timestamp t) const {
+  // The last command at or before t (commands are in time order, few are kept).
+  for (auto it = segments_.rbegin(); it != segments_.rend(); ++it)
+    if (it->when <= t) return *it;
+  return segments_.front();
+}
+
+double VirtualServo::motorAt(const Segment& s, Timestamp tau) const {
+  if (tau <= s.when || config_.max_speed <= 0.0) return tau <= s.when ? s.motor_from : s.stop;
+  const double moved = config_.max_speed * toSeconds(tau - s.when);
+  return s.stop > s.motor_from ? std::min(s.stop, s.motor_from + moved)
+                               : std::max(s.stop, s.motor_from - moved);
+}
+
+double VirtualServo::outputAt(const Segment& s, Timestamp tau) const {
+  const double m = motorAt(s, tau);
+  const double half_play = 0.5 * config_.backlash;
+  if (s.stop > s.motor_from) return std::max(s.out_from, m - half_play);
+  if (s.stop < s.motor_from) return std::min(s.out_from, m + half_play);
+  return s.out_from;
+}
+
 double VirtualServo::command(double target, Timestamp when) {
-  const double from = position(when);
-  start_position_ = from;
-  start_time_ = when;
-  target_ = commandable(target);
-  const double distance = std::abs(target_ - from);
-  const double travel = config_.max_speed > 0.0 ? distance / config_.max_speed : 0.0;
-  arrival_ = when + fromSeconds(travel);
-  return target_;
+  Segment s;
+  s.when = std::max(when, segments_.back().when);
+  s.sent_from = position(s.when);
+  s.target = commandable(target);
+  const double distance = std::abs(s.target - s.sent_from);
+  s.arrival = s.when + fromSeconds(config_.max_speed > 0.0 ? distance / config_.max_speed : 0.0);
+  s.direction = s.target > s.sent_from   ? 1
+                : s.target < s.sent_from ? -1
+                                         : segments_.back().direction;
+  // The platform, in effective time: where its motor and output are when it sees this command.
+  const Segment& before = segmentAt(s.when);
+  s.motor_from = motorAt(before, s.when);
+  s.out_from = outputAt(before, s.when);
+  // A servo whose error is inside its dead band does not move (a command repeated, or one a
+  // fraction of the band away); otherwise it stops once within the band: between 60 % and all
+  // of the half band short of the target (where, drawn per command: friction and inertia).
+  const double u = static_cast<double>(mix64(seed_ ^ mix64(++commands_)) >> 11) /
+                   9007199254740992.0;
+  const double short_by = 0.5 * config_.dead_band * (0.6 + 0.4 * u);
+  const double gap = s.target - s.motor_from;
+  s.stop = std::abs(gap) <= 0.5 * config_.dead_band ? s.motor_from
+                                                    : s.target - std::copysign(short_by, gap);
+  segments_.push_back(s);
+  while (segments_.size() > kKept) segments_.pop_front();
+  return s.target;
 }
 
 double VirtualServo::position(Timestamp t) const {
-  if (t <= start_time_ || config_.max_speed <= 0.0)
-    return t <= start_time_ ? start_position_ : target_;
-  if (t >= arrival_) return target_;
-  const double moved = config_.max_speed * toSeconds(t - start_time_);
-  return target_ > start_position_ ? std::min(target_, start_position_ + moved)
-                                   : std::max(target_, start_position_ - moved);
+  const Segment& s = segmentAt(t);
+  if (t <= s.when || config_.max_speed <= 0.0) return t <= s.when ? s.sent_from : s.target;
+  if (t >= s.arrival) return s.target;
+  const double moved = config_.max_speed * toSeconds(t - s.when);
+  return s.target > s.sent_from ? std::min(s.target, s.sent_from + moved)
+                                : std::max(s.target, s.sent_from - moved);
+}
+
+double VirtualServo::truePosition(Timestamp t) const {
+  const Timestamp tau = t - fromSeconds(std::max(0.0, config_.lag_s));
+  return outputAt(segmentAt(tau), tau);
 }
 
 bool VirtualServo::moving(Timestamp t) const {
-  return t < arrival_ + fromSeconds(std::max(0.0, config_.settle_time));
+  return t < segments_.back().arrival + fromSeconds(std::max(0.0, config_.settle_time));
 }
 
 }  // namespace air::sim

@@ -1,10 +1,20 @@
 #pragma once
-// One simulated hobby servo (design.md §6, "servos"). A command is quantized to the servo's step
-// (ServoConfig.quantization) and clamped to its limits; the servo then moves towards it at
-// max_speed and holds still settle_time after it arrives. Positions are in commanded units
-// (radians as commanded): the true angle is the rig's motor model applied to them.
-// The motion is computed in closed form from the last command, so any time can be asked for
-// (from that command's time on) and the answer does not depend on how often it is asked.
+// One simulated hobby servo (design.md §6, "servos"), seen from both sides:
+//  - the driver's side, position(): a command is quantized to the servo's step
+//    (ServoConfig.quantization) and clamped to its limits, and the angle sent ramps towards it at
+//    max_speed; moving() holds settle_time after the ramp arrives. This is all a real driver
+//    (io/devices' ServoPanTilt) knows: hobby servos report nothing back.
+//  - the platform's side, truePosition(): the servo follows the sent angle lag_s late, stops
+//    once within its dead band of the target (where in the band is drawn per command), and its
+//    gears have backlash (on a reversal the output stays put until the play is taken up). So the
+//    platform comes to rest short of the command by an amount that depends on the direction it
+//    came from.
+// Positions are in commanded units (radians as commanded): the true angle is the rig's motor
+// model (gain, offset) applied to them. Motion is computed in closed form from the commands, so
+// any time can be asked for and the answer does not depend on how often it is asked.
+#include <cstdint>
+#include <deque>
+
 #include "ports/clock.hpp"
 #include "sim/scene.hpp"
 
@@ -12,19 +22,25 @@ namespace air::sim {
 
 class VirtualServo {
  public:
+  /// `seed` draws where in the dead band each command stops.
   VirtualServo(const ServoConfig& config, double minimum, double maximum, double initial = 0.0,
-               Timestamp start = 0);
+               Timestamp start = 0, std::uint64_t seed = 0);
 
-  /// Commands `target` (radians) at time `when`; returns the target actually used (quantized,
-  /// clamped). The servo starts from where it is at `when`.
+  /// Commands `target` (radians) at time `when` (not before the last command's); returns the
+  /// target actually used (quantized, clamped). The ramp starts from where it is at `when`.
   double command(double target, Timestamp when);
-  /// Position at time t (t at or after the last command; earlier times give the start position).
+  /// The angle sent at time t: the ramp towards the last command (what the driver reports).
   double position(Timestamp t) const;
-  /// Still travelling, or within settle_time of arrival, at time t.
+  /// Where the platform really is at time t, in commanded units (lag, dead band, backlash).
+  double truePosition(Timestamp t) const;
+  /// The sign of the last motion sent at or before t (+1, -1; 0 before any): the side the
+  /// platform comes from, as the driver knows it.
+  int direction(Timestamp t) const { return segmentAt(t).direction; }
+  /// Still ramping, or within settle_time of the ramp's arrival, at time t (the driver's view).
   bool moving(Timestamp t) const;
-  /// When the servo reaches its target (before settling).
-  Timestamp arrivalTime() const { return arrival_; }
-  double target() const { return target_; }
+  /// When the ramp reaches its target (before settling).
+  Timestamp arrivalTime() const { return segments_.back().arrival; }
+  double target() const { return segments_.back().target; }
   double minimum() const { return minimum_; }
   double maximum() const { return maximum_; }
   const ServoConfig& config() const { return config_; }
@@ -33,13 +49,29 @@ class VirtualServo {
   double commandable(double target) const;
 
  private:
+  // One command: the sent ramp from `when`, and the platform's response to it in effective time
+  // (t - lag_s): the motor moves from motor_from to `stop` at max_speed, the output follows it
+  // through the gear play from out_from.
+  struct Segment {
+    Timestamp when = 0;
+    double sent_from = 0.0;
+    double target = 0.0;
+    Timestamp arrival = 0;
+    double motor_from = 0.0;
+    double out_from = 0.0;
+    double stop = 0.0;
+    int direction = 0;  // of this ramp, or the last one that moved
+  };
+  const Segment& segmentAt(Timestamp t) const;
+  double motorAt(const Segment& s, Timestamp tau) const;
+  double outputAt(const Segment& s, Timestamp tau) const;
+
   ServoConfig config_;
   double minimum_;
   double maximum_;
-  double start_position_;
-  double target_;
-  Timestamp start_time_;
-  Timestamp arrival_;
+  std::uint64_t seed_;
+  std::uint64_t commands_ = 0;
+  std::deque<Segment> segments_;  // in time order; the oldest dropped beyond kKept
 };
 
 }  // namespace air::sim

@@ -158,6 +158,118 @@ class IntrinsicsStep final : public WizardStep {
   int rejected_ = 0;
 };
 
+// ------------------------------------------------------------------ depth and colour
+
+class DepthColorStep final : public WizardStep {
+ public:
+  DepthColorStep(WhichCamera cam, const BoardSpec& board, int needed, const CaptureQuality& q)
+      : cam_(cam), board_(board), needed_(needed), q_(q) {}
+
+  std::string id() const override {
+    return cam_ == WhichCamera::FrontColor ? "front_depth" : "rear_depth";
+  }
+  std::string title() const override {
+    return cam_ == WhichCamera::FrontColor ? "Front depth camera and depth-to-colour"
+                                           : "Rear depth camera and depth-to-colour";
+  }
+  std::string instructions() const override {
+    return "Hold the " + std::to_string(board_.cols) + "x" + std::to_string(board_.rows) +
+           " board flat and still 0.7-1.5 m from the " + cameraName() +
+           " camera, tilted a different way each time, where both its colour and depth images "
+           "see it whole (" +
+           std::to_string(views_.size()) + " of " + std::to_string(needed_) + " captures)";
+  }
+  CaptureVerdict capture(const CaptureInput& in) override {
+    CaptureVerdict v;
+    const RgbdFrame* f = cam_ == WhichCamera::FrontColor ? in.front : in.rear;
+    if (!f) {
+      v.reason = "no " + cameraName() + " frame";
+      ++rejected_;
+      return v;
+    }
+    if (f->depth.empty()) {
+      v.reason = "no " + cameraName() + " depth image";
+      ++rejected_;
+      return v;
+    }
+    BoardDetection d;
+    if (!detectChecked(f->color, board_, q_, cameraName().c_str(), &d, &v)) {
+      ++rejected_;
+      return v;
+    }
+    const std::vector<cv::Point3f> object = board_.objectPoints();
+    for (size_t k = 0; k < views_.size(); ++k) {
+      if (views_[k].color_points.size() != d.corners.size()) continue;
+      if (!poseChange(object, views_[k].color_points, d.corners, f->color.size()).distinct(q_)) {
+        v.reason = "pose too close to capture " + std::to_string(k + 1) +
+                   ": move or tilt the board further";
+        ++rejected_;
+        return v;
+      }
+    }
+    DepthBoardView bv;
+    bv.label = "capture " + std::to_string(views_.size() + 1);
+    bv.object_points = object;
+    bv.color_points = d.corners;
+    bv.depth = f->depth.clone();
+    views_.push_back(std::move(bv));
+    v.accepted = true;
+    v.reason = "board found in colour, depth kept";
+    return v;
+  }
+  StepProgress progress() const override {
+    return {static_cast<int>(views_.size()), needed_, rejected_};
+  }
+  StepReport solve(RigCalibration* rig) override {
+    RgbdIntrinsics& camera = cam_ == WhichCamera::FrontColor ? rig->front : rig->rear;
+    const DepthColorResult r = calibrateDepthToColor(views_, camera.color, camera);
+    const RgbdIntrinsics before = camera;
+    camera.depth = r.depth;
+    camera.color_from_depth = r.color_from_depth;
+    rig->residuals[id() + "_rms_mm"] = r.depth_rms_mm;
+    StepReport rep;
+    rep.step = id();
+    // A board's depth scatters by the sensor's noise (1-2 mm at 1 m); a model that fits worse
+    // than 5 mm RMS has not found the depth camera.
+    rep.passed = r.depth_rms_mm < 5.0 && r.color_rms_px < 1.0;
+    rep.verdict =
+        title() + fmt(": depth on the boards' planes %.2f mm RMS (%.2f mm with the factory "
+                      "model), colour %.3f px, over %zu views and %d depth pixels",
+                      r.depth_rms_mm, r.start_depth_rms_mm, r.color_rms_px, r.used.size(),
+                      r.samples);
+    const Eigen::Isometry3d change = r.color_from_depth * before.color_from_depth.inverse();
+    rep.figures = {{"depth fx (px)", r.depth.fx},
+                   {"depth fy (px)", r.depth.fy},
+                   {"depth cx (px)", r.depth.cx},
+                   {"depth cy (px)", r.depth.cy},
+                   {"depth k1", r.depth.dist.empty() ? 0.0 : r.depth.dist[0]},
+                   {"depth k2", r.depth.dist.size() > 1 ? r.depth.dist[1] : 0.0},
+                   {"depth plane RMS (mm)", r.depth_rms_mm},
+                   {"depth plane RMS, factory model (mm)", r.start_depth_rms_mm},
+                   {"colour RMS (px)", r.color_rms_px},
+                   {"color_from_depth change (deg)",
+                    radToDeg(Eigen::AngleAxisd(change.linear()).angle())},
+                   {"color_from_depth change (mm)", 1000.0 * change.translation().norm()}};
+    for (size_t i = 0; i < r.used.size(); ++i)
+      rep.per_capture_px.emplace_back(r.used[i], r.per_view_depth_rms_mm[i]);
+    rep.series = {{"per-view depth bias (mm)", r.per_view_depth_bias_mm}};
+    return rep;
+  }
+  void reset() override {
+    views_.clear();
+    rejected_ = 0;
+  }
+
+ private:
+  std::string cameraName() const { return cam_ == WhichCamera::FrontColor ? "front" : "rear"; }
+  WhichCamera cam_;
+  BoardSpec board_;
+  int needed_;
+  CaptureQuality q_;
+  std::vector<DepthBoardView> views_;
+  int rejected_ = 0;
+};
+
 // ------------------------------------------------------------------ motor axes
 
 class MotorAxesStep final : public WizardStep {
@@ -166,13 +278,18 @@ class MotorAxesStep final : public WizardStep {
       : board_(board), q_(q) {
     // Angles on a 0.5 deg grid, so hobby-servo command quantization adds no error.
     auto grid = [](double deg) { return degToRad(std::round(deg * 2.0) / 2.0); };
-    for (int i = 0; i < plan.steps; ++i) {
-      const double f = plan.steps > 1 ? double(i) / (plan.steps - 1) - 0.5 : 0.0;
-      plan_.push_back({Kind::Pan, {grid(f * plan.pan_span_deg), 0.0}});
-    }
-    for (int i = 0; i < plan.steps; ++i) {
-      const double f = plan.steps > 1 ? double(i) / (plan.steps - 1) - 0.5 : 0.0;
-      plan_.push_back({Kind::Tilt, {0.0, grid(f * plan.tilt_span_deg)}});
+    // Each sweep up through its poses, then (return_pass) back down through every other one:
+    // the servos come at those from the other side, which is what their hysteresis shows in.
+    for (const Kind kind : {Kind::Pan, Kind::Tilt}) {
+      const double span = kind == Kind::Pan ? plan.pan_span_deg : plan.tilt_span_deg;
+      auto pose = [&](int i) {
+        const double f = plan.steps > 1 ? double(i) / (plan.steps - 1) - 0.5 : 0.0;
+        const double a = grid(f * span);
+        return kind == Kind::Pan ? PanTilt{a, 0.0} : PanTilt{0.0, a};
+      };
+      for (int i = 0; i < plan.steps; ++i) plan_.push_back({kind, pose(i)});
+      if (plan.return_pass)
+        for (int i = plan.steps - 2; i >= 1; i -= 2) plan_.push_back({kind, pose(i)});
     }
     if (plan.extra_corners)
       for (double f : {1.0 / 3.0, 2.0 / 3.0})
@@ -212,6 +329,11 @@ class MotorAxesStep final : public WizardStep {
     AxisSample s;
     s.label = angles(p.pose);
     s.commanded = p.pose;
+    s.pan_direction = in.motors.pan_direction;
+    s.tilt_direction = in.motors.tilt_direction;
+    // Poses visited twice (the return pass) are told apart by the side they were reached from.
+    const int came = p.kind == Kind::Pan ? s.pan_direction : s.tilt_direction;
+    if (p.kind != Kind::Extra && came < 0) s.label += ", from above";
     s.image_points = d.corners;
     s.object_points = board_.objectPoints();
     (p.kind == Kind::Pan    ? input_.pan_sweep
@@ -231,7 +353,12 @@ class MotorAxesStep final : public WizardStep {
     input_.color_from_front = rig->front.color_from_depth;
     input_.order = rig->motors.order;
     const MotorCalibrationResult r = calibrateMotorAxes(input_);
+    // The servo's lag is not seen by captures at rest: a later step measures it.
+    const double pan_lag = rig->motors.pan.lag_s;
+    const double tilt_lag = rig->motors.tilt.lag_s;
     rig->motors = r.full.kinematics;
+    rig->motors.pan.lag_s = pan_lag;
+    rig->motors.tilt.lag_s = tilt_lag;
     rig->front.color = r.full.camera;  // refined with the axes (see MotorCalibrationOptions)
     rig->residuals["motors_full_rms_px"] = r.full.rms_px;
     rig->residuals["motors_paper_rms_px"] = r.paper.rms_px;
@@ -249,6 +376,8 @@ class MotorAxesStep final : public WizardStep {
                     radToDeg(std::acos(std::min(1.0, std::abs(k.pan.direction.y()))))},
                    {"tilt axis off horizontal x (deg)",
                     radToDeg(std::acos(std::min(1.0, std::abs(k.tilt.direction.x()))))},
+                   {"pan hysteresis: dead band + backlash (deg)", radToDeg(k.pan.hysteresis)},
+                   {"tilt hysteresis: dead band + backlash (deg)", radToDeg(k.tilt.hysteresis)},
                    {"pan axis point distance (mm)", 1000.0 * k.pan.point.norm()},
                    {"tilt axis point distance (mm)", 1000.0 * k.tilt.point.norm()},
                    {"paper vs full pan direction (deg)",
@@ -280,6 +409,296 @@ class MotorAxesStep final : public WizardStep {
   size_t next_ = 0;
   int rejected_ = 0;
   MotorCalibrationInput input_;
+};
+
+// ------------------------------------------------------------------ servo lag
+
+class ServoLagStep final : public WizardStep {
+ public:
+  ServoLagStep(const BoardSpec& board, const ServoLagPlan& plan, const CaptureQuality& q)
+      : board_(board), q_(q) {
+    for (const bool pan : {true, false}) {
+      const double from = degToRad(pan ? plan.pan_from_deg : plan.tilt_from_deg);
+      const double to = degToRad(pan ? plan.pan_to_deg : plan.tilt_to_deg);
+      const PanTilt a = pan ? PanTilt{from, 0.0} : PanTilt{0.0, from};
+      const PanTilt b = pan ? PanTilt{to, 0.0} : PanTilt{0.0, to};
+      plan_.push_back({pan, Kind::Rest, a, 0});
+      for (int move = 1; move <= 2; ++move)
+        for (int f = 0; f < plan.frames_per_move; ++f)
+          plan_.push_back({pan, f == 0 ? Kind::Start : Kind::Frame, move == 1 ? b : a, move});
+    }
+  }
+  std::string id() const override { return "servo_lag"; }
+  std::string title() const override { return "Servo lag (the platform moving)"; }
+  std::string instructions() const override {
+    if (next_ >= plan_.size()) return "All captures taken: solve";
+    const Planned& p = plan_[next_];
+    return std::string("Keep the motor-axis board fixed in view; the platform ") +
+           (p.kind == Kind::Rest ? "comes to rest at " + angles(p.pose)
+                                 : "moves at full speed to " + angles(p.pose)) +
+           " while the front camera captures (" + std::to_string(next_ + 1) + " of " +
+           std::to_string(plan_.size()) + ")";
+  }
+  std::optional<PanTilt> requestedPose() const override {
+    if (next_ >= plan_.size() || plan_[next_].kind == Kind::Frame) return std::nullopt;
+    return plan_[next_].pose;
+  }
+  bool waitsForPose() const override {
+    return next_ >= plan_.size() || plan_[next_].kind == Kind::Rest;
+  }
+  CaptureVerdict capture(const CaptureInput& in) override {
+    CaptureVerdict v;
+    if (next_ >= plan_.size()) {
+      v.reason = "all captures taken";
+      return v;
+    }
+    const Planned& p = plan_[next_];
+    if (!in.front || !in.rig) {
+      v.reason = "needs a front frame and the rig so far";
+      ++rejected_;
+      return v;
+    }
+    if (p.kind == Kind::Rest && !atPose(in.motors, p.pose, &v)) {
+      ++rejected_;
+      return v;
+    }
+    BoardDetection d;
+    Sample s;
+    s.time = in.front->color_time;
+    s.reading = in.motors;
+    s.move = p.move;
+    s.pan = p.pan;
+    CaptureVerdict dv;
+    const bool seen = detectChecked(in.front->color, board_, q_, "front", &d, &dv);
+    if (seen) {
+      v.overlay = d.corners;
+      if (const auto pose = cameraFromBoard(board_.objectPoints(), d.corners, in.rig->front.color))
+        s.color_from_board = *pose;
+      else
+        s.seen = false;
+    }
+    s.seen = s.seen && seen;
+    if (p.kind == Kind::Rest && !s.seen) {
+      v.reason = "the board must be seen at rest: " + dv.reason;
+      ++rejected_;
+      return v;
+    }
+    // Frames in motion are kept whatever they show (time does not wait): one without the board
+    // only gives its reading.
+    samples_.push_back(s);
+    ++next_;
+    v.accepted = true;
+    v.reason = p.kind == Kind::Rest ? "at rest, board found"
+               : s.seen             ? "moving, board found"
+                                    : "moving, board not found (" + dv.reason + "): reading kept";
+    return v;
+  }
+  StepProgress progress() const override {
+    return {static_cast<int>(next_), static_cast<int>(plan_.size()), rejected_};
+  }
+  StepReport solve(RigCalibration* rig) override {
+    StepReport rep;
+    rep.step = id();
+    rep.passed = true;
+    std::string verdict = "servo lag at full speed:";
+    for (const bool pan : {true, false}) {
+      const AxisFit f = fitAxis(*rig, pan);
+      MotorAxis& axis = pan ? rig->motors.pan : rig->motors.tilt;
+      axis.lag_s = f.lag_s;
+      const std::string name = pan ? "pan" : "tilt";
+      rig->residuals[name + "_moving_rms_deg"] = f.rms_after_deg;
+      rep.figures.emplace_back(name + " lag (ms)", 1000.0 * f.lag_s);
+      rep.figures.emplace_back(name + " speed (deg/s)", radToDeg(f.speed));
+      rep.figures.emplace_back(name + " believed angle while moving, no lag model: RMS (deg)",
+                               f.rms_before_deg);
+      rep.figures.emplace_back(name + " believed angle while moving: RMS (deg)", f.rms_after_deg);
+      rep.figures.emplace_back(name + " frames in motion used", f.frames);
+      rep.series.emplace_back(name + " believed minus measured while moving (deg)", f.errors_deg);
+      // A platform believed a degree off while it moves smears every surface it meets.
+      rep.passed = rep.passed && f.rms_after_deg < 0.5;
+      verdict += fmt(" %s %.1f ms (believed angle while moving %.3f deg RMS, %.3f without)",
+                     name.c_str(), 1000.0 * f.lag_s, f.rms_after_deg, f.rms_before_deg);
+      verdict += pan ? ";" : "";
+    }
+    rep.verdict = verdict;
+    return rep;
+  }
+  void reset() override {
+    samples_.clear();
+    next_ = 0;
+    rejected_ = 0;
+  }
+
+ private:
+  enum class Kind { Rest, Start, Frame };
+  struct Planned {
+    bool pan;
+    Kind kind;
+    PanTilt pose;
+    int move;  // 0 at rest, 1 out, 2 back
+  };
+  struct Sample {
+    Timestamp time = 0;
+    MotorReading reading;
+    bool seen = true;
+    Eigen::Isometry3d color_from_board = Eigen::Isometry3d::Identity();
+    int move = 0;
+    bool pan = true;
+  };
+  struct Ramp {
+    double from = 0, to = 0;  // commanded radians
+    double speed = 0;         // rad/s, signed
+    double start = 0;         // seconds: when the sent angle left `from`
+  };
+  struct AxisFit {
+    double lag_s = 0, speed = 0, rms_before_deg = 0, rms_after_deg = 0;
+    double frames = 0;
+    std::vector<double> errors_deg;
+  };
+
+  static double angleOf(const PanTilt& a, bool pan) { return pan ? a.pan : a.tilt; }
+
+  AxisFit fitAxis(const RigCalibration& rig, bool pan) const {
+    const std::string name = pan ? "pan" : "tilt";
+    std::vector<const Sample*> s;
+    for (const Sample& x : samples_)
+      if (x.pan == pan) s.push_back(&x);
+    if (s.empty() || s.front()->move != 0)
+      throw InvalidInput("servo lag: no capture at rest before the " + name + " moves");
+    const MotorAxis& axis = pan ? rig.motors.pan : rig.motors.tilt;
+    const Eigen::Isometry3d front_from_color = rig.front.color_from_depth.inverse();
+    const Sample& rest = *s.front();
+    const Eigen::Isometry3d world_from_board =
+        rig.motors.worldFromFront(rig.motors.resting(rest.reading)) * front_from_color *
+        rest.color_from_board;
+    // The sent ramps: each move's readings strictly between its ends lie on one line.
+    Ramp ramps[2];
+    for (int m = 1; m <= 2; ++m) {
+      Ramp& r = ramps[m - 1];
+      r.from = m == 1 ? angleOf(rest.reading.pan, rest.reading.tilt, pan)
+                      : ramps[0].to;
+      r.to = angleOf(planTarget(pan, m), pan);
+      std::vector<std::pair<double, double>> mid;
+      for (const Sample* x : s) {
+        if (x->move != m) continue;
+        const double a = pan ? x->reading.pan : x->reading.tilt;
+        if (std::abs(a - r.from) > 1e-9 && std::abs(a - r.to) > 1e-9)
+          mid.emplace_back(toSeconds(x->reading.time), a);
+      }
+      if (mid.size() < 2)
+        throw InvalidInput(fmt("servo lag: the %s move %d was seen mid-way in %zu readings, at "
+                               "least 2 needed (a longer move, or a faster camera)",
+                               name.c_str(), m, mid.size()));
+      double st = 0, sa = 0, stt = 0, sta = 0;
+      for (const auto& [t, a] : mid) {
+        st += t;
+        sa += a;
+        stt += t * t;
+        sta += t * a;
+      }
+      const double n = static_cast<double>(mid.size());
+      r.speed = (n * sta - st * sa) / std::max(1e-12, n * stt - st * st);
+      const double a0 = (sa - r.speed * st) / n;
+      if (std::abs(r.speed) < 1e-6)
+        throw InvalidInput("servo lag: the " + name + " readings do not move");
+      r.start = (r.from - a0) / r.speed;
+    }
+    const int rest_direction = pan ? rest.reading.pan_direction : rest.reading.tilt_direction;
+    // Where the model puts the platform at time t with lag `lag` (commanded units), and whether
+    // the sent angle it follows was mid-ramp.
+    auto model = [&](double t, double lag, bool* mid_ramp) {
+      const double tau = t - lag;
+      double sent = ramps[0].from;
+      int dir = rest_direction;
+      bool mid = false;
+      for (const Ramp& r : ramps) {
+        if (tau < r.start) break;
+        const double end = r.start + (r.to - r.from) / r.speed;
+        sent = tau >= end ? r.to : r.from + r.speed * (tau - r.start);
+        dir = r.speed > 0 ? 1 : -1;
+        mid = tau > r.start + 0.005 && tau < end - 0.005;
+      }
+      if (mid_ramp) *mid_ramp = mid;
+      return axis.restingCommand(sent, dir);
+    };
+    // What each frame's board says.
+    std::vector<std::pair<double, double>> measured;  // time, commanded-units angle
+    for (const Sample* x : s) {
+      if (x->move == 0 || !x->seen) continue;
+      const Eigen::Isometry3d world_from_front =
+          world_from_board * (front_from_color * x->color_from_board).inverse();
+      const auto a = rig.motors.anglesFor(world_from_front.linear(), 0.02);
+      if (a) measured.emplace_back(toSeconds(x->time), angleOf(*a, pan));
+    }
+    auto cost = [&](double lag) {
+      double ss = 0.0;
+      for (const auto& [t, a] : measured) {
+        const double e = model(t, lag, nullptr) - a;
+        ss += e * e;
+      }
+      return measured.empty() ? 1e9 : ss / static_cast<double>(measured.size());
+    };
+    // Coarse over every frame, then fine over the frames in motion (see ServoLagPlan).
+    double best = 0.0;
+    double best_cost = cost(0.0);
+    for (double lag = 0.0; lag <= 0.4; lag += 0.001)
+      if (const double c = cost(lag); c < best_cost) {
+        best_cost = c;
+        best = lag;
+      }
+    std::vector<std::pair<double, double>> moving;  // the frames in motion at that lag
+    for (const auto& [t, a] : measured) {
+      bool mid = false;
+      model(t, best, &mid);
+      if (mid) moving.emplace_back(t, a);
+    }
+    auto movingCost = [&](double lag) {
+      double ss = 0.0;
+      for (const auto& [t, a] : moving) {
+        const double e = model(t, lag, nullptr) - a;
+        ss += e * e;
+      }
+      return moving.empty() ? 1e9 : ss / static_cast<double>(moving.size());
+    };
+    if (moving.size() < 2)
+      throw InvalidInput(fmt("servo lag: only %zu frames saw the board while the %s moved, at "
+                             "least 2 needed",
+                             moving.size(), name.c_str()));
+    double lo = std::max(0.0, best - 0.003);
+    double hi = best + 0.003;
+    for (int it = 0; it < 60; ++it) {  // golden-section search
+      const double a = hi - 0.618 * (hi - lo);
+      const double b = lo + 0.618 * (hi - lo);
+      if (movingCost(a) < movingCost(b))
+        hi = b;
+      else
+        lo = a;
+    }
+    AxisFit f;
+    f.lag_s = 0.5 * (lo + hi);
+    f.speed = std::abs(ramps[0].speed);
+    f.frames = static_cast<double>(moving.size());
+    f.rms_before_deg = radToDeg(axis.gain * std::sqrt(movingCost(0.0)));
+    f.rms_after_deg = radToDeg(axis.gain * std::sqrt(movingCost(f.lag_s)));
+    for (const auto& [t, a] : moving)
+      f.errors_deg.push_back(radToDeg(axis.gain * (model(t, f.lag_s, nullptr) - a)));
+    return f;
+  }
+  static double angleOf(double pan_value, double tilt_value, bool pan) {
+    return pan ? pan_value : tilt_value;
+  }
+  PanTilt planTarget(bool pan, int move) const {
+    for (const Planned& p : plan_)
+      if (p.pan == pan && p.move == move) return p.pose;
+    return {};
+  }
+
+  BoardSpec board_;
+  CaptureQuality q_;
+  std::vector<Planned> plan_;
+  std::vector<Sample> samples_;
+  size_t next_ = 0;
+  int rejected_ = 0;
 };
 
 // ------------------------------------------------------------------ rear camera
@@ -328,7 +747,9 @@ class RearCameraStep final : public WizardStep {
     v.overlay_rear = dr.corners;
     SharedBoardView s;
     s.label = angles(poses_[next_]);
-    s.commanded = poses_[next_];
+    // Where the platform rests for this command: the servo model of the motor step before
+    // (its hysteresis) applied to the side each axis came from.
+    s.commanded = in.rig ? in.rig->motors.resting(in.motors) : poses_[next_];
     s.object_points = board_.objectPoints();
     s.front_points = df.corners;
     s.rear_points = dr.corners;
@@ -541,6 +962,11 @@ std::unique_ptr<WizardStep> makeIntrinsicsStep(WhichCamera camera, const BoardSp
   return std::make_unique<IntrinsicsStep>(camera, board, views_needed, quality);
 }
 
+std::unique_ptr<WizardStep> makeDepthColorStep(WhichCamera camera, const BoardSpec& board,
+                                               int views_needed, const CaptureQuality& quality) {
+  return std::make_unique<DepthColorStep>(camera, board, views_needed, quality);
+}
+
 std::string SweepPlan::invalidReason(const MotorCalibrationOptions& o) const {
   // The step puts its angles on a 0.5 deg grid: the span it reaches is the gridded one.
   auto gridded = [](double span) { return std::round(span); };
@@ -561,6 +987,20 @@ std::unique_ptr<WizardStep> makeMotorAxesStep(const BoardSpec& board, const Swee
   const std::string why = plan.invalidReason();
   if (!why.empty()) throw InvalidInput("motor axes: sweep plan: " + why);
   return std::make_unique<MotorAxesStep>(board, plan, quality);
+}
+
+std::string ServoLagPlan::invalidReason() const {
+  if (frames_per_move < 4) return "frames_per_move: at least 4";
+  if (std::abs(pan_to_deg - pan_from_deg) < 10.0) return "pan move: at least 10 deg";
+  if (std::abs(tilt_to_deg - tilt_from_deg) < 10.0) return "tilt move: at least 10 deg";
+  return {};
+}
+
+std::unique_ptr<WizardStep> makeServoLagStep(const BoardSpec& board, const ServoLagPlan& plan,
+                                             const CaptureQuality& quality) {
+  if (const std::string why = plan.invalidReason(); !why.empty())
+    throw InvalidInput("servo lag: plan: " + why);
+  return std::make_unique<ServoLagStep>(board, plan, quality);
 }
 
 std::unique_ptr<WizardStep> makeRearCameraStep(const BoardSpec& board, std::vector<PanTilt> poses,

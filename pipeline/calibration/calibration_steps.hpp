@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "calibration/chessboard.hpp"
+#include "calibration/depth_color_calibration.hpp"
 #include "calibration/intrinsics_calibration.hpp"
 #include "calibration/motor_axis_calibration.hpp"
 #include "calibration/projector_calibration.hpp"
@@ -44,11 +45,21 @@ std::unique_ptr<WizardStep> makeIntrinsicsStep(WhichCamera camera, const BoardSp
                                                int views_needed = 12,
                                                const CaptureQuality& quality = {});
 
+/// Depth intrinsics and color_from_depth of an RGB-D camera, jointly, from a board seen by its
+/// colour and depth cameras at several tilts (calibrateDepthToColor; the colour intrinsics from
+/// the step before). Ids "front_depth" and "rear_depth".
+std::unique_ptr<WizardStep> makeDepthColorStep(WhichCamera camera, const BoardSpec& board,
+                                               int views_needed = 12,
+                                               const CaptureQuality& quality = {});
+
 struct SweepPlan {
   double pan_span_deg = 60.0;  ///< symmetric about 0
   double tilt_span_deg = 40.0;
   int steps = 13;             ///< captures per sweep
   bool extra_corners = true;  ///< eight combined pan/tilt captures (at 1/3 and 2/3 of the spans)
+  /// After each sweep, back through every other pose (from the other side: the servos'
+  /// hysteresis, MotorAxis::hysteresis, is fitted from the difference).
+  bool return_pass = true;
 
   /// Empty when the plan can determine the axes under `o` (each sweep spans at least
   /// o.min_sweep_deg with at least o.min_samples captures); otherwise why not, naming the field.
@@ -64,6 +75,21 @@ CaptureQuality fixedBoardQuality();
 /// anything is captured (InvalidInput).
 std::unique_ptr<WizardStep> makeMotorAxesStep(const BoardSpec& board, const SweepPlan& plan = {},
                                               const CaptureQuality& quality = fixedBoardQuality());
+
+/// The servo lag: the platform rests at one end of a move, then moves at full speed to the other
+/// and back while the front camera keeps capturing the fixed board; each frame's board pose says
+/// where the platform really was, the readings what was sent. Fits each axis's lag_s (the
+/// effective lag at full speed, with the hysteresis of the motor step) and reports how far the
+/// believed angle is from the measured one while moving, before and after.
+struct ServoLagPlan {
+  double pan_from_deg = -25.0, pan_to_deg = 25.0;
+  double tilt_from_deg = -15.0, tilt_to_deg = 15.0;
+  /// Captures after each command: enough to cover the move, the lag and the settling.
+  int frames_per_move = 14;
+  std::string invalidReason() const;
+};
+std::unique_ptr<WizardStep> makeServoLagStep(const BoardSpec& board, const ServoLagPlan& plan = {},
+                                             const CaptureQuality& quality = fixedBoardQuality());
 
 /// Rear camera: the platform turned to `poses` (commanded), a board seen by both cameras.
 std::unique_ptr<WizardStep> makeRearCameraStep(const BoardSpec& board, std::vector<PanTilt> poses,

@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 
@@ -31,12 +32,14 @@ void rotateAboutLine(const T* dir, const T* q, const T& angle, const T* p, T* ou
 }
 
 struct CornerCost {
-  CornerCost(const cv::Point2f& observed, const cv::Point3f& object, const PanTilt& commanded,
+  CornerCost(const cv::Point2f& observed, const cv::Point3f& object, const AxisSample& sample,
              const PinholeCamera* cam, const Eigen::Isometry3d* color_front, ChainOrder chain)
       : u(observed.x),
         v(observed.y),
         obj{object.x, object.y, object.z},
-        cmd(commanded),
+        cmd(sample.commanded),
+        pan_dir_sign(sample.pan_direction > 0 ? 1.0 : sample.pan_direction < 0 ? -1.0 : 0.0),
+        tilt_dir_sign(sample.tilt_direction > 0 ? 1.0 : sample.tilt_direction < 0 ? -1.0 : 0.0),
         camera(cam),
         color_from_front(color_front),
         order(chain) {}
@@ -44,14 +47,18 @@ struct CornerCost {
   template <typename T>
   bool operator()(const T* pan_dir, const T* pan_pt, const T* pan_gain, const T* tilt_dir,
                   const T* tilt_pt, const T* tilt_gain, const T* board, const T* intr,
-                  const T* dist, T* res) const {
+                  const T* dist, const T* hysteresis, const T* deviation, T* res) const {
     const T xb[3] = {T(obj[0]), T(obj[1]), T(obj[2])};
     T xw[3];
     ceres::AngleAxisRotatePoint(board, xb, xw);
     for (int i = 0; i < 3; ++i) xw[i] += board[3 + i];
     // front_from_world = F^-1; F = M_outer(a) M_inner(b), so F^-1 = M_inner(-b) M_outer(-a).
-    const T pan_angle = -pan_gain[0] * cmd.pan;
-    const T tilt_angle = -tilt_gain[0] * cmd.tilt;
+    // Where the servos rest: half the hysteresis short of the command, on the side they came from.
+    // `deviation`: this capture's own stop, off the servo model (MotorCalibrationOptions).
+    const T pan_angle =
+        -pan_gain[0] * (cmd.pan - 0.5 * pan_dir_sign * hysteresis[0] + deviation[0]);
+    const T tilt_angle =
+        -tilt_gain[0] * (cmd.tilt - 0.5 * tilt_dir_sign * hysteresis[1] + deviation[1]);
     T tmp[3];
     T xf[3];
     if (order == ChainOrder::PanOuter) {
@@ -75,9 +82,21 @@ struct CornerCost {
   double u, v;
   double obj[3];
   PanTilt cmd;
+  double pan_dir_sign, tilt_dir_sign;
   const PinholeCamera* camera;
   const Eigen::Isometry3d* color_from_front;
   ChainOrder order;
+};
+
+// Holds a capture's deviation from the servo model to the servos' repeatability.
+struct DeviationPrior {
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* deviation, T* res) const {
+    res[0] = deviation[0] * inv_sigma;
+    res[1] = deviation[1] * inv_sigma;
+    return true;
+  }
 };
 
 // Fixes where along its line an axis point sits: the point closest to the world origin.
@@ -94,6 +113,7 @@ struct Params {
   double pan_dir[3], pan_pt[3], pan_gain[1];
   double tilt_dir[3], tilt_pt[3], tilt_gain[1];
   double board[6];
+  double hysteresis[2];  // pan, tilt (commanded radians)
 
   void from(const PanTiltKinematics& k, const Eigen::Isometry3d& world_from_board,
             const PinholeCamera& cam) {
@@ -111,6 +131,8 @@ struct Params {
     }
     pan_gain[0] = k.pan.gain;
     tilt_gain[0] = k.tilt.gain;
+    hysteresis[0] = k.pan.hysteresis;
+    hysteresis[1] = k.tilt.hysteresis;
     const Eigen::Vector3d rv = rotationVectorOf(world_from_board.linear());
     for (int i = 0; i < 3; ++i) {
       board[i] = rv(i);
@@ -124,16 +146,36 @@ struct Params {
     k.pan.point = Eigen::Vector3d(pan_pt[0], pan_pt[1], pan_pt[2]);
     k.pan.gain = pan_gain[0];
     k.pan.offset = 0.0;
+    k.pan.hysteresis = std::max(0.0, hysteresis[0]);
     k.tilt.direction = Eigen::Vector3d(tilt_dir[0], tilt_dir[1], tilt_dir[2]).normalized();
     k.tilt.point = Eigen::Vector3d(tilt_pt[0], tilt_pt[1], tilt_pt[2]);
     k.tilt.gain = tilt_gain[0];
     k.tilt.offset = 0.0;
+    k.tilt.hysteresis = std::max(0.0, hysteresis[1]);
     return k;
   }
   Eigen::Isometry3d worldFromBoard() const {
     return poseFromRotationVector({board[0], board[1], board[2]}, {board[3], board[4], board[5]});
   }
 };
+
+PanTilt resting(const PanTiltKinematics& k, const AxisSample& s) {
+  return {k.pan.restingCommand(s.commanded.pan, s.pan_direction),
+          k.tilt.restingCommand(s.commanded.tilt, s.tilt_direction)};
+}
+
+/// Whether the captures approach an axis from both sides (else its hysteresis cannot be told
+/// from a rotation of the world frame, and stays as it was).
+bool bothSides(const std::vector<const AxisSample*>& samples, bool is_pan) {
+  bool up = false;
+  bool down = false;
+  for (const AxisSample* s : samples) {
+    const int d = is_pan ? s->pan_direction : s->tilt_direction;
+    up = up || d > 0;
+    down = down || d < 0;
+  }
+  return up && down;
+}
 
 std::vector<const AxisSample*> allSamples(const MotorCalibrationInput& in) {
   std::vector<const AxisSample*> all;
@@ -146,18 +188,31 @@ std::vector<const AxisSample*> allSamples(const MotorCalibrationInput& in) {
 // gain 1, refining only their directions and the board pose.
 MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& start,
                   const Eigen::Isometry3d& board_start, const PinholeCamera& camera_start,
-                  bool paper_model, bool refine_intrinsics, int max_iterations) {
+                  bool paper_model, bool refine_intrinsics, const MotorCalibrationOptions& opt) {
   Params p{};
   p.from(start, board_start, camera_start);
   ceres::Problem problem;
   const auto samples = allSamples(in);
-  for (const AxisSample* s : samples) {
+  std::vector<std::array<double, 2>> deviations(samples.size(), {0.0, 0.0});
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const AxisSample* s = samples[i];
     for (size_t j = 0; j < s->image_points.size(); ++j) {
-      auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6, 4, 5>(
-          new CornerCost(s->image_points[j], s->object_points[j], s->commanded, &in.camera,
-                         &in.color_from_front, in.order));
+      auto* cost =
+          new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6, 4, 5, 2, 2>(
+              new CornerCost(s->image_points[j], s->object_points[j], *s, &in.camera,
+                             &in.color_from_front, in.order));
       problem.AddResidualBlock(cost, new ceres::HuberLoss(2.0), p.pan_dir, p.pan_pt, p.pan_gain,
-                               p.tilt_dir, p.tilt_pt, p.tilt_gain, p.board, p.intr, p.dist);
+                               p.tilt_dir, p.tilt_pt, p.tilt_gain, p.board, p.intr, p.dist,
+                               p.hysteresis, deviations[i].data());
+    }
+    if (paper_model || !(opt.servo_repeatability_deg > 0.0)) {
+      problem.SetParameterBlockConstant(deviations[i].data());
+    } else {
+      // Weighted as one more observation per capture against its ~108 corner coordinates.
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<DeviationPrior, 2, 2>(
+              new DeviationPrior{1.0 / degToRad(opt.servo_repeatability_deg)}),
+          nullptr, deviations[i].data());
     }
   }
   if (!refine_intrinsics) {
@@ -171,9 +226,17 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   problem.SetManifold(p.pan_dir, new ceres::SphereManifold<3>());
   problem.SetManifold(p.tilt_dir, new ceres::SphereManifold<3>());
   if (paper_model) {
-    for (double* block : {p.pan_pt, p.pan_gain, p.tilt_pt, p.tilt_gain})
+    for (double* block : {p.pan_pt, p.pan_gain, p.tilt_pt, p.tilt_gain, p.hysteresis})
       problem.SetParameterBlockConstant(block);
   } else {
+    // Each axis's hysteresis where the captures came at it from both sides.
+    const bool pan_both = bothSides(samples, true);
+    const bool tilt_both = bothSides(samples, false);
+    if (!pan_both && !tilt_both) {
+      problem.SetParameterBlockConstant(p.hysteresis);
+    } else if (!pan_both || !tilt_both) {
+      problem.SetManifold(p.hysteresis, new ceres::SubsetManifold(2, {pan_both ? 1 : 0}));
+    }
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<AxisPointGauge, 1, 3, 3>(new AxisPointGauge), nullptr,
         p.pan_dir, p.pan_pt);
@@ -183,7 +246,7 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   }
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = max_iterations;
+  options.max_num_iterations = opt.max_iterations;
   options.function_tolerance = 1e-12;
   options.gradient_tolerance = 1e-12;
   options.parameter_tolerance = 1e-12;
@@ -202,9 +265,12 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   out.world_from_board = p.worldFromBoard();
   double sum = 0.0;
   size_t n = 0;
-  for (const AxisSample* s : samples) {
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const AxisSample* s = samples[i];
+    // The residual of the model without this capture's own deviation: what the live loop,
+    // which knows only the servo model, will see.
     const Eigen::Isometry3d color_from_world =
-        in.color_from_front * out.kinematics.worldFromFront(s->commanded).inverse();
+        in.color_from_front * out.kinematics.worldFromFront(resting(out.kinematics, *s)).inverse();
     double ss = 0.0;
     for (size_t j = 0; j < s->image_points.size(); ++j) {
       const cv::Point3f& o = s->object_points[j];
@@ -336,12 +402,12 @@ MotorCalibrationResult calibrateMotorAxes(const MotorCalibrationInput& in,
   const Eigen::Isometry3d board0 =
       paper.worldFromFront(nearest->commanded) * frontFromBoard(in, *nearest);
 
-  result.paper = fit(in, paper, board0, in.camera, true, false, options.max_iterations);
+  result.paper = fit(in, paper, board0, in.camera, true, false, options);
   result.full = fit(in, result.paper.kinematics, result.paper.world_from_board, in.camera, false,
-                    false, options.max_iterations);
+                    false, options);
   if (options.refine_intrinsics)
     result.full = fit(in, result.full.kinematics, result.full.world_from_board, in.camera, false,
-                      true, options.max_iterations);
+                      true, options);
 
   const double gain = result.paper.rms_px / std::max(result.full.rms_px, 1e-9);
   result.full_model_supported = gain > 1.2 && result.paper.rms_px - result.full.rms_px > 0.05;

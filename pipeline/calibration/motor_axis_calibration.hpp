@@ -6,8 +6,10 @@
 //  - the paper's: both axes through the front camera centre, gain 1, offset 0; each direction
 //    starts as the least-squares axis of the sweep's relative rotations (the paper's "least mean
 //    square") and is then refined with the board pose over the corners' reprojection error;
-//  - the full model: each axis a line (direction and point) with a servo gain, refined jointly
-//    with the board pose over every corner's reprojection error (Ceres).
+//  - the full model: each axis a line (direction and point) with a servo gain and a hysteresis
+//    (dead band and backlash: the platform rests half of it short of the command on the side it
+//    came from; fitted when a sweep approaches its poses from both sides), refined jointly with
+//    the board pose over every corner's reprojection error (Ceres).
 //
 // Gauge: images see only relative motion, so a servo offset cannot be told apart from a rotation
 // of the world frame about that axis (rotating the world and shifting the offset give identical
@@ -27,6 +29,10 @@ namespace air {
 struct AxisSample {
   std::string label;
   PanTilt commanded;
+  /// The side each axis came from (MotorReading's directions): with the servos' hysteresis the
+  /// platform rests short of the command on that side.
+  int pan_direction = 0;
+  int tilt_direction = 0;
   std::vector<cv::Point2f> image_points;   ///< board corners in the front color image
   std::vector<cv::Point3f> object_points;  ///< the same corners in the board frame (metres)
 };
@@ -49,6 +55,12 @@ struct MotorCalibrationOptions {
   /// sweeps put the board); with a good intrinsics step it adds variance (the focal length trades
   /// against the gains), so it is off by default.
   bool refine_intrinsics = false;
+  /// How repeatably a servo stops where it is commanded (standard deviation, commanded degrees):
+  /// a hobby servo stops anywhere in part of its dead band, a few hundredths of a degree from
+  /// command to command. The full model gives every capture its own small deviation of each axis
+  /// from the servo model, held to this by a prior, so the images alone place the axes (a servo
+  /// that stops 0.05 deg off would otherwise bend them to fit).
+  double servo_repeatability_deg = 0.05;
 };
 
 struct SampleResidual {

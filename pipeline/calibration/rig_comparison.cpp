@@ -40,6 +40,12 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
       1000.0 * (closestToOrigin(est.motors.tilt) - closestToOrigin(truth.motors.tilt)).norm();
   e.pan_gain_pct = 100.0 * std::abs(est.motors.pan.gain / truth.motors.pan.gain - 1.0);
   e.tilt_gain_pct = 100.0 * std::abs(est.motors.tilt.gain / truth.motors.tilt.gain - 1.0);
+  e.pan_hysteresis_deg =
+      radToDeg(std::abs(est.motors.pan.hysteresis - truth.motors.pan.hysteresis));
+  e.tilt_hysteresis_deg =
+      radToDeg(std::abs(est.motors.tilt.hysteresis - truth.motors.tilt.hysteresis));
+  e.pan_lag_ms = 1000.0 * std::abs(est.motors.pan.lag_s - truth.motors.pan.lag_s);
+  e.tilt_lag_ms = 1000.0 * std::abs(est.motors.tilt.lag_s - truth.motors.tilt.lag_s);
   e.pan_offset_deg = radToDeg(std::abs(est.motors.pan.offset - truth.motors.pan.offset));
   e.tilt_offset_deg = radToDeg(std::abs(est.motors.tilt.offset - truth.motors.tilt.offset));
   e.rear_rotation_deg =
@@ -59,6 +65,25 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
   e.front_fy_pct = 100.0 * std::abs(est.front.color.fy / truth.front.color.fy - 1.0);
   e.front_cx_px = std::abs(est.front.color.cx - truth.front.color.cx);
   e.front_cy_px = std::abs(est.front.color.cy - truth.front.color.cy);
+  auto pct = [](double a, double b) { return 100.0 * std::abs(a / b - 1.0); };
+  e.front_depth_fx_pct = pct(est.front.depth.fx, truth.front.depth.fx);
+  e.front_depth_fy_pct = pct(est.front.depth.fy, truth.front.depth.fy);
+  e.front_depth_cx_px = std::abs(est.front.depth.cx - truth.front.depth.cx);
+  e.front_depth_cy_px = std::abs(est.front.depth.cy - truth.front.depth.cy);
+  e.front_cfd_rotation_deg = radToDeg(
+      rotationAngleBetween(est.front.color_from_depth.linear(), truth.front.color_from_depth.linear()));
+  e.front_cfd_translation_mm = 1000.0 * (est.front.color_from_depth.translation() -
+                                         truth.front.color_from_depth.translation())
+                                            .norm();
+  e.rear_color_fx_pct = pct(est.rear.color.fx, truth.rear.color.fx);
+  e.rear_color_fy_pct = pct(est.rear.color.fy, truth.rear.color.fy);
+  e.rear_depth_fx_pct = pct(est.rear.depth.fx, truth.rear.depth.fx);
+  e.rear_depth_fy_pct = pct(est.rear.depth.fy, truth.rear.depth.fy);
+  e.rear_cfd_rotation_deg = radToDeg(
+      rotationAngleBetween(est.rear.color_from_depth.linear(), truth.rear.color_from_depth.linear()));
+  e.rear_cfd_translation_mm =
+      1000.0 *
+      (est.rear.color_from_depth.translation() - truth.rear.color_from_depth.translation()).norm();
 
   // End to end: for each platform pose, a grid of projector pixels of the TRUE rig hits a wall
   // `wall_distance` ahead of (and facing) the projector; the calibrated rig maps those points back.
@@ -96,6 +121,10 @@ std::vector<std::pair<std::string, double>> RigErrors::table() const {
           {"tilt_point_mm", tilt_point_mm},
           {"pan_gain_pct", pan_gain_pct},
           {"tilt_gain_pct", tilt_gain_pct},
+          {"pan_hysteresis_deg", pan_hysteresis_deg},
+          {"tilt_hysteresis_deg", tilt_hysteresis_deg},
+          {"pan_lag_ms", pan_lag_ms},
+          {"tilt_lag_ms", tilt_lag_ms},
           {"pan_offset_deg", pan_offset_deg},
           {"tilt_offset_deg", tilt_offset_deg},
           {"rear_rotation_deg", rear_rotation_deg},
@@ -110,8 +139,57 @@ std::vector<std::pair<std::string, double>> RigErrors::table() const {
           {"front_color_fy_pct", front_fy_pct},
           {"front_color_cx_px", front_cx_px},
           {"front_color_cy_px", front_cy_px},
+          {"front_depth_fx_pct", front_depth_fx_pct},
+          {"front_depth_fy_pct", front_depth_fy_pct},
+          {"front_depth_cx_px", front_depth_cx_px},
+          {"front_depth_cy_px", front_depth_cy_px},
+          {"front_color_from_depth_rotation_deg", front_cfd_rotation_deg},
+          {"front_color_from_depth_translation_mm", front_cfd_translation_mm},
+          {"rear_color_fx_pct", rear_color_fx_pct},
+          {"rear_color_fy_pct", rear_color_fy_pct},
+          {"rear_depth_fx_pct", rear_depth_fx_pct},
+          {"rear_depth_fy_pct", rear_depth_fy_pct},
+          {"rear_color_from_depth_rotation_deg", rear_cfd_rotation_deg},
+          {"rear_color_from_depth_translation_mm", rear_cfd_translation_mm},
           {"end_to_end_max_px", end_to_end_max_px},
           {"end_to_end_rms_px", end_to_end_rms_px}};
+}
+
+std::vector<ModelRow> compareModels(const RigCalibration& factory, const RigCalibration& est,
+                                    const RigCalibration& truth) {
+  std::vector<ModelRow> rows;
+  auto k = [](const PinholeCamera& c, size_t i) { return i < c.dist.size() ? c.dist[i] : 0.0; };
+  for (const bool front : {true, false}) {
+    const std::string cam = front ? "front " : "rear ";
+    const RgbdIntrinsics& f = front ? factory.front : factory.rear;
+    const RgbdIntrinsics& e = front ? est.front : est.rear;
+    const RgbdIntrinsics& t = front ? truth.front : truth.rear;
+    for (const bool depth : {false, true}) {
+      const std::string name = cam + (depth ? "depth " : "colour ");
+      const PinholeCamera& fc = depth ? f.depth : f.color;
+      const PinholeCamera& ec = depth ? e.depth : e.color;
+      const PinholeCamera& tc = depth ? t.depth : t.color;
+      rows.push_back({name + "fx (px)", fc.fx, ec.fx, tc.fx});
+      rows.push_back({name + "fy (px)", fc.fy, ec.fy, tc.fy});
+      rows.push_back({name + "cx (px)", fc.cx, ec.cx, tc.cx});
+      rows.push_back({name + "cy (px)", fc.cy, ec.cy, tc.cy});
+      rows.push_back({name + "k1", k(fc, 0), k(ec, 0), k(tc, 0)});
+      rows.push_back({name + "k2", k(fc, 1), k(ec, 1), k(tc, 1)});
+    }
+    const char* axes[3] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i)
+      rows.push_back({cam + "color_from_depth t" + axes[i] + " (mm)",
+                      1000.0 * f.color_from_depth.translation()(i),
+                      1000.0 * e.color_from_depth.translation()(i),
+                      1000.0 * t.color_from_depth.translation()(i)});
+    rows.push_back({cam + "color_from_depth rotation from the truth (deg)",
+                    radToDeg(rotationAngleBetween(f.color_from_depth.linear(),
+                                                  t.color_from_depth.linear())),
+                    radToDeg(rotationAngleBetween(e.color_from_depth.linear(),
+                                                  t.color_from_depth.linear())),
+                    0.0});
+  }
+  return rows;
 }
 
 CameraProjectorErrors compareCameraProjector(const CameraProjectorPair& est,

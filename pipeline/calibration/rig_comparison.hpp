@@ -16,6 +16,9 @@ struct RigErrors {
   double pan_direction_deg = 0, tilt_direction_deg = 0;
   double pan_point_mm = 0, tilt_point_mm = 0;
   double pan_gain_pct = 0, tilt_gain_pct = 0;
+  /// The servo model: hysteresis (dead band and backlash) and lag.
+  double pan_hysteresis_deg = 0, tilt_hysteresis_deg = 0;
+  double pan_lag_ms = 0, tilt_lag_ms = 0;
   /// Servo offsets: true offsets relative to the gauge (always 0 in it); kept for reports.
   double pan_offset_deg = 0, tilt_offset_deg = 0;
   // rear camera
@@ -26,6 +29,14 @@ struct RigErrors {
   double projector_rotation_deg = 0, projector_translation_mm = 0;
   // front color camera
   double front_fx_pct = 0, front_fy_pct = 0, front_cx_px = 0, front_cy_px = 0;
+  // front depth camera and its depth-to-colour transform
+  double front_depth_fx_pct = 0, front_depth_fy_pct = 0;
+  double front_depth_cx_px = 0, front_depth_cy_px = 0;
+  double front_cfd_rotation_deg = 0, front_cfd_translation_mm = 0;
+  // rear RGB-D camera's models
+  double rear_color_fx_pct = 0, rear_color_fy_pct = 0;
+  double rear_depth_fx_pct = 0, rear_depth_fy_pct = 0;
+  double rear_cfd_rotation_deg = 0, rear_cfd_translation_mm = 0;
   /// End to end: points on a wall `wall_distance` m ahead of the projector, at pan/tilt over the
   /// working range, mapped into the projector image by both rigs: max and RMS pixel distance.
   double end_to_end_max_px = 0, end_to_end_rms_px = 0;
@@ -48,6 +59,18 @@ RigCalibration inCommandedZeroGauge(const RigCalibration& truth);
 
 RigErrors compareRigs(const RigCalibration& estimate, const RigCalibration& truth,
                       const WorkingRange& range = {});
+
+/// One camera-model quantity as the device claimed it (factory), as calibrated (estimate) and as
+/// it is (truth): the report's "models" table.
+struct ModelRow {
+  std::string name;  ///< with unit, e.g. "front depth fx (px)"
+  double factory = 0, estimate = 0, truth = 0;
+};
+
+/// Every intrinsic of both RGB-D cameras (focal lengths, principal points, k1, k2) and their
+/// color_from_depth (translation in mm; rotation as the angle from the truth, deg).
+std::vector<ModelRow> compareModels(const RigCalibration& factory, const RigCalibration& estimate,
+                                    const RigCalibration& truth);
 
 /// A camera, a projector and the transform between them: what a Gray-code calibration finds.
 struct CameraProjectorPair {

@@ -61,6 +61,9 @@ class WizardStep {
   virtual std::optional<PanTilt> requestedPose() const { return std::nullopt; }
   /// What the projector should show for the next capture (BGR); empty for "leave it dark".
   virtual cv::Mat patternToShow() const { return {}; }
+  /// Whether the platform must have come to rest at requestedPose() before the capture (true),
+  /// or the capture is taken while it moves (a step that measures the motion itself).
+  virtual bool waitsForPose() const { return true; }
   /// Runs the quality checks and keeps the capture when it passes.
   virtual CaptureVerdict capture(const CaptureInput& input) = 0;
   virtual StepProgress progress() const = 0;

@@ -93,7 +93,9 @@ SurfaceResult SurfaceStage::process(const RgbdFrame& frame, const PanTilt& angle
 
 void SurfaceStage::process(const RgbdFrame& frame, const MotorTrack& motors,
                            SurfaceResult& result) {
-  const std::optional<PanTilt> angles = motors.at(frame.depth_time);
+  // Where the platform stands at the frame's time: the readings are what was sent, the servo
+  // model (lag, hysteresis) says where that put the platform.
+  const std::optional<PanTilt> angles = motors.platformAt(frame.depth_time, rig_.motors);
   if (angles) {
     process(frame, *angles, motors.movingAt(frame.depth_time), result);
     return;

@@ -87,7 +87,8 @@ class SurfaceStage {
   /// when the camera or the options are invalid.
   explicit SurfaceStage(const RigCalibration& rig, SurfaceStageOptions options = {});
 
-  /// One front frame. The angles are `motors` at frame.depth_time; when it has none there the
+  /// One front frame. The angles are where `motors` puts the platform at frame.depth_time
+  /// (MotorTrack::platformAt with the rig's servo model); when it has none there the
   /// result has `failure` set and no mesh. Throws InvalidInput naming the input when the depth
   /// image is empty, not CV_32FC1 or not the depth camera's size.
   SurfaceResult process(const RgbdFrame& frame, const MotorTrack& motors);

@@ -32,6 +32,11 @@ struct MotorReading {
   double pan = 0.0;
   double tilt = 0.0;
   bool moving = false;  ///< still travelling towards the last command (as far as the driver knows)
+  /// The sign of each axis's last motion as sent (+1 towards larger angles, -1 towards smaller,
+  /// 0 none yet): the side the platform came from, which decides where a servo with backlash
+  /// and a dead band comes to rest (MotorAxis::hysteresis).
+  int pan_direction = 0;
+  int tilt_direction = 0;
 };
 
 }  // namespace air

@@ -17,6 +17,11 @@ std::string MotorAxis::invalidReason() const {
   if (!std::isfinite(gain) || std::abs(gain) < 0.5 || std::abs(gain) > 2.0)
     return "gain must be between 0.5 and 2 in magnitude";
   if (!std::isfinite(offset)) return "offset must be finite";
+  // A hobby servo's dead band and backlash together are a degree or two; 10 deg is a fault.
+  if (!std::isfinite(hysteresis) || hysteresis < 0.0 || hysteresis > 0.1745)
+    return "hysteresis must be between 0 and 10 deg";
+  if (!std::isfinite(lag_s) || lag_s < 0.0 || lag_s > 1.0)
+    return "lag_s must be between 0 and 1 s";
   return {};
 }
 

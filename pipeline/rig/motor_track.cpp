@@ -74,6 +74,23 @@ std::optional<PanTilt> MotorTrack::at(Timestamp t) const {
   return std::nullopt;
 }
 
+std::optional<PanTilt> MotorTrack::platformAt(Timestamp t, const PanTiltKinematics& k) const {
+  const std::optional<PanTilt> pan = at(t - fromSeconds(k.pan.lag_s));
+  const std::optional<PanTilt> tilt = at(t - fromSeconds(k.tilt.lag_s));
+  if (!pan || !tilt) return std::nullopt;
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto cameFrom = [this](Timestamp when, bool is_pan) {
+    const auto after =
+        std::upper_bound(readings_.begin(), readings_.end(), when,
+                         [](Timestamp time, const MotorReading& r) { return time < r.time; });
+    const MotorReading& r = after == readings_.begin() ? readings_.front() : *std::prev(after);
+    return is_pan ? r.pan_direction : r.tilt_direction;
+  };
+  return PanTilt{k.pan.restingCommand(pan->pan, cameFrom(t - fromSeconds(k.pan.lag_s), true)),
+                 k.tilt.restingCommand(tilt->tilt,
+                                       cameFrom(t - fromSeconds(k.tilt.lag_s), false))};
+}
+
 bool MotorTrack::movingAt(Timestamp t) const {
   if (!at(t)) return true;
   std::lock_guard<std::mutex> lock(mutex_);

@@ -44,6 +44,10 @@ class MotorTrack {
   /// Whether the platform may be moving at `t`: a reading around t says so, or the angles of the
   /// readings around t differ. True when at(t) has no answer.
   bool movingAt(Timestamp t) const;
+  /// Where the platform stands at `t`, in commanded units, by the servo model of `motors`: each
+  /// axis at(t - lag_s), then half its hysteresis short on the side it came from (the direction of
+  /// the last reading at or before that moment). With no lag and no hysteresis, at(t).
+  std::optional<PanTilt> platformAt(Timestamp t, const PanTiltKinematics& motors) const;
 
   std::optional<MotorReading> latest() const;
   std::size_t size() const;

@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 
+#include "ports/frames.hpp"
 #include "rig/motor_axis.hpp"
 
 namespace air {
@@ -34,6 +35,13 @@ struct PanTiltKinematics {
 
   Eigen::Isometry3d worldFromFront(double pan_cmd, double tilt_cmd) const;
   Eigen::Isometry3d worldFromFront(const PanTilt& a) const { return worldFromFront(a.pan, a.tilt); }
+  /// Where the platform stands for a reading, in commanded units: each axis's
+  /// MotorAxis::restingCommand for the direction it came from (the reading's own angles when
+  /// the axes have no hysteresis).
+  PanTilt resting(const MotorReading& reading) const {
+    return {pan.restingCommand(reading.pan, reading.pan_direction),
+            tilt.restingCommand(reading.tilt, reading.tilt_direction)};
+  }
 
   /// Inverse kinematics of the orientation: the commanded angles whose world_from_front has the
   /// rotation of `world_from_front` (its translation follows from the axes). nullopt when that

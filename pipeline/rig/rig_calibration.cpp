@@ -40,6 +40,7 @@ void writeAxis(cv::FileStorage& fs, const std::string& key, const MotorAxis& a) 
   writeVector(fs, "direction", a.direction);
   writeVector(fs, "point_m", a.point);
   fs << "gain" << a.gain << "offset_rad" << a.offset;
+  fs << "hysteresis_rad" << a.hysteresis << "lag_s" << a.lag_s;
   fs << "}";
 }
 
@@ -159,6 +160,10 @@ struct Reader {
     a.point = vector3(n, "point_m", p);
     a.gain = number(n, "gain", p);
     a.offset = number(n, "offset_rad", p);
+    // Optional: rig.yaml files written before the servo model have neither (no hysteresis, no
+    // lag).
+    if (!n["hysteresis_rad"].empty()) a.hysteresis = number(n, "hysteresis_rad", p);
+    if (!n["lag_s"].empty()) a.lag_s = number(n, "lag_s", p);
     const std::string why = a.invalidReason();
     if (!why.empty()) fail(prefix + key, why);
     return a;

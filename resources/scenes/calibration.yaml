@@ -10,6 +10,9 @@
 #                    hidden at start (active_pose -1), select a pose with setBoardPose;
 #   rear_board       9x6, 40 mm squares, 8 poses 1.3-2.0 m BEHIND the rig facing it: seen by the rear
 #                    camera and by the front camera with the platform turned ~180 deg (rear extrinsics);
+#   rear_intrinsics_board 9x6, 50 mm squares, 18 poses 0.8-1.3 m BEHIND the rig tilted up to 35 deg,
+#                    seen by the rear camera alone (rear colour intrinsics, rear depth-to-colour);
+#                    hidden at start;
 #   graycode_board   9x6, 30 mm squares, 8 poses 0.8-1.0 m ahead tilted up to 30 deg, where the
 #                    projector lights them (Gray-code projector calibration); hidden at start.
 name: calibration
@@ -85,6 +88,32 @@ boards:
       - {center: [-0.2, 0.1, -1.3], rotation_deg: [0, 165, 15]}
       - {center: [0.2, -0.1, -1.8], rotation_deg: [15, 195, -10]}
       - {center: [0.0, 0.0, -2.0], rotation_deg: [0, 180, 0]}
+  - name: rear_intrinsics_board
+    cols: 9
+    rows: 6
+    square: 0.05
+    margin: 0.03
+    active_pose: -1
+    poses:
+      - {center: [0.0, -0.05, -1.0], rotation_deg: [0, 180, 0]}
+      - {center: [-0.2, -0.15, -1.1], rotation_deg: [20, 155, 5]}
+      - {center: [0.2, -0.15, -1.1], rotation_deg: [20, 205, -5]}
+      - {center: [-0.2, 0.05, -1.0], rotation_deg: [-20, 155, 0]}
+      - {center: [0.2, 0.05, -1.0], rotation_deg: [-20, 205, 0]}
+      - {center: [0.0, -0.05, -0.8], rotation_deg: [30, 180, 10]}
+      - {center: [0.0, -0.05, -1.3], rotation_deg: [-30, 180, -10]}
+      - {center: [-0.3, -0.05, -1.2], rotation_deg: [0, 145, 0]}
+      - {center: [0.3, -0.05, -1.2], rotation_deg: [0, 215, 0]}
+      - {center: [0.0, -0.25, -1.2], rotation_deg: [35, 180, 0]}
+      - {center: [0.0, 0.15, -1.2], rotation_deg: [-35, 180, 0]}
+      - {center: [0.1, 0.0, -0.9], rotation_deg: [15, 195, 30]}
+      # towards the image corners, where the lens distortion shows most
+      - {center: [-0.42, -0.25, -1.3], rotation_deg: [15, 160, 0]}
+      - {center: [0.42, -0.25, -1.3], rotation_deg: [15, 200, 0]}
+      - {center: [-0.42, 0.15, -1.3], rotation_deg: [-15, 160, 0]}
+      - {center: [0.42, 0.15, -1.3], rotation_deg: [-15, 200, 0]}
+      - {center: [-0.25, 0.05, -0.9], rotation_deg: [-25, 150, 20]}
+      - {center: [0.25, -0.15, -0.9], rotation_deg: [25, 210, -20]}
   - name: graycode_board
     cols: 9
     rows: 6

@@ -1,6 +1,6 @@
 air_add_test(air_test_calibration LABEL unit
   SOURCES test_motor_axes.cpp test_intrinsics.cpp test_projector_rear.cpp test_wizard.cpp
-    test_charuco.cpp synthetic_views.cpp
+    test_charuco.cpp test_depth_color.cpp synthetic_views.cpp
   LIBS air::calibration opencv_calib3d opencv_imgproc opencv_aruco)
 
 # Gray-code projector calibration: tests on synthetic captures, and its benchmark.

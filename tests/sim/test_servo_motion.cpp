@@ -64,6 +64,10 @@ TEST(VirtualRigDrive, ReportsLimitsReadingsAndMovesTheFrontCamera) {
   scene.front_sensor.model = DepthModel::Ideal;
   scene.shapes.push_back(test::wall(2.0));
   scene.servos = config();
+  // Gain and offset alone: servos without backlash, dead band or lag (test_imperfections.cpp
+  // checks those).
+  scene.imperfections.servo_backlash = false;
+  scene.imperfections.servo_lag = false;
   // The true pan is 2% faster than commanded and 0.5 degrees off (sensors.md: "a few per cent
   // and degrees").
   scene.truth.motors.pan.gain = 1.02;

@@ -1,0 +1,301 @@
+#include "calibration/depth_color_calibration.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "calibration/camera_projection.hpp"
+#include "calibration/chessboard.hpp"
+#include "geometry/errors.hpp"
+#include "geometry/pose.hpp"
+
+namespace air {
+
+namespace {
+
+using Pose6 = std::array<double, 6>;  // angle-axis, translation
+
+Pose6 toParams(const Eigen::Isometry3d& t) {
+  const Eigen::Vector3d r = rotationVectorOf(t.linear());
+  return {r(0), r(1), r(2), t.translation()(0), t.translation()(1), t.translation()(2)};
+}
+
+Eigen::Isometry3d fromParams(const Pose6& p) {
+  return poseFromRotationVector({p[0], p[1], p[2]}, {p[3], p[4], p[5]});
+}
+
+/// A board corner seen by the colour camera: the board pose is the unknown.
+struct ColorCornerCost {
+  ColorCornerCost(const cv::Point2f& uv, const cv::Point3f& obj, const PinholeCamera* cam,
+                  double sigma)
+      : u(uv.x), v(uv.y), o{obj.x, obj.y, obj.z}, camera(cam), inv_sigma(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* color_from_board, T* res) const {
+    const T xb[3] = {T(o[0]), T(o[1]), T(o[2])};
+    T xc[3];
+    ceres::AngleAxisRotatePoint(color_from_board, xb, xc);
+    for (int i = 0; i < 3; ++i) xc[i] += color_from_board[3 + i];
+    const double k[4] = {camera->fx, camera->fy, camera->cx, camera->cy};
+    T uv[2];
+    projectWithDistortion(k, camera->dist, xc, uv);
+    res[0] = (uv[0] - u) * inv_sigma;
+    res[1] = (uv[1] - v) * inv_sigma;
+    return true;
+  }
+  double u, v;
+  double o[3];
+  const PinholeCamera* camera;
+  double inv_sigma;
+};
+
+/// A depth pixel on the board: its point, through the depth camera (k = fx fy cx cy, d = k1 k2;
+/// p1 p2 k3 kept as started) and color_from_depth, must lie on the board's plane (board z = 0).
+struct DepthPlaneCost {
+  DepthPlaneCost(double u_, double v_, double z_, double p1_, double p2_, double k3_, double sigma)
+      : u(u_), v(v_), z(z_), p1(p1_), p2(p2_), k3(k3_), inv_sigma(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* k, const T* d, const T* color_from_depth, const T* color_from_board,
+                  T* res) const {
+    // Undistort the pixel (fixed-point iteration, as cv::undistortPoints; exact for Jets too).
+    const T xd = (T(u) - k[2]) / k[0];
+    const T yd = (T(v) - k[3]) / k[1];
+    T x = xd;
+    T y = yd;
+    for (int i = 0; i < 10; ++i) {
+      const T r2 = x * x + y * y;
+      const T radial = T(1.0) + d[0] * r2 + d[1] * r2 * r2 + T(k3) * r2 * r2 * r2;
+      const T dx = T(2.0 * p1) * x * y + T(p2) * (r2 + T(2.0) * x * x);
+      const T dy = T(p1) * (r2 + T(2.0) * y * y) + T(2.0 * p2) * x * y;
+      x = (xd - dx) / radial;
+      y = (yd - dy) / radial;
+    }
+    const T pd[3] = {x * T(z), y * T(z), T(z)};
+    T pc[3];
+    ceres::AngleAxisRotatePoint(color_from_depth, pd, pc);
+    for (int i = 0; i < 3; ++i) pc[i] += color_from_depth[3 + i] - color_from_board[3 + i];
+    // Into the board frame: the inverse rotation of color_from_board.
+    const T inverse[3] = {-color_from_board[0], -color_from_board[1], -color_from_board[2]};
+    T pb[3];
+    ceres::AngleAxisRotatePoint(inverse, pc, pb);
+    res[0] = pb[2] * T(inv_sigma);
+    return true;
+  }
+  double u, v, z, p1, p2, k3, inv_sigma;
+};
+
+struct Sample {
+  double u, v, z;
+};
+
+/// Depth pixels inside the board's inner-corner grid as `start` sees it, on a regular grid.
+std::vector<Sample> boardSamples(const DepthBoardView& view, const Eigen::Isometry3d& color_from_board,
+                                 const RgbdIntrinsics& start, const DepthColorOptions& o) {
+  float x0 = 1e9f, x1 = -1e9f, y0 = 1e9f, y1 = -1e9f;
+  for (const cv::Point3f& p : view.object_points) {
+    x0 = std::min(x0, p.x);
+    x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y);
+    y1 = std::max(y1, p.y);
+  }
+  const Eigen::Isometry3d depth_from_board = start.color_from_depth.inverse() * color_from_board;
+  std::vector<cv::Point> polygon;
+  for (const auto& [bx, by] : {std::pair{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}) {
+    const Eigen::Vector3d p = depth_from_board * Eigen::Vector3d(bx, by, 0.0);
+    if (p.z() <= 0.05) return {};
+    const Eigen::Vector2d px = start.depth.project(p);
+    polygon.emplace_back(static_cast<int>(std::lround(px.x())),
+                         static_cast<int>(std::lround(px.y())));
+  }
+  cv::Mat mask(view.depth.size(), CV_8U, cv::Scalar(0));
+  cv::fillConvexPoly(mask, polygon, cv::Scalar(255));
+  if (o.erode_px > 0)
+    cv::erode(mask, mask,
+              cv::getStructuringElement(cv::MORPH_RECT,
+                                        cv::Size(2 * o.erode_px + 1, 2 * o.erode_px + 1)));
+  const int inside = cv::countNonZero(mask);
+  if (inside == 0) return {};
+  const int stride = std::max(
+      1, static_cast<int>(std::floor(std::sqrt(double(inside) / std::max(1, o.samples_per_view)))));
+  std::vector<Sample> out;
+  for (int r = 0; r < mask.rows; r += stride)
+    for (int c = 0; c < mask.cols; c += stride) {
+      if (!mask.at<std::uint8_t>(r, c)) continue;
+      const float z = view.depth.at<float>(r, c);
+      if (z > 0.0f && std::isfinite(z)) out.push_back({double(c), double(r), double(z)});
+    }
+  return out;
+}
+
+/// Signed point-to-plane distance of a depth sample under a model (metres).
+double planeDistance(const Sample& s, const PinholeCamera& depth,
+                     const Eigen::Isometry3d& color_from_depth,
+                     const Eigen::Isometry3d& color_from_board) {
+  const Eigen::Vector3d p = depth.unproject({s.u, s.v}, s.z);
+  return (color_from_board.inverse() * color_from_depth * p).z();
+}
+
+double orientationSpreadDeg(const std::vector<Eigen::Isometry3d>& poses) {
+  double spread = 0.0;
+  for (size_t i = 0; i < poses.size(); ++i)
+    for (size_t j = i + 1; j < poses.size(); ++j) {
+      const Eigen::Vector3d a = poses[i].linear().col(2);
+      const Eigen::Vector3d b = poses[j].linear().col(2);
+      spread = std::max(spread, radToDeg(std::acos(std::clamp(a.dot(b), -1.0, 1.0))));
+    }
+  return spread;
+}
+
+}  // namespace
+
+std::string DepthColorOptions::invalidReason() const {
+  if (samples_per_view < 10) return "samples_per_view: at least 10";
+  if (erode_px < 0) return "erode_px: must not be negative";
+  if (!(color_sigma_px > 0.0)) return "color_sigma_px: must be positive";
+  if (!(depth_sigma_m > 0.0)) return "depth_sigma_m: must be positive";
+  if (!(huber_sigmas > 0.0)) return "huber_sigmas: must be positive";
+  if (min_views < 3) return "min_views: at least 3";
+  if (min_samples_per_view < 10) return "min_samples_per_view: at least 10";
+  return {};
+}
+
+DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
+                                       const PinholeCamera& color, const RgbdIntrinsics& start,
+                                       const DepthColorOptions& o) {
+  if (const std::string why = o.invalidReason(); !why.empty())
+    throw InvalidInput("depth-colour calibration: options: " + why);
+  if (const std::string why = start.depth.invalidReason(); !why.empty())
+    throw InvalidInput("depth-colour calibration: the starting depth camera: " + why);
+
+  DepthColorResult out;
+  std::vector<const DepthBoardView*> used;
+  std::vector<Eigen::Isometry3d> boards;
+  std::vector<std::vector<Sample>> samples;
+  for (const DepthBoardView& v : views) {
+    if (v.depth.empty() || v.depth.type() != CV_32FC1) {
+      out.rejected.push_back(v.label + ": no depth image");
+      continue;
+    }
+    if (v.object_points.size() < 4 || v.object_points.size() != v.color_points.size()) {
+      out.rejected.push_back(v.label + ": no board corners");
+      continue;
+    }
+    const auto pose = cameraFromBoard(v.object_points, v.color_points, color);
+    if (!pose) {
+      out.rejected.push_back(v.label + ": no board pose from the colour corners");
+      continue;
+    }
+    std::vector<Sample> s = boardSamples(v, *pose, start, o);
+    if (static_cast<int>(s.size()) < o.min_samples_per_view) {
+      out.rejected.push_back(v.label + ": only " + std::to_string(s.size()) +
+                             " depth pixels on the board (at least " +
+                             std::to_string(o.min_samples_per_view) +
+                             "): is it in the depth camera's view and range?");
+      continue;
+    }
+    used.push_back(&v);
+    boards.push_back(*pose);
+    samples.push_back(std::move(s));
+  }
+  if (static_cast<int>(used.size()) < o.min_views)
+    throw InvalidInput("depth-colour calibration: " + std::to_string(used.size()) +
+                       " views have the board in both images, at least " +
+                       std::to_string(o.min_views) + " needed" +
+                       (out.rejected.empty() ? "" : " (" + out.rejected.front() + ")"));
+  if (const double spread = orientationSpreadDeg(boards); spread < o.min_orientation_spread_deg)
+    throw InvalidInput(
+        "depth-colour calibration: the boards face within " + std::to_string(spread) +
+        " deg of one another; tilt the board more between captures (at least " +
+        std::to_string(o.min_orientation_spread_deg) + " deg)");
+
+  // The starting model's fit, for the report.
+  {
+    double ss = 0.0;
+    int n = 0;
+    for (size_t k = 0; k < used.size(); ++k)
+      for (const Sample& s : samples[k]) {
+        const double e = planeDistance(s, start.depth, start.color_from_depth, boards[k]);
+        ss += e * e;
+        ++n;
+      }
+    out.start_depth_rms_mm = 1000.0 * std::sqrt(ss / std::max(1, n));
+  }
+
+  std::vector<double> dist = start.depth.dist;
+  dist.resize(5, 0.0);
+  std::array<double, 4> k = {start.depth.fx, start.depth.fy, start.depth.cx, start.depth.cy};
+  std::array<double, 2> d = {dist[0], dist[1]};
+  Pose6 cfd = toParams(start.color_from_depth);
+  std::vector<Pose6> board_params;
+  for (const Eigen::Isometry3d& b : boards) board_params.push_back(toParams(b));
+
+  ceres::Problem problem;
+  for (size_t v = 0; v < used.size(); ++v) {
+    for (size_t i = 0; i < used[v]->object_points.size(); ++i)
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<ColorCornerCost, 2, 6>(new ColorCornerCost(
+              used[v]->color_points[i], used[v]->object_points[i], &color, o.color_sigma_px)),
+          nullptr, board_params[v].data());
+    for (const Sample& s : samples[v])
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<DepthPlaneCost, 1, 4, 2, 6, 6>(new DepthPlaneCost(
+              s.u, s.v, s.z, dist[2], dist[3], dist[4], o.depth_sigma_m)),
+          new ceres::HuberLoss(o.huber_sigmas), k.data(), d.data(), cfd.data(),
+          board_params[v].data());
+  }
+  if (!o.estimate_distortion) problem.SetParameterBlockConstant(d.data());
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.max_num_iterations = 100;
+  so.num_threads = 2;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (!summary.IsSolutionUsable())
+    throw InvalidInput("depth-colour calibration did not converge: " + summary.message);
+
+  out.depth = start.depth;
+  out.depth.fx = k[0];
+  out.depth.fy = k[1];
+  out.depth.cx = k[2];
+  out.depth.cy = k[3];
+  out.depth.dist = dist;
+  out.depth.dist[0] = d[0];
+  out.depth.dist[1] = d[1];
+  if (const std::string why = out.depth.invalidReason(); !why.empty())
+    throw InvalidInput("depth-colour calibration gave an invalid depth camera: " + why);
+  out.color_from_depth = fromParams(cfd);
+
+  double ss_depth = 0.0;
+  double ss_color = 0.0;
+  int n_color = 0;
+  for (size_t v = 0; v < used.size(); ++v) {
+    const Eigen::Isometry3d board = fromParams(board_params[v]);
+    double ss = 0.0;
+    double sum = 0.0;
+    for (const Sample& s : samples[v]) {
+      const double e = planeDistance(s, out.depth, out.color_from_depth, board);
+      ss += e * e;
+      sum += e;
+    }
+    ss_depth += ss;
+    out.samples += static_cast<int>(samples[v].size());
+    out.used.push_back(used[v]->label);
+    out.per_view_depth_rms_mm.push_back(1000.0 * std::sqrt(ss / samples[v].size()));
+    out.per_view_depth_bias_mm.push_back(1000.0 * sum / samples[v].size());
+    for (size_t i = 0; i < used[v]->object_points.size(); ++i) {
+      const cv::Point3f& o3 = used[v]->object_points[i];
+      const Eigen::Vector2d px = color.project(board * Eigen::Vector3d(o3.x, o3.y, o3.z));
+      const cv::Point2f& m = used[v]->color_points[i];
+      ss_color += (px - Eigen::Vector2d(m.x, m.y)).squaredNorm();
+      ++n_color;
+    }
+  }
+  out.depth_rms_mm = 1000.0 * std::sqrt(ss_depth / std::max(1, out.samples));
+  out.color_rms_px = std::sqrt(ss_color / std::max(1, n_color));
+  return out;
+}
+
+}  // namespace air

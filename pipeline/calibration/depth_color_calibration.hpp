@@ -1,0 +1,69 @@
+#pragma once
+// Joint depth-colour calibration of one RGB-D camera from views of a planar chessboard seen by
+// both its colour and its depth camera (after Herrera, Kannala & Heikkila, "Joint depth and
+// color camera calibration with distortion correction", PAMI 2012): the colour camera's corners
+// fix each board's pose, the depth camera's pixels on the board must lie on its plane. One Ceres
+// problem refines the depth intrinsics (fx fy cx cy, radial k1 k2), color_from_depth and every
+// board pose, weighting colour reprojection and depth point-to-plane residuals by their noise.
+// The colour intrinsics are known (the intrinsics step before) and kept fixed.
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "ports/frames.hpp"
+
+namespace air {
+
+/// One view: the board's inner corners in the colour image and the depth image of the same
+/// moment.
+struct DepthBoardView {
+  std::string label;
+  std::vector<cv::Point3f> object_points;  ///< board frame, z = 0 (metres)
+  std::vector<cv::Point2f> color_points;   ///< detected corners, colour pixels
+  cv::Mat depth;                           ///< CV_32FC1 metres, 0 = no measurement
+};
+
+struct DepthColorOptions {
+  /// Depth pixels used per view, at most (on a regular grid over the board's inner region).
+  int samples_per_view = 400;
+  /// The depth pixels are taken inside the inner-corner grid, projected with the starting
+  /// model and shrunk by this many pixels: a starting model a few pixels off, depth edges and
+  /// flying pixels at the board's rim stay out.
+  int erode_px = 3;
+  double color_sigma_px = 0.3;   ///< weight of a colour corner residual
+  double depth_sigma_m = 0.002;  ///< weight of a depth residual (Kinect v2: 1-2 mm at 1 m)
+  /// Huber scale of the depth residuals, in sigmas (flying pixels, multipath).
+  double huber_sigmas = 3.0;
+  bool estimate_distortion = true;  ///< the depth camera's k1, k2 (else kept as started)
+  int min_views = 6;
+  int min_samples_per_view = 60;
+  /// Boards must face at least this spread of orientations: parallel boards leave the depth
+  /// focal length and color_from_depth's rotation undetermined.
+  double min_orientation_spread_deg = 10.0;
+
+  std::string invalidReason() const;
+};
+
+struct DepthColorResult {
+  PinholeCamera depth;                                           ///< refined depth intrinsics
+  Eigen::Isometry3d color_from_depth = Eigen::Isometry3d::Identity();
+  double depth_rms_mm = 0.0;  ///< depth point-to-plane RMS over every sample
+  double color_rms_px = 0.0;  ///< colour corner reprojection RMS
+  /// Same figures with the starting model (board poses from the colour camera alone).
+  double start_depth_rms_mm = 0.0;
+  int samples = 0;
+  std::vector<std::string> used;
+  std::vector<double> per_view_depth_rms_mm;   ///< parallel to `used`
+  std::vector<double> per_view_depth_bias_mm;  ///< mean signed residual, parallel to `used`
+  std::vector<std::string> rejected;           ///< "label: why"
+};
+
+/// Throws InvalidInput naming why when too few views have a board in depth, the boards are all
+/// parallel, or the options are invalid. `color` is the calibrated colour camera, `start` the
+/// model the depth camera starts from (its factory model): its depth camera, color_from_depth.
+DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
+                                       const PinholeCamera& color, const RgbdIntrinsics& start,
+                                       const DepthColorOptions& options = {});
+
+}  // namespace air

@@ -1,0 +1,176 @@
+// Joint depth-colour calibration (calibration/depth_color_calibration.hpp) on synthetic views of
+// a board: colour corners projected by a known colour camera, depth images ray-cast through a
+// known depth camera, both with sensor-sized noise; started from a factory model off the truth
+// by the sizes the virtual rig uses. The figures: depth focal within 0.3 %,
+// color_from_depth within 0.1 deg and 1 mm.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "calibration/depth_color_calibration.hpp"
+#include "geometry/errors.hpp"
+#include "geometry/pose.hpp"
+
+namespace air {
+namespace {
+
+PinholeCamera colorCamera() {
+  PinholeCamera c;
+  c.width = 1920;
+  c.height = 1080;
+  c.fx = c.fy = 1060.0;
+  c.cx = 959.5;
+  c.cy = 539.5;
+  c.dist = {0.02, -0.04, 0.0, 0.0, 0.0};
+  return c;
+}
+
+RgbdIntrinsics truthModel() {
+  RgbdIntrinsics t;
+  t.color = colorCamera();
+  t.depth.width = 512;
+  t.depth.height = 424;
+  t.depth.fx = t.depth.fy = 365.0;
+  t.depth.cx = 255.5;
+  t.depth.cy = 211.5;
+  t.depth.dist = {0.09, -0.27, 0.0, 0.0, 0.09};
+  t.color_from_depth = poseFromRotationVector({0.001, -0.002, 0.0005}, {-0.052, 0.001, 0.0});
+  return t;
+}
+
+/// A factory model off the truth by about the virtual rig's factory error sizes.
+RgbdIntrinsics factoryOf(const RgbdIntrinsics& t) {
+  RgbdIntrinsics f = t;
+  f.depth.fx *= 1.005;
+  f.depth.fy *= 0.996;
+  f.depth.cx += 1.5;
+  f.depth.cy -= 1.0;
+  f.depth.dist[0] += 0.01;
+  f.depth.dist[1] -= 0.02;
+  const Eigen::Isometry3d error = poseFromRotationVector(
+      degToRad(0.2) * Eigen::Vector3d(0.6, -0.8, 0.0), {0.0015, -0.001, 0.001});
+  f.color_from_depth = error * t.color_from_depth;
+  return f;
+}
+
+struct Board {
+  int cols = 9, rows = 6;
+  double square = 0.05, margin = 0.03;
+  std::vector<cv::Point3f> corners() const {
+    std::vector<cv::Point3f> p;
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c)
+        p.emplace_back(static_cast<float>(c * square), static_cast<float>(r * square), 0.0f);
+    return p;
+  }
+};
+
+/// The view of `board` at color_from_board: corners with `corner_noise_px`, depth ray-cast on the
+/// board (a wall 2.6 m behind elsewhere) with `depth_noise_m`.
+DepthBoardView render(const Board& board, const Eigen::Isometry3d& color_from_board,
+                      const RgbdIntrinsics& t, double corner_noise_px, double depth_noise_m,
+                      std::mt19937* rng) {
+  std::normal_distribution<double> px(0.0, corner_noise_px);
+  std::normal_distribution<double> mm(0.0, depth_noise_m);
+  DepthBoardView v;
+  v.object_points = board.corners();
+  for (const cv::Point3f& o : v.object_points) {
+    const Eigen::Vector2d uv = t.color.project(color_from_board * Eigen::Vector3d(o.x, o.y, o.z));
+    v.color_points.emplace_back(static_cast<float>(uv.x() + px(*rng)),
+                                static_cast<float>(uv.y() + px(*rng)));
+  }
+  const Eigen::Isometry3d board_from_depth = color_from_board.inverse() * t.color_from_depth;
+  v.depth = cv::Mat(t.depth.height, t.depth.width, CV_32FC1, cv::Scalar(0));
+  for (int r = 0; r < t.depth.height; ++r)
+    for (int c = 0; c < t.depth.width; ++c) {
+      const Eigen::Vector3d ray = t.depth.rayThrough({double(c), double(r)});  // z = 1
+      const Eigen::Vector3d o = board_from_depth.translation();
+      const Eigen::Vector3d d = board_from_depth.linear() * ray;
+      double z = 2.6;  // the wall
+      if (std::abs(d.z()) > 1e-9) {
+        const double s = -o.z() / d.z();  // board plane z = 0
+        const Eigen::Vector3d hit = o + s * d;
+        const double x0 = -board.square - board.margin;
+        const double x1 = board.cols * board.square + board.margin;
+        const double y1 = board.rows * board.square + board.margin;
+        if (s > 0 && hit.x() > x0 && hit.x() < x1 && hit.y() > x0 && hit.y() < y1) z = s;
+      }
+      v.depth.at<float>(r, c) = static_cast<float>(z + mm(*rng));
+    }
+  return v;
+}
+
+std::vector<DepthBoardView> views(const RgbdIntrinsics& t, double corner_noise_px,
+                                  double depth_noise_m) {
+  // The calibration scene's intrinsics-board poses (centre, rotation in degrees), in the colour
+  // camera's frame.
+  const double poses[][6] = {{0.0, 0.0, 1.0, 0, 0, 0},         {-0.25, -0.15, 1.1, 20, -25, 5},
+                             {0.25, -0.15, 1.1, 20, 25, -5},   {-0.25, 0.15, 1.0, -20, -25, 0},
+                             {0.25, 0.15, 1.0, -20, 25, 0},    {0.0, 0.0, 0.8, 30, 0, 10},
+                             {0.0, 0.0, 1.3, -30, 0, -10},     {-0.3, 0.0, 1.2, 0, -35, 0},
+                             {0.3, 0.0, 1.2, 0, 35, 0},        {0.0, -0.2, 1.2, 35, 0, 0},
+                             {0.0, 0.2, 1.2, -35, 0, 0},       {0.1, 0.05, 0.9, 15, 15, 30},
+                             {-0.5, -0.25, 1.2, 15, -20, 0},   {0.5, 0.25, 1.2, -15, 20, 0}};
+  Board board;
+  std::mt19937 rng(11);
+  std::vector<DepthBoardView> out;
+  int k = 0;
+  for (const auto& p : poses) {
+    Eigen::Isometry3d color_from_board = Eigen::Isometry3d::Identity();
+    color_from_board.linear() = rotationFromEulerDegrees({p[3], p[4], p[5]});
+    // `centre` is the corner grid's centre.
+    const Eigen::Vector3d half(0.5 * (board.cols - 1) * board.square,
+                               0.5 * (board.rows - 1) * board.square, 0.0);
+    color_from_board.translation() =
+        Eigen::Vector3d(p[0], p[1], p[2]) - color_from_board.linear() * half;
+    out.push_back(render(board, color_from_board, t, corner_noise_px, depth_noise_m, &rng));
+    out.back().label = "view " + std::to_string(++k);
+  }
+  return out;
+}
+
+TEST(DepthColorCalibration, RecoversTheDepthCameraAndColorFromDepthFromTheFactoryModel) {
+  const RgbdIntrinsics truth = truthModel();
+  const RgbdIntrinsics factory = factoryOf(truth);
+  // Kinect v2 depth noise at about 1 m (sensors.md: 1-2 mm), corners to 0.1 px.
+  const DepthColorResult r = calibrateDepthToColor(views(truth, 0.1, 0.0015), truth.color, factory);
+  EXPECT_EQ(r.used.size(), 14u);
+  EXPECT_LT(std::abs(r.depth.fx / truth.depth.fx - 1.0), 0.003);
+  EXPECT_LT(std::abs(r.depth.fy / truth.depth.fy - 1.0), 0.003);
+  EXPECT_LT(std::abs(r.depth.cx - truth.depth.cx), 0.5);
+  EXPECT_LT(std::abs(r.depth.cy - truth.depth.cy), 0.5);
+  EXPECT_LT(radToDeg(rotationAngleBetween(r.color_from_depth.linear(),
+                                          truth.color_from_depth.linear())),
+            0.1);
+  EXPECT_LT(1000.0 *
+                (r.color_from_depth.translation() - truth.color_from_depth.translation()).norm(),
+            1.0);
+  // What is left is the depth noise (1.5 mm); the factory model fits worse than the noise.
+  EXPECT_NEAR(r.depth_rms_mm, 1.5, 0.3);
+  EXPECT_GT(r.start_depth_rms_mm, 1.2 * r.depth_rms_mm);
+  EXPECT_EQ(r.per_view_depth_rms_mm.size(), r.used.size());
+}
+
+TEST(DepthColorCalibration, RefusesBoardsThatAllFaceOneWay) {
+  const RgbdIntrinsics truth = truthModel();
+  std::vector<DepthBoardView> all = views(truth, 0.1, 0.0015);
+  // Views 1, 6 and 7 are the untilted and the 30 deg ones; keep only the frontal board, moved.
+  std::vector<DepthBoardView> parallel(6, all.front());
+  try {
+    calibrateDepthToColor(parallel, truth.color, factoryOf(truth));
+    FAIL() << "parallel boards were accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("tilt the board"), std::string::npos) << e.what();
+  }
+  std::vector<DepthBoardView> few(all.begin(), all.begin() + 3);
+  EXPECT_THROW(calibrateDepthToColor(few, truth.color, factoryOf(truth)), InvalidInput);
+  // A view with no depth is named, not fatal.
+  all[2].depth = cv::Mat();
+  const DepthColorResult r = calibrateDepthToColor(all, truth.color, factoryOf(truth));
+  ASSERT_EQ(r.rejected.size(), 1u);
+  EXPECT_NE(r.rejected[0].find("view 3"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace air

@@ -29,13 +29,18 @@ void settle(VirtualRig& rig, MotorTrack& motors) {
   }
 }
 
-/// A person standing so that their eye is at `eye` (the user of the `tracked` row).
-Person userAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& up, const std::string& material) {
+/// A person standing so that their eye is at `eye` (the user of the `tracked` row), facing
+/// `faces` (the rear camera): the head's axis eye_forward behind the eye.
+Person userAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& up, const Eigen::Vector3d& faces,
+              const std::string& material) {
   Person p;
   p.name = "evaluation_user";
   p.height = 1.75;
   p.eye_below_top = 0.11;
-  p.path = {eye - up * (p.height - p.eye_below_top)};
+  Eigen::Vector3d forward = faces - eye;
+  forward -= forward.dot(up) * up;
+  forward = forward.norm() > 1e-9 ? forward.normalized() : Eigen::Vector3d::Zero();
+  p.path = {eye - up * (p.height - p.eye_below_top) - p.eye_forward * forward};
   p.speed = 0.0;
   p.material = material;
   return p;
@@ -199,7 +204,9 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
           scene.materials.push_back(Material{});
           scene.materials.back().name = "evaluation_user_skin";
           scene.materials.back().albedo = Eigen::Vector3f(0.55f, 0.42f, 0.36f);
-          scene.people.push_back(userAt(eye, scene.truth.world_up, "evaluation_user_skin"));
+          scene.people.push_back(userAt(eye, scene.truth.world_up,
+                                        scene.truth.world_from_rear.translation(),
+                                        "evaluation_user_skin"));
         }
         // A calibrated rig has its own world: the front camera's frame at commanded pan = tilt = 0
         // (the calibration's gauge). The eye and the screen, given in the scene's world, are

@@ -68,8 +68,14 @@ Eigen::Vector3d personHeadCentre(const Person& person, double t, const Eigen::Ve
   return personFloorPosition(person, t) + world_up * (person.height - person.head_radius);
 }
 
-Eigen::Vector3d personEyePosition(const Person& person, double t, const Eigen::Vector3d& world_up) {
-  return personFloorPosition(person, t) + world_up * (person.height - person.eye_below_top);
+Eigen::Vector3d personEyePosition(const Person& person, double t, const Eigen::Vector3d& world_up,
+                                  const Eigen::Vector3d& faces) {
+  const Eigen::Vector3d on_axis =
+      personFloorPosition(person, t) + world_up * (person.height - person.eye_below_top);
+  Eigen::Vector3d forward = faces - on_axis;
+  forward -= forward.dot(world_up) * world_up;
+  if (forward.norm() < 1e-9) return on_axis;
+  return on_axis + person.eye_forward * forward.normalized();
 }
 
 double sheetDisplacement(const Shape& sheet, double x, double y, double t) {
@@ -651,7 +657,7 @@ Shape readShape(const Field& f, std::size_t index, const fs::path& scene_dir) {
 
 Person readPerson(const Field& f, std::size_t index) {
   f.allowOnly({"name", "path", "speed", "height", "body_radius", "head_radius", "eye_below_top",
-               "material"});
+               "eye_forward", "material"});
   Person p;
   p.name = f.text("name", "person_" + std::to_string(index));
   const Field path = f.need("path");
@@ -665,6 +671,9 @@ Person readPerson(const Field& f, std::size_t index) {
   if (p.height <= 3.0 * p.head_radius) f["height"].fail("must exceed 3 x head_radius");
   p.eye_below_top = f.positive("eye_below_top", p.eye_below_top);
   if (p.eye_below_top >= p.height) f["eye_below_top"].fail("must be below the height");
+  p.eye_forward = f.number("eye_forward", p.eye_forward);
+  if (std::abs(p.eye_forward) > p.head_radius + 0.05)
+    f["eye_forward"].fail("must lie within the head (at most head_radius + 0.05 m)");
   p.material = f.need("material").text();
   return p;
 }

@@ -61,6 +61,10 @@ struct Person {
   /// Where the eyes sit below the top of the head, along up (anthropometric mean ~0.11 m); the
   /// truth for head tracking (personEyePosition). Not rendered: the head is a plain sphere.
   double eye_below_top = 0.11;
+  /// How far the eyes sit in front of the head's vertical axis (metres, horizontally, towards
+  /// what the person faces: a user watching the projection faces the rig and its rear camera).
+  /// Adults: 8-10 cm from the head's centre to the eyes. Not rendered (no face yet).
+  double eye_forward = 0.09;
   std::string material;
 };
 
@@ -177,9 +181,12 @@ Eigen::Vector3d personFloorPosition(const Person& person, double t);
 /// Centre of the person's head at time `t`: the floor point raised by height - head_radius along
 /// `world_up`. The body is a capped cylinder from the floor up to height - 2 * head_radius.
 Eigen::Vector3d personHeadCentre(const Person& person, double t, const Eigen::Vector3d& world_up);
-/// The person's eye point at time `t`: on the head's vertical axis, eye_below_top below the top of
-/// the head along `world_up` (what head tracking estimates).
-Eigen::Vector3d personEyePosition(const Person& person, double t, const Eigen::Vector3d& world_up);
+/// The person's eye point at time `t` (what head tracking estimates): eye_below_top below the top
+/// of the head along `world_up`, eye_forward in front of the head's vertical axis horizontally
+/// towards `faces` (a world point the person faces: the rear camera, for a user watching the
+/// projection over the rig).
+Eigen::Vector3d personEyePosition(const Person& person, double t, const Eigen::Vector3d& world_up,
+                                  const Eigen::Vector3d& faces);
 /// Displacement of a Sheet along its object z at object point (x, y) and time t (SheetMotion).
 double sheetDisplacement(const Shape& sheet, double x, double y, double t);
 

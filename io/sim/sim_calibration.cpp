@@ -208,7 +208,9 @@ void SimCalibrationSession::addGrayCodeOnly() {
   GrayCodeStepOptions so;
   so.calibration.board = specOf(b);
   so.calibration.projector = r->projector().resolution();
-  so.calibration.camera = start_rig.front.color;
+  // A calibrated colour camera (`start`) is kept fixed; a factory model is not trusted: the
+  // camera is calibrated from the same poses with the projector.
+  if (m.o.start) so.calibration.camera = start_rig.front.color;
   const int poses = static_cast<int>(b.poses.size());
   so.poses_needed = std::max(3, poses - 2);
   so.latency_s = 0.05;

@@ -38,8 +38,8 @@ struct SimCalibrationOptions {
   /// the steps again from the same captures, e.g. to time them).
   bool keep_captures = false;
   /// Only the projector, by Gray code (GrayCodeProjectorStep): the scene's `graycode_board`
-  /// through its poses with the platform at zero, from `start` (default: the nominal rig with
-  /// the scene's factory colour camera, kept fixed).
+  /// through its poses with the platform at zero, from `start` (its colour camera kept fixed;
+  /// default: the nominal rig, whose factory colour camera is calibrated with the projector).
   bool graycode_only = false;
   std::string graycode_board = "graycode_board";
   std::optional<RigCalibration> start;

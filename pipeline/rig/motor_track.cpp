@@ -75,8 +75,19 @@ std::optional<PanTilt> MotorTrack::at(Timestamp t) const {
 }
 
 std::optional<PanTilt> MotorTrack::platformAt(Timestamp t, const PanTiltKinematics& k) const {
-  const std::optional<PanTilt> pan = at(t - fromSeconds(k.pan.lag_s));
-  const std::optional<PanTilt> tilt = at(t - fromSeconds(k.tilt.lag_s));
+  // A lagged moment before the first reading, for a frame that at() answers for: the platform
+  // was where the first reading has it (the readings start when the loop does, not when the
+  // platform last moved).
+  auto lagged = [this, t](double lag_s) {
+    Timestamp tp = t - fromSeconds(lag_s);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!readings_.empty() && tp < readings_.front().time &&
+        t >= readings_.front().time - options_.max_extrapolation)
+      tp = readings_.front().time;
+    return tp;
+  };
+  const std::optional<PanTilt> pan = at(lagged(k.pan.lag_s));
+  const std::optional<PanTilt> tilt = at(lagged(k.tilt.lag_s));
   if (!pan || !tilt) return std::nullopt;
   std::lock_guard<std::mutex> lock(mutex_);
   auto cameFrom = [this](Timestamp when, bool is_pan) {

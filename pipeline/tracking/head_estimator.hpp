@@ -23,9 +23,10 @@ struct HeadOptions {
   /// Eyes below the top of the head (metres, along up): 0.11 m, the adult mean vertex-to-eye
   /// (pupil) height of anthropometric tables.
   double eye_below_top = 0.11;
-  /// Eyes in front of the head's vertical axis, horizontally towards the rear camera (metres).
-  /// 0 by default: the eye then lies on the axis, which is what the virtual rig's truth uses.
-  double eye_forward = 0.0;
+  /// Eyes in front of the head's vertical axis, horizontally towards the rear camera (metres):
+  /// 0.09 m, the adult mean from the head's centre to the eyes (8-10 cm). A user whose eyes sit
+  /// elsewhere is corrected in the console (its eye sliders).
+  double eye_forward = 0.09;
   /// Head candidates: up to this far below the blob's top (metres; a head is about 0.22 m tall,
   /// and the shoulders start below it) ...
   double head_band = 0.15;

@@ -126,6 +126,8 @@ people:
     height: 1.75              # metres, floor to top of head
     body_radius: 0.2
     head_radius: 0.11
+    eye_below_top: 0.115        # eyes below the top of the head (people differ)
+    eye_forward: 0.095          # eyes in front of the head's axis, towards the rig
     material: clothes
 
 initial_pan_deg: 0.0

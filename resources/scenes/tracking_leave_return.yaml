@@ -57,6 +57,8 @@ people:
     height: 1.75
     body_radius: 0.2
     head_radius: 0.10
+    eye_below_top: 0.109        # eyes below the top of the head (people differ)
+    eye_forward: 0.088          # eyes in front of the head's axis, towards the rig
     material: clothes
   - name: bystander
     path: [[-0.7, 1.1, -3.05], [-1.0, 1.1, -3.05]]
@@ -64,6 +66,8 @@ people:
     height: 1.68
     body_radius: 0.2
     head_radius: 0.095
+    eye_below_top: 0.114        # eyes below the top of the head (people differ)
+    eye_forward: 0.095          # eyes in front of the head's axis, towards the rig
     material: clothes_blue
 
 front_sensor: {model: kinect_v2, noise_scale: 1.0, rate_hz: 30}

@@ -57,6 +57,8 @@ people:
     height: 1.75
     body_radius: 0.2
     head_radius: 0.10
+    eye_below_top: 0.112        # eyes below the top of the head (people differ)
+    eye_forward: 0.092          # eyes in front of the head's axis, towards the rig
     material: clothes
   - name: passer
     path: [[1.3, 1.1, -3.25], [-1.0, 1.1, -3.25], [-0.5, 1.1, -1.55]]
@@ -64,6 +66,8 @@ people:
     height: 1.85
     body_radius: 0.2
     head_radius: 0.105
+    eye_below_top: 0.121        # eyes below the top of the head (people differ)
+    eye_forward: 0.1          # eyes in front of the head's axis, towards the rig
     material: clothes_blue
 
 front_sensor: {model: kinect_v2, noise_scale: 1.0, rate_hz: 30}

@@ -57,6 +57,8 @@ people:
     height: 1.75
     body_radius: 0.2
     head_radius: 0.10
+    eye_below_top: 0.118        # eyes below the top of the head (people differ)
+    eye_forward: 0.098          # eyes in front of the head's axis, towards the rig
     material: clothes
 
 front_sensor: {model: kinect_v2, noise_scale: 1.0, rate_hz: 30}

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <memory>
+#include <string>
 
 #include "calibration/graycode_calibration.hpp"
 #include "sim/scene.hpp"
@@ -53,9 +54,16 @@ const Captures& captures() {
   return c;
 }
 
-/// Solves wizard step `index` again from its captures, on the rig it started from.
-void solveStep(benchmark::State& state, size_t index) {
+/// Solves the wizard step with id `id` again from its captures, on the rig it started from.
+void solveStep(benchmark::State& state, const std::string& id) {
   const Captures& c = captures();
+  size_t index = 0;
+  while (index < c.wizard.wizard->stepCount() && c.wizard.wizard->steps()[index]->id() != id)
+    ++index;
+  if (index == c.wizard.wizard->stepCount()) {
+    state.SkipWithError(("no step " + id).c_str());
+    return;
+  }
   air::WizardStep& step = *c.wizard.wizard->steps().at(index);
   double rms = 0.0;
   for (auto _ : state) {
@@ -69,16 +77,25 @@ void solveStep(benchmark::State& state, size_t index) {
 }
 
 void BM_SolveFrontIntrinsics(benchmark::State& state) {
-  solveStep(state, 0);
+  solveStep(state, "front_intrinsics");
+}
+void BM_SolveFrontDepthToColor(benchmark::State& state) {
+  solveStep(state, "front_depth");
+}
+void BM_SolveRearDepthToColor(benchmark::State& state) {
+  solveStep(state, "rear_depth");
 }
 void BM_SolveMotorAxes(benchmark::State& state) {
-  solveStep(state, 1);
+  solveStep(state, "motor_axes");
+}
+void BM_SolveServoLag(benchmark::State& state) {
+  solveStep(state, "servo_lag");
 }
 void BM_SolveRearCamera(benchmark::State& state) {
-  solveStep(state, 2);
+  solveStep(state, "rear_camera");
 }
 void BM_SolveProjectorKimura(benchmark::State& state) {
-  solveStep(state, 3);
+  solveStep(state, "projector");
 }
 
 /// Gray code from the saved images: decoding (board, corner windows, local homographies) and
@@ -113,7 +130,10 @@ void BM_SolveAllSteps(benchmark::State& state) {
 }
 
 BENCHMARK(BM_SolveFrontIntrinsics)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SolveFrontDepthToColor)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SolveRearDepthToColor)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SolveMotorAxes)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SolveServoLag)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SolveRearCamera)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SolveProjectorKimura)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SolveProjectorGrayCode5Poses)->Unit(benchmark::kMillisecond)->UseRealTime();

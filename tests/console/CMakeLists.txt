@@ -2,7 +2,7 @@
 # window (unit / integration), and the real console windows under Xvfb (gui).
 air_add_test(air_test_console LABEL unit
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_console_parts.cpp
-  LIBS air::console opencv_imgproc)
+  LIBS air::console air::sim opencv_imgproc)
 target_include_directories(air_test_console PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/../recording")
 
 add_executable(air_test_console_gui ${CMAKE_CURRENT_SOURCE_DIR}/test_console_gui.cpp)

@@ -12,6 +12,7 @@
 #include "console/console_script.hpp"
 #include "console/console_settings.hpp"
 #include "console/pipe_placement.hpp"
+#include "sim/scene.hpp"
 #include "geometry/errors.hpp"
 #include "recording_test_util.hpp"
 
@@ -247,7 +248,11 @@ TEST_F(Engine, ChangesTakeEffectAtTheNextFrame) {
   // The servo moves at its speed limit: a few frames to get there.
   for (int i = 0; i < 30; ++i) e.stepOnce();
   const auto f = e.latest();
-  EXPECT_NEAR(f->angles.pan * 180.0 / M_PI, 20.0, 0.5);
+  // Where the rig believes the platform stands: half its servos' hysteresis short of the
+  // command, coming from below (the virtual rig's true servo model).
+  const double hysteresis_deg = sim::loadScene(o.scene).truth.motors.pan.hysteresis * 180.0 / M_PI;
+  ASSERT_GT(hysteresis_deg, 0.5);
+  EXPECT_NEAR(f->angles.pan * 180.0 / M_PI, 20.0 - 0.5 * hysteresis_deg, 0.05);
   // The checker is one textured quad on the virtual screen.
   ASSERT_TRUE(f->content);
   EXPECT_EQ(f->content->meshes.size(), 1u);

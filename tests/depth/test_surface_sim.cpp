@@ -208,6 +208,11 @@ TEST(SurfaceSim, TheMeshGoesToWorldWithTheAnglesInterpolatedAtTheFramesTime) {
   sim::SceneDescription scene = sim::loadScene("eval_flat_wall");
   const double speed = degToRad(30.0);
   scene.servos.max_speed = speed;  // slow enough to catch it moving in many frames
+  // The interpolation alone: servos without lag, dead band or backlash (the servo model that
+  // places a platform with them is tested in tests/rig and tests/sim/test_imperfections.cpp).
+  scene.imperfections.servo_backlash = false;
+  scene.imperfections.servo_lag = false;
+  for (MotorAxis* a : {&scene.truth.motors.pan, &scene.truth.motors.tilt}) a->hysteresis = a->lag_s = 0;
   sim::VirtualRig rig(scene, 4);
   SurfaceStage stage(rig.truth());
   MotorTrack track;

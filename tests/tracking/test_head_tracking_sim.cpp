@@ -140,7 +140,8 @@ void checkSetPrimaryOverridesAndSticks(const test::RearFrames& rear) {
   for (const RgbdFrame& f : rear.frames) {
     const double t = toSeconds(f.depth_time);
     const HeadTrackingResult& res = tracker.process(f);
-    const Eigen::Vector3d passer = sim::personEyePosition(rear.scene.people[1], t, up);
+    const Eigen::Vector3d passer = sim::personEyePosition(
+        rear.scene.people[1], t, up, rear.scene.truth.world_from_rear.translation());
     if (chosen < 0 && t >= 0.5) {
       for (const HeadTrack& tr : res.tracks)
         if (tr.confirmed && (tr.eye - passer).norm() < 0.05) chosen = tr.id;
@@ -276,13 +277,24 @@ TEST(HeadTrackingSim, LeaveAndReturnFadesOutReacquiresTheUserAndTimesOut) {
 
 // ------------------------------------------------------------------ the scene truth
 
-TEST(HeadTrackingSim, EyeTruthSitsEyeBelowTopUnderTheTopOfTheHead) {
+TEST(HeadTrackingSim, EyeTruthSitsBelowTheTopAndInFrontOfTheHeadsAxis) {
   const sim::SceneDescription scene = sim::loadScene("tracking_walk");
   const sim::Person& p = scene.people.at(0);
-  EXPECT_DOUBLE_EQ(p.eye_below_top, 0.11);  // the default
+  // This user's own eyes: not the tracker's defaults (the adult means 0.11 and 0.09).
+  EXPECT_DOUBLE_EQ(p.eye_below_top, 0.105);
+  EXPECT_DOUBLE_EQ(p.eye_forward, 0.085);
+  EXPECT_DOUBLE_EQ(sim::Person().eye_forward, 0.09);  // the default
   const Eigen::Vector3d up = scene.truth.world_up;
   const Eigen::Vector3d top = sim::personHeadCentre(p, 0.7, up) + up * p.head_radius;
-  EXPECT_LT((sim::personEyePosition(p, 0.7, up) - (top - 0.11 * up)).norm(), 1e-12);
+  const Eigen::Vector3d camera = scene.truth.world_from_rear.translation();
+  const Eigen::Vector3d eye = sim::personEyePosition(p, 0.7, up, camera);
+  const Eigen::Vector3d on_axis = top - 0.105 * up;
+  // 8.5 cm from the axis, level, towards the rear camera.
+  EXPECT_NEAR((eye - on_axis).norm(), 0.085, 1e-12);
+  EXPECT_NEAR((eye - on_axis).dot(up), 0.0, 1e-12);
+  Eigen::Vector3d towards = camera - on_axis;
+  towards -= towards.dot(up) * up;
+  EXPECT_GT((eye - on_axis).normalized().dot(towards.normalized()), 1.0 - 1e-12);
   // The key is read and checked like every other.
   const auto dir = std::filesystem::temp_directory_path();
   const std::string file = (dir / "air_test_tracking_eye_key.yaml").string();

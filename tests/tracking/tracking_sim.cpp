@@ -49,8 +49,9 @@ std::vector<FrameRecord> track(const RearFrames& rear, const HeadTrackerOptions&
     FrameRecord r;
     r.t = toSeconds(frame.depth_time);
     for (const sim::Person& p : rear.scene.people) {
-      r.truth.push_back(sim::personEyePosition(p, r.t, up));
-      r.truth_display.push_back(sim::personEyePosition(p, r.t + latency, up));
+      const Eigen::Vector3d rear_camera = rear.scene.truth.world_from_rear.translation();
+      r.truth.push_back(sim::personEyePosition(p, r.t, up, rear_camera));
+      r.truth_display.push_back(sim::personEyePosition(p, r.t + latency, up, rear_camera));
     }
     r.measurements = res.measurements;
     r.tracks = res.tracks;

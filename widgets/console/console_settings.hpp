@@ -18,7 +18,7 @@ struct ConsoleSettings {
   bool hole_fill = true;
   double max_hole_radius_px = 12.0;  ///< holes wider than this stay empty, pixels, 0..60
   double eye_below_top_m = 0.11;     ///< eye below the top of the head, metres, 0..0.25
-  double eye_forward_m = 0.0;        ///< eye in front of the head's axis, metres, -0.1..0.15
+  double eye_forward_m = 0.09;       ///< eye in front of the head's axis, metres, -0.1..0.15
   double latency_ms = 50.0;          ///< capture-to-display latency predicted over, ms, 0..300
   double panorama_yaw_deg = 0.0;     ///< -180..180
   double panorama_pitch_deg = 0.0;   ///< -80..80

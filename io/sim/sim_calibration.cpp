@@ -70,15 +70,20 @@ class Driver {
       in.rear = &rear_;
     }
     in.motors = rig_.motors().read();
+    rear_only_ = rear && !front;
     return in;
   }
 
   const RgbdFrame& lastFront() const { return front_; }
+  /// The frame the last capture's detections are drawn on: the front one, or the rear one for a
+  /// capture of the rear camera alone.
+  const RgbdFrame& lastSeen() const { return rear_only_ ? rear_ : front_; }
 
  private:
   VirtualRig& rig_;
   RgbdFrame front_;
   RgbdFrame rear_;
+  bool rear_only_ = false;
 };
 
 }  // namespace
@@ -253,6 +258,9 @@ const StepReport& SimCalibrationSession::pendingReport() const {
 }
 const RgbdFrame& SimCalibrationSession::lastFront() const {
   return impl_->driver.lastFront();
+}
+const RgbdFrame& SimCalibrationSession::lastSeen() const {
+  return impl_->driver.lastSeen();
 }
 int SimCalibrationSession::attempts() const {
   return impl_->attempts;

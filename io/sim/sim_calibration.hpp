@@ -107,6 +107,9 @@ class SimCalibrationSession {
   CalibrationWizard& wizard();
   const CalibrationWizard& wizard() const;
   const RgbdFrame& lastFront() const;  ///< the front frame of the last capture
+  /// The frame the last capture's overlay belongs to: the front one, or the rear one when the
+  /// step captures the rear camera alone (its intrinsics and depth steps).
+  const RgbdFrame& lastSeen() const;
   int attempts() const;                ///< captures of the current step so far
   /// With graycode_only: the Gray-code step (its result() once solved); null otherwise.
   const GrayCodeProjectorStep* graycodeStep() const;

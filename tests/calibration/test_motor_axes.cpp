@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "calibration/calibration_steps.hpp"
 #include "calibration/motor_axis_calibration.hpp"
@@ -111,6 +112,87 @@ TEST(MotorAxisCalibration, FullModelRecoversTheTrueAxes) {
   // truth.
   EXPECT_GT(angleDeg(r.paper.kinematics.pan.direction, truth.pan.direction),
             3.0 * angleDeg(k.pan.direction, truth.pan.direction));
+}
+
+// Hobby servos (design.md §6, sensors.md): the platform rests short of each command on the side
+// it came from (hysteresis: backlash 0.5 deg + dead band), and where in the dead band it stops
+// scatters from command to command (here uniform +-0.075 deg, as the virtual rig's servos). The
+// sweeps go up, then back through every other pose; the full model fits the hysteresis, and
+// each capture's own deviation (held to the servos' repeatability by a prior) keeps the scatter
+// out of the axes. The truthful-rig issue's targets: points within 2 mm, gains within 0.2 %.
+TEST(MotorAxisCalibration, FullModelFitsTheServosHysteresisDespiteTheirScatter) {
+  PanTiltKinematics truth = trueRig();
+  const double hysteresis = degToRad(1.1);
+  MotorCalibrationInput in = makeCaptures(truth, 60.0, 0.1, 5).input;  // for camera and order
+  in.pan_sweep.clear();
+  in.tilt_sweep.clear();
+  in.extra.clear();
+  BoardSpec board;
+  board.cols = 9;
+  board.rows = 6;
+  board.square = 0.06;
+  const Eigen::Isometry3d world_from_board =
+      poseFromRotationVector({0.05, 0.15, 0.02}, {-0.24, -0.15, 1.6});
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> scatter(-degToRad(0.075), degToRad(0.075));
+  PanTilt at{0.0, 0.0};
+  int pan_dir = 0, tilt_dir = 0;
+  double pan_scatter = 0.0, tilt_scatter = 0.0;  // an axis not commanded anew stays put
+  auto visit = [&](std::vector<AxisSample>* list, double pan, double tilt) {
+    if (pan != at.pan) {
+      pan_dir = pan > at.pan ? 1 : -1;
+      pan_scatter = scatter(rng);
+    }
+    if (tilt != at.tilt) {
+      tilt_dir = tilt > at.tilt ? 1 : -1;
+      tilt_scatter = scatter(rng);
+    }
+    at = {pan, tilt};
+    // Where the platform really rests (commanded units).
+    const PanTilt rest{pan - pan_dir * (0.5 * hysteresis + pan_scatter),
+                       tilt - tilt_dir * (0.5 * hysteresis + tilt_scatter)};
+    AxisSample s;
+    s.label = std::to_string(list->size());
+    s.commanded = {pan, tilt};
+    s.pan_direction = pan_dir;
+    s.tilt_direction = tilt_dir;
+    const Eigen::Isometry3d color_from_board =
+        in.color_from_front * truth.worldFromFront(rest).inverse() * world_from_board;
+    if (testing::synthesizeCorners(in.camera, color_from_board, board, 0.1, rng, &s.image_points,
+                                   &s.object_points))
+      list->push_back(s);
+  };
+  for (int i = 0; i <= 12; ++i) visit(&in.pan_sweep, degToRad(-30.0 + 5.0 * i), 0.0);
+  for (int i = 11; i >= 1; i -= 2) visit(&in.pan_sweep, degToRad(-30.0 + 5.0 * i), 0.0);
+  for (int i = 0; i <= 12; ++i) visit(&in.tilt_sweep, 0.0, degToRad(-18.0 + 3.0 * i));
+  for (int i = 11; i >= 1; i -= 2) visit(&in.tilt_sweep, 0.0, degToRad(-18.0 + 3.0 * i));
+  for (double p : {-20.0, 20.0})
+    for (double t : {-12.0, 12.0}) visit(&in.extra, degToRad(p), degToRad(t));
+  ASSERT_GE(in.pan_sweep.size(), 17u);
+  const MotorCalibrationResult r = calibrateMotorAxes(in);
+  // The truth in the gauge: world at commanded (0, 0) before any motion (direction 0).
+  const PanTiltKinematics g = toCommandedZeroGauge(truth);
+  const PanTiltKinematics& k = r.full.kinematics;
+  EXPECT_NEAR(radToDeg(k.pan.hysteresis), 1.1, 0.05);
+  EXPECT_NEAR(radToDeg(k.tilt.hysteresis), 1.1, 0.05);
+  EXPECT_LT(lineDistanceMm(k.pan, g.pan), 2.0);
+  EXPECT_LT(lineDistanceMm(k.tilt, g.tilt), 2.0);
+  EXPECT_LT(std::abs(k.pan.gain / g.pan.gain - 1.0), 0.002);
+  EXPECT_LT(std::abs(k.tilt.gain / g.tilt.gain - 1.0), 0.002);
+  // The pan stands still through the tilt sweep at one stop, somewhere in its +-0.075 deg
+  // scatter; that stop turns the tilt axis about the pan axis by as much, which images cannot
+  // tell from the axis itself (nor can the live loop, at that stop): the directions are known to
+  // the scatter and the noise.
+  EXPECT_LT(angleDeg(k.pan.direction, g.pan.direction), 0.075 + 0.025);
+  EXPECT_LT(angleDeg(k.tilt.direction, g.tilt.direction), 0.075 + 0.025);
+  // Without the per-capture deviations the scatter bends the axes: the servo model must not be
+  // fitted as if the servos stopped exactly where the model says.
+  MotorCalibrationOptions rigid;
+  rigid.servo_repeatability_deg = 0.0;
+  const MotorCalibrationResult bent = calibrateMotorAxes(in, rigid);
+  EXPECT_GT(lineDistanceMm(bent.full.kinematics.tilt, g.tilt) +
+                lineDistanceMm(bent.full.kinematics.pan, g.pan),
+            lineDistanceMm(k.tilt, g.tilt) + lineDistanceMm(k.pan, g.pan));
 }
 
 // A lens model from a few hand-held views is off at the image edges, where the sweeps put the

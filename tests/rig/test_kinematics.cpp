@@ -5,6 +5,7 @@
 
 #include "geometry/axis_rotation.hpp"
 #include "geometry/pose.hpp"
+#include "rig/motor_track.hpp"
 #include "rig/pan_tilt_kinematics.hpp"
 
 namespace air {
@@ -132,6 +133,63 @@ TEST(Kinematics, ServoGainAndOffsetRoundTrip) {
   const PanTiltKinematics k = imperfectRig(ChainOrder::PanOuter);
   for (double c = -2.0; c <= 2.0; c += 0.1)
     EXPECT_NEAR(k.pan.commandedAngle(k.pan.trueAngle(c)), c, 1e-12);
+}
+
+}  // namespace
+}  // namespace air
+
+namespace air {
+namespace {
+
+// The servo model the live loop places the platform with (MotorTrack::platformAt): the readings
+// are what was sent; the platform follows them lag_s late and rests half its hysteresis short of
+// the command on the side it came from.
+TEST(ServoModel, PlatformAtAppliesTheLagAndTheHysteresis) {
+  PanTiltKinematics k;
+  k.pan.hysteresis = degToRad(1.0);
+  k.pan.lag_s = 0.05;
+  k.tilt.hysteresis = degToRad(0.6);
+  k.tilt.lag_s = 0.02;
+  MotorTrack track;
+  // A ramp sent up from 0 to 10 deg in pan over 0.1 s (tilt coming down to -2 deg), at rest after.
+  for (int i = 0; i <= 30; ++i) {
+    MotorReading r;
+    r.time = fromSeconds(0.01 * i);
+    r.pan = degToRad(std::min(10.0, 100.0 * 0.01 * i));
+    r.tilt = degToRad(-std::min(2.0, 20.0 * 0.01 * i));
+    r.pan_direction = i > 0 ? 1 : 0;
+    r.tilt_direction = i > 0 ? -1 : 0;
+    r.moving = i <= 10;
+    track.push(r);
+  }
+  // Mid-ramp: 50 ms late the ramp was at 3 deg; half the hysteresis short, from below.
+  const std::optional<PanTilt> mid = track.platformAt(fromSeconds(0.08), k);
+  ASSERT_TRUE(mid);
+  EXPECT_NEAR(radToDeg(mid->pan), 3.0 - 0.5, 1e-9);
+  EXPECT_NEAR(radToDeg(mid->tilt), -1.2 + 0.3, 1e-9);  // 20 ms late, coming from above
+  // At rest: the command, half the hysteresis short.
+  const std::optional<PanTilt> rest = track.platformAt(fromSeconds(0.3), k);
+  ASSERT_TRUE(rest);
+  EXPECT_NEAR(radToDeg(rest->pan), 9.5, 1e-9);
+  EXPECT_NEAR(radToDeg(rest->tilt), -1.7, 1e-9);
+  // Before any motion (direction 0) the platform stands where it was sent.
+  EXPECT_NEAR(track.platformAt(fromSeconds(0.0), k)->pan, 0.0, 1e-12);
+  // No servo model: exactly the readings.
+  const PanTiltKinematics plain;
+  EXPECT_NEAR(track.platformAt(fromSeconds(0.055), plain)->pan, track.at(fromSeconds(0.055))->pan,
+              1e-15);
+}
+
+TEST(ServoModel, ItsFieldsAreChecked) {
+  MotorAxis a = MotorAxis::pure(Eigen::Vector3d(0, -1, 0));
+  a.hysteresis = degToRad(1.1);
+  a.lag_s = 0.058;
+  EXPECT_EQ(a.invalidReason(), "");
+  a.hysteresis = degToRad(12.0);
+  EXPECT_NE(a.invalidReason().find("hysteresis"), std::string::npos);
+  a.hysteresis = 0.0;
+  a.lag_s = 2.0;
+  EXPECT_NE(a.invalidReason().find("lag_s"), std::string::npos);
 }
 
 }  // namespace

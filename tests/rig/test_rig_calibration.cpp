@@ -85,6 +85,15 @@ TEST_F(RigFileTest, SaveAndLoadRoundTrip) {
   EXPECT_EQ(back.motors.order, ChainOrder::PanOuter);
   EXPECT_DOUBLE_EQ(back.residuals.at("projector_rms_px"), 0.21);
   EXPECT_EQ(back.source, "unit test");
+  EXPECT_EQ(back.motors.pan.hysteresis, 0.0);  // sampleRig has no servo model
+  // The servo model survives the file too; a file written before it had none reads as none.
+  RigCalibration servo = rig;
+  servo.motors.pan.hysteresis = 0.0191;
+  servo.motors.tilt.lag_s = 0.058;
+  servo.save(path("servo.yaml"));
+  const RigCalibration servo_back = RigCalibration::load(path("servo.yaml"));
+  EXPECT_DOUBLE_EQ(servo_back.motors.pan.hysteresis, 0.0191);
+  EXPECT_DOUBLE_EQ(servo_back.motors.tilt.lag_s, 0.058);
   // The kinematics survive the file: same pose at an arbitrary pan/tilt.
   EXPECT_LT(
       (back.worldFromProjector(0.4, -0.2).matrix() - rig.worldFromProjector(0.4, -0.2).matrix())

@@ -449,8 +449,10 @@ struct ConsoleEngine::Impl {
     w.saved_to = saved_to;
     w.errors_vs_truth = errors_vs_truth;
     const RgbdFrame& front = session->lastFront();
+    // The camera the step looks through: the rear one for its own intrinsics and depth steps.
+    const RgbdFrame& seen = session->lastSeen();
     w.camera = graycode ? graycode_view.clone()
-                        : wizardCameraView(front, last_verdict ? &*last_verdict : nullptr);
+                        : wizardCameraView(seen, last_verdict ? &*last_verdict : nullptr);
     w.graycode = graycode;
     const MotorReading m = cal_rig->motors().read();
     f->angles = {m.pan, m.tilt};

@@ -473,7 +473,8 @@ void attach(CLI::App& sub, Action& chosen) {
     all->add_flag("--factory-intrinsics", o->factory_intrinsics,
                   "Trust the RGB-D cameras' factory models (skip the colour intrinsics and "
                   "depth-to-colour steps of both cameras): the paper's assumption, a baseline");
-    all->add_option("--seed", o->seed, "Seed of the virtual rig: its noise and its devices' "
+    all->add_option("--seed", o->seed,
+                    "Seed of the virtual rig: its noise and its devices' "
                     "factory models")
         ->capture_default_str();
     all->add_option("--pan-span-deg", o->sweep.pan_span_deg,

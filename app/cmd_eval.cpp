@@ -19,6 +19,7 @@ struct EvalCliOptions {
   std::string rig;
   std::vector<std::string> scenes;
   std::vector<std::string> methods;
+  std::string baseline;
   bool no_true_rig = false;
   std::string out = "out/eval";
   bool force = false;
@@ -32,6 +33,10 @@ int run(const EvalCliOptions& o) {
   if (!o.methods.empty()) {
     eo.methods.clear();
     for (const std::string& m : o.methods) eo.methods.push_back(sim::evalMethodFromString(m));
+  }
+  if (!o.baseline.empty()) {
+    if (o.rig.empty()) throw InvalidInput("--baseline-rig needs --rig FILE (the rig it is beside)");
+    eo.baseline = RigCalibration::load(o.baseline);
   }
   if (!o.rig.empty()) {
     eo.calibrated = RigCalibration::load(o.rig);
@@ -75,7 +80,11 @@ void attach(CLI::App& sub, Action& chosen) {
   sub.add_option("--rig", o->rig,
                  "A calibrated rig.yaml (e.g. from `air calibrate all --sim`): rows `calibrated`")
       ->type_name("FILE");
-  sub.add_flag("--no-true-rig", o->no_true_rig, "Only the calibrated rig's rows");
+  sub.add_option("--baseline-rig", o->baseline,
+                 "A second rig.yaml evaluated beside --rig (rows `baseline`), e.g. from "
+                 "`air calibrate all --sim --factory-intrinsics`")
+      ->type_name("FILE");
+  sub.add_flag("--no-true-rig", o->no_true_rig, "Only the calibrated (and baseline) rigs' rows");
   sub.add_option("--scenes", o->scenes, "Scenes to run (default: the paper's six)")->delimiter(',');
   sub.add_option("--methods", o->methods,
                  "Methods: none, raw, filled, fused, tracked (default: all)")

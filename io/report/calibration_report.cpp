@@ -88,7 +88,8 @@ std::vector<std::string> writeCalibrationReport(const std::string& dir,
       // The depth steps' per-capture figure is the depth's distance to the board plane.
       const bool depth = s.step.find("_depth") != std::string::npos;
       const std::string unit = depth ? "mm" : "px";
-      Series rms{depth ? "depth plane RMS (mm)" : "reprojection RMS (px)", {}, cv::Scalar(200, 110, 40)};
+      Series rms{
+          depth ? "depth plane RMS (mm)" : "reprojection RMS (px)", {}, cv::Scalar(200, 110, 40)};
       for (const auto& [label, v] : s.per_capture_px) {
         labels.push_back(label);
         rms.values.push_back(v);
@@ -139,8 +140,8 @@ std::vector<std::string> writeCalibrationReport(const std::string& dir,
         "the truth.\n\n| quantity | factory | estimate | truth | factory error | estimate error "
         "|\n| --- | --- | --- | --- | --- | --- |\n";
     for (const ModelRow& r : models)
-      md += "| " + r.name + " | " + num(r.factory, -1, 7) + " | " + num(r.estimate, -1, 7) +
-            " | " + num(r.truth, -1, 7) + " | " + num(r.factory - r.truth, -1, 3) + " | " +
+      md += "| " + r.name + " | " + num(r.factory, -1, 7) + " | " + num(r.estimate, -1, 7) + " | " +
+            num(r.truth, -1, 7) + " | " + num(r.factory - r.truth, -1, 3) + " | " +
             num(r.estimate - r.truth, -1, 3) + " |\n";
     md += "\n";
   }

@@ -187,6 +187,7 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
 
   std::vector<std::pair<std::string, const RigCalibration*>> rigs;
   if (options.calibrated) rigs.emplace_back("calibrated", &*options.calibrated);
+  if (options.baseline) rigs.emplace_back("baseline", &*options.baseline);
   const bool with_true = options.true_rig || !options.calibrated;
 
   std::vector<EvalRecord> records;

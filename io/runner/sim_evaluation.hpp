@@ -43,6 +43,9 @@ struct EvalOptions {
                                      EvalMethod::Fused, EvalMethod::Tracked};
   /// A calibrated rig (rows `calibrated`); the true rig's rows are always made.
   std::optional<RigCalibration> calibrated;
+  /// A second rig evaluated beside it (rows `baseline`), e.g. the same rig calibrated with
+  /// `--factory-intrinsics`: the gain of the steps it skipped is the difference of the rows.
+  std::optional<RigCalibration> baseline;
   bool true_rig = true;  ///< also the rows with the scene's true rig
   std::uint64_t seed = 1;
   /// Frames through the pipeline before the measured one (the temporal filter settles).
@@ -63,7 +66,7 @@ struct EvalOptions {
 };
 
 struct EvalRecord {
-  std::string rig;  ///< "calibrated" or "true"
+  std::string rig;  ///< "calibrated", "baseline" or "true"
   EvalMethod method = EvalMethod::None;
   std::string scene;
   Dislocation dislocation;

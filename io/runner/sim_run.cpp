@@ -196,11 +196,11 @@ SimRunReport runSimulation(const SimRunOptions& options) {
     if (out.viewer.live && !rig.scene().people.empty()) {
       double best = std::numeric_limits<double>::infinity();
       for (const Person& p : rig.scene().people)
-        best = std::min(best,
-                        (personEyePosition(p, toSeconds(rear->depth_time), rig.truth().world_up,
-                                           rig.truth().world_from_rear.translation()) -
-                         out.viewer.eye)
-                            .norm());
+        best =
+            std::min(best, (personEyePosition(p, toSeconds(rear->depth_time), rig.truth().world_up,
+                                              rig.truth().world_from_rear.translation()) -
+                            out.viewer.eye)
+                               .norm());
       eye_sq += best * best;
       ++eye_n;
     }

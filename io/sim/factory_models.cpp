@@ -71,8 +71,8 @@ RgbdIntrinsics factoryModel(const RgbdIntrinsics& truth, const FactoryErrors& si
 
 RgbdIntrinsics reportedIntrinsics(const SceneDescription& scene, std::uint64_t seed,
                                   FactoryCamera camera) {
-  const RgbdIntrinsics& truth = camera == FactoryCamera::Front ? scene.truth.front
-                                                               : scene.truth.rear;
+  const RgbdIntrinsics& truth =
+      camera == FactoryCamera::Front ? scene.truth.front : scene.truth.rear;
   if (!scene.imperfections.factory_models) return truth;
   return factoryModel(truth, scene.imperfections.factory, seed, camera);
 }

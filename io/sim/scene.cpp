@@ -70,7 +70,7 @@ Eigen::Vector3d personHeadCentre(const Person& person, double t, const Eigen::Ve
 
 Eigen::Vector3d personEyePosition(const Person& person, double t, const Eigen::Vector3d& world_up,
                                   const Eigen::Vector3d& faces) {
-  const Eigen::Vector3d on_axis =
+  Eigen::Vector3d on_axis =
       personFloorPosition(person, t) + world_up * (person.height - person.eye_below_top);
   Eigen::Vector3d forward = faces - on_axis;
   forward -= forward.dot(world_up) * world_up;
@@ -470,9 +470,9 @@ Imperfections readImperfections(const Field& f) {
   if (f.has("servo_lag")) m.servo_lag = f.need("servo_lag").boolean();
   if (f.has("factory_errors")) {
     const Field e = f.need("factory_errors");
-    e.allowOnly({"depth_focal_pct", "depth_principal_px", "depth_k1", "depth_k2",
-                 "color_focal_pct", "color_principal_px", "color_k1", "color_k2",
-                 "color_from_depth_deg", "color_from_depth_mm", "rear_scale"});
+    e.allowOnly({"depth_focal_pct", "depth_principal_px", "depth_k1", "depth_k2", "color_focal_pct",
+                 "color_principal_px", "color_k1", "color_k2", "color_from_depth_deg",
+                 "color_from_depth_mm", "rear_scale"});
     FactoryErrors& x = m.factory;
     x.depth_focal_pct = e.nonNegative("depth_focal_pct", x.depth_focal_pct);
     x.depth_principal_px = e.nonNegative("depth_principal_px", x.depth_principal_px);

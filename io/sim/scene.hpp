@@ -120,12 +120,12 @@ struct ServoConfig {
 /// sign (a random direction for rotations and translations). Sources in resources/scenes/README.md,
 /// "Imperfections".
 struct FactoryErrors {
-  double depth_focal_pct = 0.5;    ///< depth fx and fy, each, per cent
-  double depth_principal_px = 1.5; ///< depth cx and cy, each, pixels
-  double depth_k1 = 0.01;          ///< depth radial distortion k1
-  double depth_k2 = 0.02;          ///< depth radial distortion k2
-  double color_focal_pct = 0.8;    ///< colour fx and fy, each, per cent
-  double color_principal_px = 4.0; ///< colour cx and cy, per 1920 px of width
+  double depth_focal_pct = 0.5;     ///< depth fx and fy, each, per cent
+  double depth_principal_px = 1.5;  ///< depth cx and cy, each, pixels
+  double depth_k1 = 0.01;           ///< depth radial distortion k1
+  double depth_k2 = 0.02;           ///< depth radial distortion k2
+  double color_focal_pct = 0.8;     ///< colour fx and fy, each, per cent
+  double color_principal_px = 4.0;  ///< colour cx and cy, per 1920 px of width
   double color_k1 = 0.01;
   double color_k2 = 0.02;
   double color_from_depth_deg = 0.2;  ///< rotation of color_from_depth

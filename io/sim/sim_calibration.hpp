@@ -110,7 +110,7 @@ class SimCalibrationSession {
   /// The frame the last capture's overlay belongs to: the front one, or the rear one when the
   /// step captures the rear camera alone (its intrinsics and depth steps).
   const RgbdFrame& lastSeen() const;
-  int attempts() const;                ///< captures of the current step so far
+  int attempts() const;  ///< captures of the current step so far
   /// With graycode_only: the Gray-code step (its result() once solved); null otherwise.
   const GrayCodeProjectorStep* graycodeStep() const;
   int maxAttempts() const;  ///< captures the current step may take

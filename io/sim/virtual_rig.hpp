@@ -16,8 +16,8 @@
 // Pan/tilt: limits +-170 deg pan, +-60 deg tilt (commands beyond are clamped), quantized to
 // scene.servos.quantization; read() reports the angles sent (the ramp towards the command, in
 // commanded units) and `moving` until settle_time after the ramp arrives; the platform itself
-// lags, stops within its dead band and has backlash (sim/virtual_servo.hpp). The ports may be used from several threads (one lock
-// serialises them); world() is not guarded.
+// lags, stops within its dead band and has backlash (sim/virtual_servo.hpp). The ports may be used
+// from several threads (one lock serialises them); world() is not guarded.
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>

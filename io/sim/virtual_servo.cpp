@@ -73,8 +73,8 @@ double VirtualServo::command(double target, Timestamp when) {
   // A servo whose error is inside its dead band does not move (a command repeated, or one a
   // fraction of the band away); otherwise it stops once within the band: between 60 % and all
   // of the half band short of the target (where, drawn per command: friction and inertia).
-  const double u = static_cast<double>(mix64(seed_ ^ mix64(++commands_)) >> 11) /
-                   9007199254740992.0;
+  const double u =
+      static_cast<double>(mix64(seed_ ^ mix64(++commands_)) >> 11) / 9007199254740992.0;
   const double short_by = 0.5 * config_.dead_band * (0.6 + 0.4 * u);
   const double gap = s.target - s.motor_from;
   s.stop = std::abs(gap) <= 0.5 * config_.dead_band ? s.motor_from

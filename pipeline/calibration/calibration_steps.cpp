@@ -238,18 +238,18 @@ class DepthColorStep final : public WizardStep {
                       r.depth_rms_mm, r.start_depth_rms_mm, r.color_rms_px, r.used.size(),
                       r.samples);
     const Eigen::Isometry3d change = r.color_from_depth * before.color_from_depth.inverse();
-    rep.figures = {{"depth fx (px)", r.depth.fx},
-                   {"depth fy (px)", r.depth.fy},
-                   {"depth cx (px)", r.depth.cx},
-                   {"depth cy (px)", r.depth.cy},
-                   {"depth k1", r.depth.dist.empty() ? 0.0 : r.depth.dist[0]},
-                   {"depth k2", r.depth.dist.size() > 1 ? r.depth.dist[1] : 0.0},
-                   {"depth plane RMS (mm)", r.depth_rms_mm},
-                   {"depth plane RMS, factory model (mm)", r.start_depth_rms_mm},
-                   {"colour RMS (px)", r.color_rms_px},
-                   {"color_from_depth change (deg)",
-                    radToDeg(Eigen::AngleAxisd(change.linear()).angle())},
-                   {"color_from_depth change (mm)", 1000.0 * change.translation().norm()}};
+    rep.figures = {
+        {"depth fx (px)", r.depth.fx},
+        {"depth fy (px)", r.depth.fy},
+        {"depth cx (px)", r.depth.cx},
+        {"depth cy (px)", r.depth.cy},
+        {"depth k1", r.depth.dist.empty() ? 0.0 : r.depth.dist[0]},
+        {"depth k2", r.depth.dist.size() > 1 ? r.depth.dist[1] : 0.0},
+        {"depth plane RMS (mm)", r.depth_rms_mm},
+        {"depth plane RMS, factory model (mm)", r.start_depth_rms_mm},
+        {"colour RMS (px)", r.color_rms_px},
+        {"color_from_depth change (deg)", radToDeg(Eigen::AngleAxisd(change.linear()).angle())},
+        {"color_from_depth change (mm)", 1000.0 * change.translation().norm()}};
     for (size_t i = 0; i < r.used.size(); ++i)
       rep.per_capture_px.emplace_back(r.used[i], r.per_view_depth_rms_mm[i]);
     rep.series = {{"per-view depth bias (mm)", r.per_view_depth_bias_mm}};
@@ -575,8 +575,7 @@ class ServoLagStep final : public WizardStep {
     Ramp ramps[2];
     for (int m = 1; m <= 2; ++m) {
       Ramp& r = ramps[m - 1];
-      r.from = m == 1 ? angleOf(rest.reading.pan, rest.reading.tilt, pan)
-                      : ramps[0].to;
+      r.from = m == 1 ? angleOf(rest.reading.pan, rest.reading.tilt, pan) : ramps[0].to;
       r.to = angleOf(planTarget(pan, m), pan);
       std::vector<std::pair<double, double>> mid;
       for (const Sample* x : s) {
@@ -586,9 +585,10 @@ class ServoLagStep final : public WizardStep {
           mid.emplace_back(toSeconds(x->reading.time), a);
       }
       if (mid.size() < 2)
-        throw InvalidInput(fmt("servo lag: the %s move %d was seen mid-way in %zu readings, at "
-                               "least 2 needed (a longer move, or a faster camera)",
-                               name.c_str(), m, mid.size()));
+        throw InvalidInput(
+            fmt("servo lag: the %s move %d was seen mid-way in %zu readings, at "
+                "least 2 needed (a longer move, or a faster camera)",
+                name.c_str(), m, mid.size()));
       double st = 0, sa = 0, stt = 0, sta = 0;
       for (const auto& [t, a] : mid) {
         st += t;
@@ -661,9 +661,10 @@ class ServoLagStep final : public WizardStep {
       return moving.empty() ? 1e9 : ss / static_cast<double>(moving.size());
     };
     if (moving.size() < 2)
-      throw InvalidInput(fmt("servo lag: only %zu frames saw the board while the %s moved, at "
-                             "least 2 needed",
-                             moving.size(), name.c_str()));
+      throw InvalidInput(
+          fmt("servo lag: only %zu frames saw the board while the %s moved, at "
+              "least 2 needed",
+              moving.size(), name.c_str()));
     double lo = std::max(0.0, best - 0.003);
     double hi = best + 0.003;
     for (int it = 0; it < 60; ++it) {  // golden-section search

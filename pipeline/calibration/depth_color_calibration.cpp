@@ -32,7 +32,11 @@ Eigen::Isometry3d fromParams(const Pose6& p) {
 struct ColorCornerCost {
   ColorCornerCost(const cv::Point2f& uv, const cv::Point3f& obj, const PinholeCamera* cam,
                   double sigma)
-      : u(uv.x), v(uv.y), o{obj.x, obj.y, obj.z}, camera(cam), inv_sigma(1.0 / sigma) {}
+      : u(static_cast<double>(uv.x)),
+        v(static_cast<double>(uv.y)),
+        o{static_cast<double>(obj.x), static_cast<double>(obj.y), static_cast<double>(obj.z)},
+        camera(cam),
+        inv_sigma(1.0 / sigma) {}
   template <typename T>
   bool operator()(const T* color_from_board, T* res) const {
     const T xb[3] = {T(o[0]), T(o[1]), T(o[2])};
@@ -92,14 +96,15 @@ struct Sample {
 };
 
 /// Depth pixels inside the board's inner-corner grid as `start` sees it, on a regular grid.
-std::vector<Sample> boardSamples(const DepthBoardView& view, const Eigen::Isometry3d& color_from_board,
+std::vector<Sample> boardSamples(const DepthBoardView& view,
+                                 const Eigen::Isometry3d& color_from_board,
                                  const RgbdIntrinsics& start, const DepthColorOptions& o) {
-  float x0 = 1e9f, x1 = -1e9f, y0 = 1e9f, y1 = -1e9f;
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
   for (const cv::Point3f& p : view.object_points) {
-    x0 = std::min(x0, p.x);
-    x1 = std::max(x1, p.x);
-    y0 = std::min(y0, p.y);
-    y1 = std::max(y1, p.y);
+    x0 = std::min(x0, static_cast<double>(p.x));
+    x1 = std::max(x1, static_cast<double>(p.x));
+    y0 = std::min(y0, static_cast<double>(p.y));
+    y1 = std::max(y1, static_cast<double>(p.y));
   }
   const Eigen::Isometry3d depth_from_board = start.color_from_depth.inverse() * color_from_board;
   std::vector<cv::Point> polygon;
@@ -206,10 +211,10 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
                        std::to_string(o.min_views) + " needed" +
                        (out.rejected.empty() ? "" : " (" + out.rejected.front() + ")"));
   if (const double spread = orientationSpreadDeg(boards); spread < o.min_orientation_spread_deg)
-    throw InvalidInput(
-        "depth-colour calibration: the boards face within " + std::to_string(spread) +
-        " deg of one another; tilt the board more between captures (at least " +
-        std::to_string(o.min_orientation_spread_deg) + " deg)");
+    throw InvalidInput("depth-colour calibration: the boards face within " +
+                       std::to_string(spread) +
+                       " deg of one another; tilt the board more between captures (at least " +
+                       std::to_string(o.min_orientation_spread_deg) + " deg)");
 
   // The starting model's fit, for the report.
   {
@@ -230,6 +235,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   std::array<double, 2> d = {dist[0], dist[1]};
   Pose6 cfd = toParams(start.color_from_depth);
   std::vector<Pose6> board_params;
+  board_params.reserve(boards.size());
   for (const Eigen::Isometry3d& b : boards) board_params.push_back(toParams(b));
 
   ceres::Problem problem;
@@ -241,8 +247,8 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
           nullptr, board_params[v].data());
     for (const Sample& s : samples[v])
       problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<DepthPlaneCost, 1, 4, 2, 6, 6>(new DepthPlaneCost(
-              s.u, s.v, s.z, dist[2], dist[3], dist[4], o.depth_sigma_m)),
+          new ceres::AutoDiffCostFunction<DepthPlaneCost, 1, 4, 2, 6, 6>(
+              new DepthPlaneCost(s.u, s.v, s.z, dist[2], dist[3], dist[4], o.depth_sigma_m)),
           new ceres::HuberLoss(o.huber_sigmas), k.data(), d.data(), cfd.data(),
           board_params[v].data());
   }
@@ -287,9 +293,10 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
     out.per_view_depth_bias_mm.push_back(1000.0 * sum / samples[v].size());
     for (size_t i = 0; i < used[v]->object_points.size(); ++i) {
       const cv::Point3f& o3 = used[v]->object_points[i];
-      const Eigen::Vector2d px = color.project(board * Eigen::Vector3d(o3.x, o3.y, o3.z));
+      const Eigen::Vector2d px =
+          color.project(board * Eigen::Vector3f(o3.x, o3.y, o3.z).cast<double>());
       const cv::Point2f& m = used[v]->color_points[i];
-      ss_color += (px - Eigen::Vector2d(m.x, m.y)).squaredNorm();
+      ss_color += (px - Eigen::Vector2f(m.x, m.y).cast<double>()).squaredNorm();
       ++n_color;
     }
   }

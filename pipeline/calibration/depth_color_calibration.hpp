@@ -46,7 +46,7 @@ struct DepthColorOptions {
 };
 
 struct DepthColorResult {
-  PinholeCamera depth;                                           ///< refined depth intrinsics
+  PinholeCamera depth;  ///< refined depth intrinsics
   Eigen::Isometry3d color_from_depth = Eigen::Isometry3d::Identity();
   double depth_rms_mm = 0.0;  ///< depth point-to-plane RMS over every sample
   double color_rms_px = 0.0;  ///< colour corner reprojection RMS

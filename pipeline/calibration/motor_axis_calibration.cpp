@@ -38,8 +38,12 @@ struct CornerCost {
         v(observed.y),
         obj{object.x, object.y, object.z},
         cmd(sample.commanded),
-        pan_dir_sign(sample.pan_direction > 0 ? 1.0 : sample.pan_direction < 0 ? -1.0 : 0.0),
-        tilt_dir_sign(sample.tilt_direction > 0 ? 1.0 : sample.tilt_direction < 0 ? -1.0 : 0.0),
+        pan_dir_sign(sample.pan_direction > 0   ? 1.0
+                     : sample.pan_direction < 0 ? -1.0
+                                                : 0.0),
+        tilt_dir_sign(sample.tilt_direction > 0   ? 1.0
+                      : sample.tilt_direction < 0 ? -1.0
+                                                  : 0.0),
         camera(cam),
         color_from_front(color_front),
         order(chain) {}
@@ -197,10 +201,9 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   for (size_t i = 0; i < samples.size(); ++i) {
     const AxisSample* s = samples[i];
     for (size_t j = 0; j < s->image_points.size(); ++j) {
-      auto* cost =
-          new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6, 4, 5, 2, 2>(
-              new CornerCost(s->image_points[j], s->object_points[j], *s, &in.camera,
-                             &in.color_from_front, in.order));
+      auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6, 4, 5, 2, 2>(
+          new CornerCost(s->image_points[j], s->object_points[j], *s, &in.camera,
+                         &in.color_from_front, in.order));
       problem.AddResidualBlock(cost, new ceres::HuberLoss(2.0), p.pan_dir, p.pan_pt, p.pan_gain,
                                p.tilt_dir, p.tilt_pt, p.tilt_gain, p.board, p.intr, p.dist,
                                p.hysteresis, deviations[i].data());
@@ -209,10 +212,9 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
       problem.SetParameterBlockConstant(deviations[i].data());
     } else {
       // Weighted as one more observation per capture against its ~108 corner coordinates.
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<DeviationPrior, 2, 2>(
-              new DeviationPrior{1.0 / degToRad(opt.servo_repeatability_deg)}),
-          nullptr, deviations[i].data());
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DeviationPrior, 2, 2>(
+                                   new DeviationPrior{1.0 / degToRad(opt.servo_repeatability_deg)}),
+                               nullptr, deviations[i].data());
     }
   }
   if (!refine_intrinsics) {

@@ -70,8 +70,8 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
   e.front_depth_fy_pct = pct(est.front.depth.fy, truth.front.depth.fy);
   e.front_depth_cx_px = std::abs(est.front.depth.cx - truth.front.depth.cx);
   e.front_depth_cy_px = std::abs(est.front.depth.cy - truth.front.depth.cy);
-  e.front_cfd_rotation_deg = radToDeg(
-      rotationAngleBetween(est.front.color_from_depth.linear(), truth.front.color_from_depth.linear()));
+  e.front_cfd_rotation_deg = radToDeg(rotationAngleBetween(est.front.color_from_depth.linear(),
+                                                           truth.front.color_from_depth.linear()));
   e.front_cfd_translation_mm = 1000.0 * (est.front.color_from_depth.translation() -
                                          truth.front.color_from_depth.translation())
                                             .norm();
@@ -79,8 +79,8 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
   e.rear_color_fy_pct = pct(est.rear.color.fy, truth.rear.color.fy);
   e.rear_depth_fx_pct = pct(est.rear.depth.fx, truth.rear.depth.fx);
   e.rear_depth_fy_pct = pct(est.rear.depth.fy, truth.rear.depth.fy);
-  e.rear_cfd_rotation_deg = radToDeg(
-      rotationAngleBetween(est.rear.color_from_depth.linear(), truth.rear.color_from_depth.linear()));
+  e.rear_cfd_rotation_deg = radToDeg(rotationAngleBetween(est.rear.color_from_depth.linear(),
+                                                          truth.rear.color_from_depth.linear()));
   e.rear_cfd_translation_mm =
       1000.0 *
       (est.rear.color_from_depth.translation() - truth.rear.color_from_depth.translation()).norm();
@@ -182,12 +182,11 @@ std::vector<ModelRow> compareModels(const RigCalibration& factory, const RigCali
                       1000.0 * f.color_from_depth.translation()(i),
                       1000.0 * e.color_from_depth.translation()(i),
                       1000.0 * t.color_from_depth.translation()(i)});
-    rows.push_back({cam + "color_from_depth rotation from the truth (deg)",
-                    radToDeg(rotationAngleBetween(f.color_from_depth.linear(),
-                                                  t.color_from_depth.linear())),
-                    radToDeg(rotationAngleBetween(e.color_from_depth.linear(),
-                                                  t.color_from_depth.linear())),
-                    0.0});
+    rows.push_back(
+        {cam + "color_from_depth rotation from the truth (deg)",
+         radToDeg(rotationAngleBetween(f.color_from_depth.linear(), t.color_from_depth.linear())),
+         radToDeg(rotationAngleBetween(e.color_from_depth.linear(), t.color_from_depth.linear())),
+         0.0});
   }
   return rows;
 }

@@ -20,8 +20,7 @@ std::string MotorAxis::invalidReason() const {
   // A hobby servo's dead band and backlash together are a degree or two; 10 deg is a fault.
   if (!std::isfinite(hysteresis) || hysteresis < 0.0 || hysteresis > 0.1745)
     return "hysteresis must be between 0 and 10 deg";
-  if (!std::isfinite(lag_s) || lag_s < 0.0 || lag_s > 1.0)
-    return "lag_s must be between 0 and 1 s";
+  if (!std::isfinite(lag_s) || lag_s < 0.0 || lag_s > 1.0) return "lag_s must be between 0 and 1 s";
   return {};
 }
 

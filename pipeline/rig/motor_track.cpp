@@ -68,6 +68,9 @@ std::optional<PanTilt> MotorTrack::at(Timestamp t) const {
   const MotorReading& b = *after;
   const MotorReading& a = *std::prev(after);
   if (b.time - a.time <= options_.max_gap) return lerp(a, b, t);
+  // A gap in the readings (a stalled reader) around a platform at rest on both sides: where it
+  // stood (a servo model looking a lag back lands in such gaps when the first frame was slow).
+  if (!a.moving && !b.moving && a.pan == b.pan && a.tilt == b.tilt) return PanTilt{a.pan, a.tilt};
   // A gap in the readings: only near one of its ends.
   if (t - a.time <= options_.max_extrapolation) return PanTilt{a.pan, a.tilt};
   if (b.time - t <= options_.max_extrapolation) return PanTilt{b.pan, b.tilt};
@@ -75,15 +78,12 @@ std::optional<PanTilt> MotorTrack::at(Timestamp t) const {
 }
 
 std::optional<PanTilt> MotorTrack::platformAt(Timestamp t, const PanTiltKinematics& k) const {
-  // A lagged moment before the first reading, for a frame that at() answers for: the platform
-  // was where the first reading has it (the readings start when the loop does, not when the
-  // platform last moved).
+  // A lagged moment before the first reading: the platform was where the first reading has it
+  // (the readings start when the loop does, not when the platform last moved).
   auto lagged = [this, t](double lag_s) {
     Timestamp tp = t - fromSeconds(lag_s);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!readings_.empty() && tp < readings_.front().time &&
-        t >= readings_.front().time - options_.max_extrapolation)
-      tp = readings_.front().time;
+    if (!readings_.empty() && tp < readings_.front().time) tp = readings_.front().time;
     return tp;
   };
   const std::optional<PanTilt> pan = at(lagged(k.pan.lag_s));
@@ -98,8 +98,7 @@ std::optional<PanTilt> MotorTrack::platformAt(Timestamp t, const PanTiltKinemati
     return is_pan ? r.pan_direction : r.tilt_direction;
   };
   return PanTilt{k.pan.restingCommand(pan->pan, cameFrom(t - fromSeconds(k.pan.lag_s), true)),
-                 k.tilt.restingCommand(tilt->tilt,
-                                       cameFrom(t - fromSeconds(k.tilt.lag_s), false))};
+                 k.tilt.restingCommand(tilt->tilt, cameFrom(t - fromSeconds(k.tilt.lag_s), false))};
 }
 
 bool MotorTrack::movingAt(Timestamp t) const {

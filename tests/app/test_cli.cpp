@@ -254,24 +254,23 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   // met yet and so not asserted here (the closing notes report them, scripts/imperfect-rig-figures
   // measures them): the tilt axis point (5.4 mm at seed 1 against 2 mm) and the end-to-end
   // maximum (2.2 px against 1 px); both follow from where in its dead band each servo stops.
-  const std::pair<const char*, double> limits[] = {
-      {"front_depth_fx_pct", 0.3},
-      {"front_depth_fy_pct", 0.3},
-      {"front_color_from_depth_rotation_deg", 0.1},
-      {"front_color_from_depth_translation_mm", 1.0},
-      {"pan_point_mm", 2.0},
-      {"pan_gain_pct", 0.2},
-      {"tilt_gain_pct", 0.2},
-      {"pan_hysteresis_deg", 0.1},
-      {"tilt_hysteresis_deg", 0.1},
-      {"pan_lag_ms", 3.0},
-      {"tilt_lag_ms", 3.0},
-      {"projector_fx_pct", 0.5},
-      {"projector_fy_pct", 0.5},
-      {"projector_cx_px", 2.0},
-      {"projector_cy_px", 2.0},
-      {"projector_rotation_deg", 0.1},
-      {"projector_translation_mm", 2.0}};
+  const std::pair<const char*, double> limits[] = {{"front_depth_fx_pct", 0.3},
+                                                   {"front_depth_fy_pct", 0.3},
+                                                   {"front_color_from_depth_rotation_deg", 0.1},
+                                                   {"front_color_from_depth_translation_mm", 1.0},
+                                                   {"pan_point_mm", 2.0},
+                                                   {"pan_gain_pct", 0.2},
+                                                   {"tilt_gain_pct", 0.2},
+                                                   {"pan_hysteresis_deg", 0.1},
+                                                   {"tilt_hysteresis_deg", 0.1},
+                                                   {"pan_lag_ms", 3.0},
+                                                   {"tilt_lag_ms", 3.0},
+                                                   {"projector_fx_pct", 0.5},
+                                                   {"projector_fy_pct", 0.5},
+                                                   {"projector_cx_px", 2.0},
+                                                   {"projector_cy_px", 2.0},
+                                                   {"projector_rotation_deg", 0.1},
+                                                   {"projector_translation_mm", 2.0}};
   for (const auto& [key, limit] : limits) EXPECT_LE(e.at(key).get<double>(), limit) << key;
   // The platform's believed angle while it pans at full speed (the servo-lag step's own
   // measurement against the board): within 0.2 deg.
@@ -480,8 +479,8 @@ TEST_F(Cli, CalibrateProjectorByGrayCodeOnTheVirtualRigAndFromItsCaptures) {
   TempDir dir("cli_graycode");
   const std::string captures = dir / "captures";
   const Result live =
-      air("calibrate projector --graycode --sim --poses 5 --save-captures " +
-          q(captures) + " --out " + q(dir / "live.yaml") + " --json " + q(dir / "live.json"));
+      air("calibrate projector --graycode --sim --poses 5 --save-captures " + q(captures) +
+          " --out " + q(dir / "live.yaml") + " --json " + q(dir / "live.json"));
   ASSERT_EQ(live.rc, 0) << live.err << live.out;
   const nlohmann::json j = readJson(dir / "live.json");
   for (const char* lens : {"camera", "projector"})
@@ -555,9 +554,9 @@ TEST_F(Cli, CalibrateProjectorByGrayCodeOnTheVirtualRigAndFromItsCaptures) {
   fs::create_directories(same);
   for (const char* name : {"a", "b", "c"})
     fs::copy(first_pose, same / name, fs::copy_options::recursive);
-  const Result coplanar = air("calibrate projector --graycode --captures " + q(same.string()) +
-                              " --projector 1280x800 --board 9x6 --square 0.03 --out " +
-                              q(dir / "same.yaml"));
+  const Result coplanar =
+      air("calibrate projector --graycode --captures " + q(same.string()) +
+          " --projector 1280x800 --board 9x6 --square 0.03 --out " + q(dir / "same.yaml"));
   expectOneLineFailure(coplanar);
   // Without a camera file the camera is calibrated from the same views first, and refuses them.
   EXPECT_NE(coplanar.err.find("coplanar or parallel views"), std::string::npos) << coplanar.err;

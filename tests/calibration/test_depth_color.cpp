@@ -105,13 +105,13 @@ std::vector<DepthBoardView> views(const RgbdIntrinsics& t, double corner_noise_p
                                   double depth_noise_m) {
   // The calibration scene's intrinsics-board poses (centre, rotation in degrees), in the colour
   // camera's frame.
-  const double poses[][6] = {{0.0, 0.0, 1.0, 0, 0, 0},         {-0.25, -0.15, 1.1, 20, -25, 5},
-                             {0.25, -0.15, 1.1, 20, 25, -5},   {-0.25, 0.15, 1.0, -20, -25, 0},
-                             {0.25, 0.15, 1.0, -20, 25, 0},    {0.0, 0.0, 0.8, 30, 0, 10},
-                             {0.0, 0.0, 1.3, -30, 0, -10},     {-0.3, 0.0, 1.2, 0, -35, 0},
-                             {0.3, 0.0, 1.2, 0, 35, 0},        {0.0, -0.2, 1.2, 35, 0, 0},
-                             {0.0, 0.2, 1.2, -35, 0, 0},       {0.1, 0.05, 0.9, 15, 15, 30},
-                             {-0.5, -0.25, 1.2, 15, -20, 0},   {0.5, 0.25, 1.2, -15, 20, 0}};
+  const double poses[][6] = {{0.0, 0.0, 1.0, 0, 0, 0},       {-0.25, -0.15, 1.1, 20, -25, 5},
+                             {0.25, -0.15, 1.1, 20, 25, -5}, {-0.25, 0.15, 1.0, -20, -25, 0},
+                             {0.25, 0.15, 1.0, -20, 25, 0},  {0.0, 0.0, 0.8, 30, 0, 10},
+                             {0.0, 0.0, 1.3, -30, 0, -10},   {-0.3, 0.0, 1.2, 0, -35, 0},
+                             {0.3, 0.0, 1.2, 0, 35, 0},      {0.0, -0.2, 1.2, 35, 0, 0},
+                             {0.0, 0.2, 1.2, -35, 0, 0},     {0.1, 0.05, 0.9, 15, 15, 30},
+                             {-0.5, -0.25, 1.2, 15, -20, 0}, {0.5, 0.25, 1.2, -15, 20, 0}};
   Board board;
   std::mt19937 rng(11);
   std::vector<DepthBoardView> out;
@@ -140,12 +140,12 @@ TEST(DepthColorCalibration, RecoversTheDepthCameraAndColorFromDepthFromTheFactor
   EXPECT_LT(std::abs(r.depth.fy / truth.depth.fy - 1.0), 0.003);
   EXPECT_LT(std::abs(r.depth.cx - truth.depth.cx), 0.5);
   EXPECT_LT(std::abs(r.depth.cy - truth.depth.cy), 0.5);
-  EXPECT_LT(radToDeg(rotationAngleBetween(r.color_from_depth.linear(),
-                                          truth.color_from_depth.linear())),
-            0.1);
-  EXPECT_LT(1000.0 *
-                (r.color_from_depth.translation() - truth.color_from_depth.translation()).norm(),
-            1.0);
+  EXPECT_LT(
+      radToDeg(rotationAngleBetween(r.color_from_depth.linear(), truth.color_from_depth.linear())),
+      0.1);
+  EXPECT_LT(
+      1000.0 * (r.color_from_depth.translation() - truth.color_from_depth.translation()).norm(),
+      1.0);
   // What is left is the depth noise (1.5 mm); the factory model fits worse than the noise.
   EXPECT_NEAR(r.depth_rms_mm, 1.5, 0.3);
   EXPECT_GT(r.start_depth_rms_mm, 1.2 * r.depth_rms_mm);

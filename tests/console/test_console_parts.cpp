@@ -12,9 +12,9 @@
 #include "console/console_script.hpp"
 #include "console/console_settings.hpp"
 #include "console/pipe_placement.hpp"
-#include "sim/scene.hpp"
 #include "geometry/errors.hpp"
 #include "recording_test_util.hpp"
+#include "sim/scene.hpp"
 
 namespace air::console {
 namespace {

@@ -93,6 +93,12 @@ TEST(MotorTrack, DoesNotInterpolateAcrossAGapInTheReadings) {
   EXPECT_FALSE(track.at(500 * kMs));
   EXPECT_DOUBLE_EQ(track.at(30 * kMs)->pan, 0.0);
   EXPECT_DOUBLE_EQ(track.at(970 * kMs)->pan, 1.0);
+  // ... unless the platform stood still on both sides of the gap: it stood there throughout.
+  MotorTrack still(options);
+  still.push(reading(0, 0.3, 0.1, false));
+  still.push(reading(1000 * kMs, 0.3, 0.1, false));
+  ASSERT_TRUE(still.at(500 * kMs));
+  EXPECT_DOUBLE_EQ(still.at(500 * kMs)->pan, 0.3);
 }
 
 TEST(MotorTrack, SaysWhenThePlatformMayBeMoving) {

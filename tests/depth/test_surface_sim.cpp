@@ -212,7 +212,8 @@ TEST(SurfaceSim, TheMeshGoesToWorldWithTheAnglesInterpolatedAtTheFramesTime) {
   // places a platform with them is tested in tests/rig and tests/sim/test_imperfections.cpp).
   scene.imperfections.servo_backlash = false;
   scene.imperfections.servo_lag = false;
-  for (MotorAxis* a : {&scene.truth.motors.pan, &scene.truth.motors.tilt}) a->hysteresis = a->lag_s = 0;
+  for (MotorAxis* a : {&scene.truth.motors.pan, &scene.truth.motors.tilt})
+    a->hysteresis = a->lag_s = 0;
   sim::VirtualRig rig(scene, 4);
   SurfaceStage stage(rig.truth());
   MotorTrack track;

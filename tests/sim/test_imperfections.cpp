@@ -47,13 +47,13 @@ TEST(FactoryModels, DifferFromTheTruthByTheDocumentedSizes) {
       expectSized(100.0 * (f.depth.fy / t.depth.fy - 1.0), s * e.depth_focal_pct, "depth fy");
       expectSized(f.depth.cx - t.depth.cx, s * e.depth_principal_px, "depth cx");
       expectSized(f.depth.cy - t.depth.cy, s * e.depth_principal_px, "depth cy");
-      expectSized(f.depth.dist[0] - (t.depth.dist.empty() ? 0.0 : t.depth.dist[0]),
-                  s * e.depth_k1, "depth k1");
+      expectSized(f.depth.dist[0] - (t.depth.dist.empty() ? 0.0 : t.depth.dist[0]), s * e.depth_k1,
+                  "depth k1");
       expectSized(100.0 * (f.color.fx / t.color.fx - 1.0), s * e.color_focal_pct, "colour fx");
       expectSized(f.color.cx - t.color.cx, s * e.color_principal_px * t.color.width / 1920.0,
                   "colour cx");
-      expectSized(rotationDeg(f.color_from_depth, t.color_from_depth),
-                  s * e.color_from_depth_deg, "color_from_depth rotation");
+      expectSized(rotationDeg(f.color_from_depth, t.color_from_depth), s * e.color_from_depth_deg,
+                  "color_from_depth rotation");
       // The rotation error also turns the true baseline (5 cm at most 0.8 deg: 0.7 mm).
       const double shift_mm =
           1000.0 * (f.color_from_depth.translation() - t.color_from_depth.translation()).norm();
@@ -194,8 +194,7 @@ TEST(ServoImperfections, ThePlatformLagsTheCommand) {
   servo.command(degToRad(60.0), 0);
   for (const double t : {0.03, 0.08, 0.15, 0.2, 0.25}) {
     SCOPED_TRACE(t);
-    EXPECT_NEAR(servo.truePosition(fromSeconds(t)), servo.position(fromSeconds(t - c.lag_s)),
-                1e-9);
+    EXPECT_NEAR(servo.truePosition(fromSeconds(t)), servo.position(fromSeconds(t - c.lag_s)), 1e-9);
   }
   EXPECT_EQ(servo.truePosition(fromSeconds(0.05)), 0.0);  // not yet moving
 }
@@ -219,8 +218,8 @@ TEST(ServoImperfections, TheVirtualDriveReportsOnlyWhatItSent) {
   EXPECT_LT(rig.servoPosition().pan, degToRad(20.0) - 0.004);    // the platform: short of it
   EXPECT_GT(rig.servoPosition().tilt, degToRad(-10.0) + 0.004);  // ... on the side it came from
   // The scene's true rig carries the mean servo model a perfect calibration would find.
-  EXPECT_NEAR(rig.truth().motors.pan.hysteresis, scene.servos.backlash + 0.8 * scene.servos.dead_band,
-              1e-12);
+  EXPECT_NEAR(rig.truth().motors.pan.hysteresis,
+              scene.servos.backlash + 0.8 * scene.servos.dead_band, 1e-12);
   EXPECT_NEAR(rig.truth().motors.pan.lag_s, scene.servos.lag_s, 1e-12);
 }
 

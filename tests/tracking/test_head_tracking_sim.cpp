@@ -41,7 +41,28 @@ TEST_P(WalkAccuracy, EyeWithinOneCentimetreAndPredictionBeatsLag) {
   const int frames = static_cast<int>(std::ceil(leg * 30.0)) + 1;
   const test::RearFrames& rear = test::cachedRear(walk.scene, frames);
   ASSERT_DOUBLE_EQ(rear.scene.people.at(0).speed, walk.speed);
-  const HeadTrackerOptions options;  // defaults: 50 ms display latency, prediction on
+  // The walker's eyes are their own (eye height and offset in front of the head's axis), not
+  // the tracker's defaults (the adult means). The truthful-rig issue's figure is the tracked eye
+  // within 1.5 cm RMS with the defaults; the filter's own figures (1 cm, prediction) are taken
+  // with the per-user correction the console's eye sliders make.
+  {
+    const std::vector<FrameRecord> plain = test::track(rear, HeadTrackerOptions());
+    std::vector<double> errors;
+    for (const FrameRecord& r : plain) {
+      if (r.t < 0.1 || r.t + HeadTrackerOptions().viewer.display_latency > leg || !r.has_primary)
+        continue;
+      double d = 0.0;
+      test::nearestPerson(r, r.primary_eye, &d);
+      errors.push_back(d);
+    }
+    ASSERT_GT(errors.size(), 10u);
+    std::printf("[ figures  ] %s with the tracker's default eye: RMS %.1f mm\n", walk.scene,
+                test::rms(errors) * 1e3);
+    EXPECT_LE(test::rms(errors), 0.015);
+  }
+  HeadTrackerOptions options;  // defaults: 50 ms display latency, prediction on
+  options.head.eye_below_top = rear.scene.people.at(0).eye_below_top;  // the per-user correction
+  options.head.eye_forward = rear.scene.people.at(0).eye_forward;
   const std::vector<FrameRecord> rec = test::track(rear, options);
 
   std::vector<double> measured, filtered, predicted, unpredicted;
@@ -65,7 +86,11 @@ TEST_P(WalkAccuracy, EyeWithinOneCentimetreAndPredictionBeatsLag) {
       predicted.push_back((r.viewer.eye - r.truth_display[0]).norm());
       unpredicted.push_back((r.primary_eye - r.truth_display[0]).norm());
     }
-    const double range = horizontalRange(rear.scene, r.truth[0]);
+    // How far the walker is: their head's axis, not their eyes (8-10 cm nearer the camera).
+    Eigen::Vector3d towards = rear.scene.truth.world_from_rear.translation() - r.truth[0];
+    towards -= towards.dot(rear.scene.truth.world_up) * rear.scene.truth.world_up;
+    const double range = horizontalRange(rear.scene, r.truth[0]) +
+                         (towards.norm() > 0.0 ? rear.scene.people.at(0).eye_forward : 0.0);
     nearest = std::min(nearest, range);
     farthest = std::max(farthest, range);
   }

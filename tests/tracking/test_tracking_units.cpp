@@ -216,7 +216,15 @@ struct HeadRun {
   Eigen::Vector3d truth_centre;
 };
 
-HeadRun headOf(const SynthPerson& person, std::uint64_t seed, HeadOptions options = {},
+/// The synthetic heads have their eyes on the head's axis: the estimator's options to match
+/// (its default puts them 9 cm in front, as a real person's are).
+HeadOptions eyeOnTheAxis() {
+  HeadOptions o;
+  o.eye_forward = 0.0;
+  return o;
+}
+
+HeadRun headOf(const SynthPerson& person, std::uint64_t seed, HeadOptions options = eyeOnTheAxis(),
                double noise_scale = 1.0) {
   SyntheticRear s;
   s.noise_scale = noise_scale;
@@ -269,7 +277,7 @@ TEST(HeadEstimator, IsUnbiasedAt3MetresWithKinect360Noise) {
 
 TEST(HeadEstimator, EyeOffsetsAreAppliedAlongUpAndTowardsTheCamera) {
   const SynthPerson p{Eigen::Vector3d(0.3, 1.1, -1.8)};
-  HeadOptions a;
+  HeadOptions a = eyeOnTheAxis();
   HeadOptions b;
   b.eye_below_top = 0.08;
   b.eye_forward = 0.07;
@@ -458,6 +466,7 @@ TEST(HeadTracker, TracksASyntheticWalkerAndFadesWhenTheyVanish) {
   SyntheticRear s;
   HeadTrackerOptions options;
   options.background.learning_frames = 5;
+  options.head = eyeOnTheAxis();
   HeadTracker tracker(rearIntrinsics(s), s.world_from_rear, s.up, options);
   for (int i = 0; i < 5; ++i) tracker.learnBackground(frameAt(s.render(500 + i), 0.0, 0));
   std::vector<double> errors;

@@ -789,7 +789,11 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
     s.servos.backlash = degToRad(p.nonNegative("backlash_deg", radToDeg(s.servos.backlash)));
     s.servos.dead_band = degToRad(p.nonNegative("dead_band_deg", radToDeg(s.servos.dead_band)));
     s.servos.lag_s = p.nonNegative("lag_s", s.servos.lag_s);
-    if (s.servos.lag_s > 1.0) p["lag_s"].fail("must be at most 1 s");
+    // The driver waits settle_time after its ramp; a platform still lagging behind then would
+    // be captured as at rest.
+    if (s.servos.lag_s >= s.servos.settle_time)
+      p["lag_s"].fail("must be below settle_time_s (" + std::to_string(s.servos.settle_time) +
+                      " s)");
   }
   if (top.has("imperfections")) s.imperfections = readImperfections(top.need("imperfections"));
   if (top.has("observer")) {

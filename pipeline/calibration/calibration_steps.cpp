@@ -472,10 +472,13 @@ class ServoLagStep final : public WizardStep {
     const bool seen = detectChecked(in.front->color, board_, q_, "front", &d, &dv);
     if (seen) {
       v.overlay = d.corners;
-      if (const auto pose = cameraFromBoard(board_.objectPoints(), d.corners, in.rig->front.color))
+      if (const auto pose =
+              cameraFromBoard(board_.objectPoints(), d.corners, in.rig->front.color)) {
         s.color_from_board = *pose;
-      else
+      } else {
         s.seen = false;
+        dv.reason = "no board pose from its corners";
+      }
     }
     s.seen = s.seen && seen;
     if (p.kind == Kind::Rest && !s.seen) {
@@ -589,19 +592,27 @@ class ServoLagStep final : public WizardStep {
             fmt("servo lag: the %s move %d was seen mid-way in %zu readings, at "
                 "least 2 needed (a longer move, or a faster camera)",
                 name.c_str(), m, mid.size()));
-      double st = 0, sa = 0, stt = 0, sta = 0;
+      // Times about their mean: a steady clock counts from boot, and squares of 1e6 s would
+      // cancel the fit away.
+      double t_mean = 0.0;
+      double a_mean = 0.0;
       for (const auto& [t, a] : mid) {
-        st += t;
-        sa += a;
-        stt += t * t;
-        sta += t * a;
+        t_mean += t;
+        a_mean += a;
       }
       const double n = static_cast<double>(mid.size());
-      r.speed = (n * sta - st * sa) / std::max(1e-12, n * stt - st * st);
-      const double a0 = (sa - r.speed * st) / n;
+      t_mean /= n;
+      a_mean /= n;
+      double stt = 0.0;
+      double sta = 0.0;
+      for (const auto& [t, a] : mid) {
+        stt += (t - t_mean) * (t - t_mean);
+        sta += (t - t_mean) * (a - a_mean);
+      }
+      r.speed = sta / std::max(1e-12, stt);
       if (std::abs(r.speed) < 1e-6)
         throw InvalidInput("servo lag: the " + name + " readings do not move");
-      r.start = (r.from - a0) / r.speed;
+      r.start = t_mean + (r.from - a_mean) / r.speed;
     }
     const int rest_direction = pan ? rest.reading.pan_direction : rest.reading.tilt_direction;
     // Where the model puts the platform at time t with lag `lag` (commanded units), and whether
@@ -639,13 +650,18 @@ class ServoLagStep final : public WizardStep {
       return measured.empty() ? 1e9 : ss / static_cast<double>(measured.size());
     };
     // Coarse over every frame, then fine over the frames in motion (see ServoLagPlan).
+    constexpr double kMaxLag = 0.4;  // seconds searched: a servo loop lags tens of ms
     double best = 0.0;
     double best_cost = cost(0.0);
-    for (double lag = 0.0; lag <= 0.4; lag += 0.001)
+    for (double lag = 0.0; lag <= kMaxLag; lag += 0.001)
       if (const double c = cost(lag); c < best_cost) {
         best_cost = c;
         best = lag;
       }
+    if (best >= kMaxLag - 0.002)
+      throw InvalidInput(fmt("servo lag: the %s platform lags its commands by more than %.0f ms "
+                             "(or the board moved): check the servo and its power supply",
+                             name.c_str(), 1000.0 * kMaxLag));
     std::vector<std::pair<double, double>> moving;  // the frames in motion at that lag
     for (const auto& [t, a] : measured) {
       bool mid = false;
@@ -965,6 +981,9 @@ std::unique_ptr<WizardStep> makeIntrinsicsStep(WhichCamera camera, const BoardSp
 
 std::unique_ptr<WizardStep> makeDepthColorStep(WhichCamera camera, const BoardSpec& board,
                                                int views_needed, const CaptureQuality& quality) {
+  if (views_needed < DepthColorOptions().min_views)
+    throw InvalidInput(fmt("depth-to-colour step: %d views planned, at least %d needed",
+                           views_needed, DepthColorOptions().min_views));
   return std::make_unique<DepthColorStep>(camera, board, views_needed, quality);
 }
 

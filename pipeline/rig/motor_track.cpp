@@ -46,6 +46,10 @@ void MotorTrack::push(const MotorReading& reading) {
 
 std::optional<PanTilt> MotorTrack::at(Timestamp t) const {
   std::lock_guard<std::mutex> lock(mutex_);
+  return atLocked(t);
+}
+
+std::optional<PanTilt> MotorTrack::atLocked(Timestamp t) const {
   if (readings_.empty()) return std::nullopt;
   const MotorReading& first = readings_.front();
   const MotorReading& last = readings_.back();
@@ -78,18 +82,16 @@ std::optional<PanTilt> MotorTrack::at(Timestamp t) const {
 }
 
 std::optional<PanTilt> MotorTrack::platformAt(Timestamp t, const PanTiltKinematics& k) const {
-  // A lagged moment before the first reading: the platform was where the first reading has it
-  // (the readings start when the loop does, not when the platform last moved).
-  auto lagged = [this, t](double lag_s) {
-    Timestamp tp = t - fromSeconds(lag_s);
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!readings_.empty() && tp < readings_.front().time) tp = readings_.front().time;
-    return tp;
+  std::lock_guard<std::mutex> lock(mutex_);  // one look at the readings for both axes
+  if (readings_.empty()) return std::nullopt;
+  const Timestamp first = readings_.front().time;
+  // A lagged moment before the first reading, for a frame that at() answers for: the platform
+  // was where the first reading has it (the readings start when the loop does, not when the
+  // platform last moved). A frame older than that gets no angles, as from at().
+  auto lagged = [&](double lag_s) {
+    const Timestamp tp = t - fromSeconds(lag_s);
+    return tp < first && t >= first - options_.max_extrapolation ? first : tp;
   };
-  const std::optional<PanTilt> pan = at(lagged(k.pan.lag_s));
-  const std::optional<PanTilt> tilt = at(lagged(k.tilt.lag_s));
-  if (!pan || !tilt) return std::nullopt;
-  std::lock_guard<std::mutex> lock(mutex_);
   auto cameFrom = [this](Timestamp when, bool is_pan) {
     const auto after =
         std::upper_bound(readings_.begin(), readings_.end(), when,
@@ -97,8 +99,13 @@ std::optional<PanTilt> MotorTrack::platformAt(Timestamp t, const PanTiltKinemati
     const MotorReading& r = after == readings_.begin() ? readings_.front() : *std::prev(after);
     return is_pan ? r.pan_direction : r.tilt_direction;
   };
-  return PanTilt{k.pan.restingCommand(pan->pan, cameFrom(t - fromSeconds(k.pan.lag_s), true)),
-                 k.tilt.restingCommand(tilt->tilt, cameFrom(t - fromSeconds(k.tilt.lag_s), false))};
+  const Timestamp t_pan = lagged(k.pan.lag_s);
+  const Timestamp t_tilt = lagged(k.tilt.lag_s);
+  const std::optional<PanTilt> pan = atLocked(t_pan);
+  const std::optional<PanTilt> tilt = atLocked(t_tilt);
+  if (!pan || !tilt) return std::nullopt;
+  return PanTilt{k.pan.restingCommand(pan->pan, cameFrom(t_pan, true)),
+                 k.tilt.restingCommand(tilt->tilt, cameFrom(t_tilt, false))};
 }
 
 bool MotorTrack::movingAt(Timestamp t) const {

@@ -55,6 +55,7 @@ class MotorTrack {
   const MotorTrackOptions& options() const { return options_; }
 
  private:
+  std::optional<PanTilt> atLocked(Timestamp t) const;  // at(), the caller holding mutex_
   MotorTrackOptions options_;
   mutable std::mutex mutex_;
   std::deque<MotorReading> readings_;  // in time order

@@ -934,12 +934,24 @@ struct ConsoleWindow::Impl {
 
   std::string wizardText(const WizardView& w) const {
     std::ostringstream s;
-    s << "CALIBRATION WIZARD (virtual rig" << (w.automatic ? ", hands-free" : "") << ")\n";
-    for (size_t i = 0; i < w.steps.size(); ++i)
+    size_t done_steps = 0;
+    size_t now = w.steps.size();
+    for (size_t i = 0; i < w.steps.size(); ++i) {
+      done_steps += w.steps[i].state == "done";
+      if (w.steps[i].state == "now") now = i;
+    }
+    s << "CALIBRATION WIZARD (virtual rig" << (w.automatic ? ", hands-free" : "") << "): "
+      << done_steps << " of " << w.steps.size() << " steps done\n";
+    // The last step done, the current one and the next: the camera image stays in view below.
+    for (size_t i = 0; i < w.steps.size(); ++i) {
+      const bool near = now == w.steps.size() ? i + 1 == w.steps.size()
+                                              : i + 1 >= now && i <= now + 1;
+      if (!near) continue;
       s << (w.steps[i].state == "done"  ? "  [x] "
             : w.steps[i].state == "now" ? "  [>] "
                                         : "  [ ] ")
         << w.steps[i].title << "\n";
+    }
     if (!w.finished) {
       const int bar = 20;
       const int done = w.needed > 0 ? std::min(bar, bar * w.accepted / w.needed) : 0;
@@ -950,11 +962,13 @@ struct ConsoleWindow::Impl {
       if (!w.last_verdict.empty()) s << "last capture " << w.last_verdict << "\n";
       if (w.solved) s << "SOLVED - accept (a) or redo (r)\n";
     }
-    if (!w.report_verdict.empty()) {
+    // The last solved step's figures while it waits for accept or redo, and at the end; while
+    // capturing, the chart below shows them and the camera image stays uncovered.
+    if (!w.report_verdict.empty() && (w.solved || w.finished)) {
       s << w.report_verdict << "\n";
       int shown = 0;
       for (const auto& f : w.report_figures) {
-        if (shown++ == 6) break;
+        if (shown++ == 3) break;
         s << "  " << f.first << " = " << fixedDigits(f.second, 4) << "\n";
       }
     }

@@ -67,6 +67,21 @@ bool atPose(const MotorReading& m, const PanTilt& want, CaptureVerdict* v) {
   return true;
 }
 
+// Why a new view of the board is too close to one of `earlier` (each view's corners, as `corners`
+// lists them), or empty when it is new enough under `q`.
+std::string tooCloseToEarlier(const std::vector<cv::Point3f>& object,
+                              const std::vector<const std::vector<cv::Point2f>*>& earlier,
+                              const std::vector<cv::Point2f>& corners, cv::Size image,
+                              const CaptureQuality& q) {
+  for (size_t k = 0; k < earlier.size(); ++k) {
+    if (earlier[k]->size() != corners.size()) continue;
+    if (!poseChange(object, *earlier[k], corners, image).distinct(q))
+      return "pose too close to capture " + std::to_string(k + 1) +
+             ": move or tilt the board further";
+  }
+  return {};
+}
+
 // ------------------------------------------------------------------ intrinsics
 
 class IntrinsicsStep final : public WizardStep {
@@ -101,14 +116,12 @@ class IntrinsicsStep final : public WizardStep {
       return v;
     }
     const std::vector<cv::Point3f> object = board_.objectPoints();
-    for (size_t k = 0; k < views_.size(); ++k) {
-      if (views_[k].image_points.size() != d.corners.size()) continue;
-      if (!poseChange(object, views_[k].image_points, d.corners, f->color.size()).distinct(q_)) {
-        v.reason = "pose too close to capture " + std::to_string(k + 1) +
-                   ": move or tilt the board further";
-        ++rejected_;
-        return v;
-      }
+    std::vector<const std::vector<cv::Point2f>*> earlier;
+    for (const auto& view : views_) earlier.push_back(&view.image_points);
+    v.reason = tooCloseToEarlier(object, earlier, d.corners, f->color.size(), q_);
+    if (!v.reason.empty()) {
+      ++rejected_;
+      return v;
     }
     size_ = f->color.size();
     BoardView bv;
@@ -198,14 +211,12 @@ class DepthColorStep final : public WizardStep {
       return v;
     }
     const std::vector<cv::Point3f> object = board_.objectPoints();
-    for (size_t k = 0; k < views_.size(); ++k) {
-      if (views_[k].color_points.size() != d.corners.size()) continue;
-      if (!poseChange(object, views_[k].color_points, d.corners, f->color.size()).distinct(q_)) {
-        v.reason = "pose too close to capture " + std::to_string(k + 1) +
-                   ": move or tilt the board further";
-        ++rejected_;
-        return v;
-      }
+    std::vector<const std::vector<cv::Point2f>*> earlier;
+    for (const auto& view : views_) earlier.push_back(&view.color_points);
+    v.reason = tooCloseToEarlier(object, earlier, d.corners, f->color.size(), q_);
+    if (!v.reason.empty()) {
+      ++rejected_;
+      return v;
     }
     DepthBoardView bv;
     bv.label = "capture " + std::to_string(views_.size() + 1);

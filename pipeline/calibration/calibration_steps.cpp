@@ -245,9 +245,10 @@ class DepthColorStep final : public WizardStep {
     rep.passed = r.depth_rms_mm < 5.0 && r.color_rms_px < 1.0;
     rep.verdict =
         title() + fmt(": depth on the boards' planes %.2f mm RMS (%.2f mm with the factory "
-                      "model), colour %.3f px, over %zu views and %d depth pixels",
+                      "model), colour %.3f px, over %zu views and %d depth pixels; the "
+                      "board's dark squares read %.1f mm farther than its light ones",
                       r.depth_rms_mm, r.start_depth_rms_mm, r.color_rms_px, r.used.size(),
-                      r.samples);
+                      r.samples, r.dark_offset_mm);
     const Eigen::Isometry3d change = r.color_from_depth * before.color_from_depth.inverse();
     rep.figures = {
         {"depth fx (px)", r.depth.fx},
@@ -258,6 +259,7 @@ class DepthColorStep final : public WizardStep {
         {"depth k2", r.depth.dist.size() > 1 ? r.depth.dist[1] : 0.0},
         {"depth plane RMS (mm)", r.depth_rms_mm},
         {"depth plane RMS, factory model (mm)", r.start_depth_rms_mm},
+        {"dark squares' depth offset (mm)", r.dark_offset_mm},
         {"colour RMS (px)", r.color_rms_px},
         {"color_from_depth change (deg)", radToDeg(Eigen::AngleAxisd(change.linear()).angle())},
         {"color_from_depth change (mm)", 1000.0 * change.translation().norm()}};

@@ -63,7 +63,7 @@ struct DepthPlaneCost {
       : u(u_), v(v_), z(z_), p1(p1_), p2(p2_), k3(k3_), inv_sigma(1.0 / sigma) {}
   template <typename T>
   bool operator()(const T* k, const T* d, const T* color_from_depth, const T* color_from_board,
-                  T* res) const {
+                  const T* offset, T* res) const {
     // Undistort the pixel (fixed-point iteration, as cv::undistortPoints; exact for Jets too).
     const T xd = (T(u) - k[2]) / k[0];
     const T yd = (T(v) - k[3]) / k[1];
@@ -77,7 +77,8 @@ struct DepthPlaneCost {
       x = (xd - dx) / radial;
       y = (yd - dy) / radial;
     }
-    const T pd[3] = {x * T(z), y * T(z), T(z)};
+    const T zc = T(z) - offset[0];  // the depth with its offset for this square colour taken out
+    const T pd[3] = {x * zc, y * zc, zc};
     T pc[3];
     ceres::AngleAxisRotatePoint(color_from_depth, pd, pc);
     for (int i = 0; i < 3; ++i) pc[i] += color_from_depth[3 + i] - color_from_board[3 + i];
@@ -93,6 +94,7 @@ struct DepthPlaneCost {
 
 struct Sample {
   double u, v, z;
+  int parity;  // the board square's colour, (column + row) mod 2
 };
 
 /// Depth pixels inside the board's inner-corner grid as `start` sees it, on a regular grid.
@@ -107,6 +109,13 @@ std::vector<Sample> boardSamples(const DepthBoardView& view,
     y1 = std::max(y1, static_cast<double>(p.y));
   }
   const Eigen::Isometry3d depth_from_board = start.color_from_depth.inverse() * color_from_board;
+  const Eigen::Isometry3d board_from_depth = depth_from_board.inverse();
+  // The square size: the object points are a row-major grid of inner corners.
+  const double square =
+      view.object_points.size() > 1
+          ? std::hypot(static_cast<double>(view.object_points[1].x - view.object_points[0].x),
+                       static_cast<double>(view.object_points[1].y - view.object_points[0].y))
+          : 0.0;
   std::vector<cv::Point> polygon;
   for (const auto& [bx, by] : {std::pair{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}) {
     const Eigen::Vector3d p = depth_from_board * Eigen::Vector3d(bx, by, 0.0);
@@ -123,23 +132,47 @@ std::vector<Sample> boardSamples(const DepthBoardView& view,
                                         cv::Size(2 * o.erode_px + 1, 2 * o.erode_px + 1)));
   const int inside = cv::countNonZero(mask);
   if (inside == 0) return {};
-  const int stride = std::max(
-      1, static_cast<int>(std::floor(std::sqrt(double(inside) / std::max(1, o.samples_per_view)))));
+  // The share of pixels the square-edge margin keeps, so that about samples_per_view remain.
+  const double kept = o.estimate_print_offsets
+                          ? std::pow(std::max(0.05, 1.0 - 2.0 * o.square_edge_margin), 2.0)
+                          : 1.0;
+  const int stride = std::max(1, static_cast<int>(std::floor(std::sqrt(
+                                     kept * double(inside) / std::max(1, o.samples_per_view)))));
   std::vector<Sample> out;
   for (int r = 0; r < mask.rows; r += stride)
     for (int c = 0; c < mask.cols; c += stride) {
       if (!mask.at<std::uint8_t>(r, c)) continue;
       const float z = view.depth.at<float>(r, c);
-      if (z > 0.0f && std::isfinite(z)) out.push_back({double(c), double(r), double(z)});
+      if (!(z > 0.0f) || !std::isfinite(z)) continue;
+      // Where the pixel's ray meets the board, as the starting model sees it: which square.
+      int parity = 0;
+      if (square > 0.0) {
+        const Eigen::Vector3d ray =
+            board_from_depth.linear() * start.depth.rayThrough({double(c), double(r)});
+        const Eigen::Vector3d& origin = board_from_depth.translation();
+        if (std::abs(ray.z()) < 1e-9) continue;
+        const Eigen::Vector3d hit = origin - (origin.z() / ray.z()) * ray;
+        const double qx = hit.x() / square;
+        const double qy = hit.y() / square;
+        const double ex = qx - std::floor(qx);
+        const double ey = qy - std::floor(qy);
+        if (o.estimate_print_offsets &&
+            std::min({ex, 1.0 - ex, ey, 1.0 - ey}) < o.square_edge_margin)
+          continue;
+        const long cell = static_cast<long>(std::floor(qx)) + static_cast<long>(std::floor(qy));
+        parity = static_cast<int>(((cell % 2) + 2) % 2);
+      }
+      out.push_back({double(c), double(r), double(z), parity});
     }
   return out;
 }
 
-/// Signed point-to-plane distance of a depth sample under a model (metres).
+/// Signed point-to-plane distance of a depth sample under a model (metres), its depth less
+/// `offset` (metres).
 double planeDistance(const Sample& s, const PinholeCamera& depth,
                      const Eigen::Isometry3d& color_from_depth,
-                     const Eigen::Isometry3d& color_from_board) {
-  const Eigen::Vector3d p = depth.unproject({s.u, s.v}, s.z);
+                     const Eigen::Isometry3d& color_from_board, double offset = 0.0) {
+  const Eigen::Vector3d p = depth.unproject({s.u, s.v}, s.z - offset);
   return (color_from_board.inverse() * color_from_depth * p).z();
 }
 
@@ -159,6 +192,8 @@ double orientationSpreadDeg(const std::vector<Eigen::Isometry3d>& poses) {
 std::string DepthColorOptions::invalidReason() const {
   if (samples_per_view < 10) return "samples_per_view: at least 10";
   if (erode_px < 0) return "erode_px: must not be negative";
+  if (!(square_edge_margin >= 0.0 && square_edge_margin < 0.45))
+    return "square_edge_margin: must be in [0, 0.45) (a fraction of a square)";
   if (!(color_sigma_px > 0.0)) return "color_sigma_px: must be positive";
   if (!(depth_sigma_m > 0.0)) return "depth_sigma_m: must be positive";
   if (!(huber_sigmas > 0.0)) return "huber_sigmas: must be positive";
@@ -237,30 +272,77 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   std::vector<Pose6> board_params;
   board_params.reserve(boards.size());
   for (const Eigen::Isometry3d& b : boards) board_params.push_back(toParams(b));
+  // Depth offsets of the two square colours (metres), parity 0 and 1.
+  std::array<double, 2> offsets = {0.0, 0.0};
 
-  ceres::Problem problem;
-  for (size_t v = 0; v < used.size(); ++v) {
-    for (size_t i = 0; i < used[v]->object_points.size(); ++i)
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<ColorCornerCost, 2, 6>(new ColorCornerCost(
-              used[v]->color_points[i], used[v]->object_points[i], &color, o.color_sigma_px)),
-          nullptr, board_params[v].data());
-    for (const Sample& s : samples[v])
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<DepthPlaneCost, 1, 4, 2, 6, 6>(
-              new DepthPlaneCost(s.u, s.v, s.z, dist[2], dist[3], dist[4], o.depth_sigma_m)),
-          new ceres::HuberLoss(o.huber_sigmas), k.data(), d.data(), cfd.data(),
-          board_params[v].data());
+  // One solve with the depth offset of one square parity free (the other's is the reference, 0).
+  std::array<double, 4> k0 = k;
+  std::array<double, 2> d0 = d;
+  Pose6 cfd0 = cfd;
+  std::vector<Pose6> boards0 = board_params;
+  const auto solve = [&](std::size_t free_parity) {
+    k = k0;
+    d = d0;
+    cfd = cfd0;
+    board_params = boards0;
+    offsets = {0.0, 0.0};
+    ceres::Problem problem;
+    for (size_t v = 0; v < used.size(); ++v) {
+      for (size_t i = 0; i < used[v]->object_points.size(); ++i)
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<ColorCornerCost, 2, 6>(new ColorCornerCost(
+                used[v]->color_points[i], used[v]->object_points[i], &color, o.color_sigma_px)),
+            nullptr, board_params[v].data());
+      for (const Sample& s : samples[v])
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<DepthPlaneCost, 1, 4, 2, 6, 6, 1>(
+                new DepthPlaneCost(s.u, s.v, s.z, dist[2], dist[3], dist[4], o.depth_sigma_m)),
+            new ceres::HuberLoss(o.huber_sigmas), k.data(), d.data(), cfd.data(),
+            board_params[v].data(), &offsets[static_cast<std::size_t>(s.parity)]);
+    }
+    if (!o.estimate_distortion) problem.SetParameterBlockConstant(d.data());
+    for (std::size_t p = 0; p < offsets.size(); ++p)
+      if (problem.HasParameterBlock(&offsets[p]) && (!o.estimate_print_offsets || p != free_parity))
+        problem.SetParameterBlockConstant(&offsets[p]);
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_SCHUR;
+    so.max_num_iterations = 100;
+    so.num_threads = 2;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    if (!summary.IsSolutionUsable())
+      throw InvalidInput("depth-colour calibration did not converge: " + summary.message);
+  };
+  const auto modelNow = [&] {
+    RgbdIntrinsics m = start;
+    m.depth.fx = k[0];
+    m.depth.fy = k[1];
+    m.depth.cx = k[2];
+    m.depth.cy = k[3];
+    m.depth.dist = dist;
+    m.depth.dist[0] = d[0];
+    m.depth.dist[1] = d[1];
+    m.color_from_depth = fromParams(cfd);
+    return m;
+  };
+  solve(1);
+  // Parity 1 read nearer than parity 0: it is the light one, the reference; solve again so.
+  std::size_t dark = 1;
+  if (o.estimate_print_offsets && offsets[1] < 0.0) solve(dark = 0);
+  if (o.estimate_print_offsets) {
+    // The squares were told apart with the starting model, a few mm off at a board's far edge:
+    // tell them apart again with the fitted one, and fit again from it.
+    const RgbdIntrinsics fitted = modelNow();
+    for (size_t v = 0; v < used.size(); ++v) {
+      std::vector<Sample> again = boardSamples(*used[v], fromParams(board_params[v]), fitted, o);
+      if (static_cast<int>(again.size()) >= o.min_samples_per_view) samples[v] = std::move(again);
+    }
+    k0 = k;
+    d0 = d;
+    cfd0 = cfd;
+    boards0 = board_params;
+    solve(dark);
   }
-  if (!o.estimate_distortion) problem.SetParameterBlockConstant(d.data());
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_SCHUR;
-  so.max_num_iterations = 100;
-  so.num_threads = 2;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  if (!summary.IsSolutionUsable())
-    throw InvalidInput("depth-colour calibration did not converge: " + summary.message);
 
   out.depth = start.depth;
   out.depth.fx = k[0];
@@ -273,6 +355,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   if (const std::string why = out.depth.invalidReason(); !why.empty())
     throw InvalidInput("depth-colour calibration gave an invalid depth camera: " + why);
   out.color_from_depth = fromParams(cfd);
+  out.dark_offset_mm = 1000.0 * std::max(offsets[0], offsets[1]);
 
   double ss_depth = 0.0;
   double ss_color = 0.0;
@@ -282,7 +365,8 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
     double ss = 0.0;
     double sum = 0.0;
     for (const Sample& s : samples[v]) {
-      const double e = planeDistance(s, out.depth, out.color_from_depth, board);
+      const double e = planeDistance(s, out.depth, out.color_from_depth, board,
+                                     offsets[static_cast<std::size_t>(s.parity)]);
       ss += e * e;
       sum += e;
     }

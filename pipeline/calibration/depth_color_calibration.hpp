@@ -6,6 +6,18 @@
 // problem refines the depth intrinsics (fx fy cx cy, radial k1 k2), color_from_depth and every
 // board pose, weighting colour reprojection and depth point-to-plane residuals by their noise.
 // The colour intrinsics are known (the intrinsics step before) and kept fixed.
+//
+// Depth offsets by the board's print: a time-of-flight camera reads dark surfaces farther than
+// light ones (a Kinect v2 reads a chessboard's black squares some 4 mm behind its white ones).
+// Left in, the dark squares pull the board's plane back and move color_from_depth along the
+// optical axis by millimetres. So each depth sample knows which of the board's two square colours
+// it lies on (from the board pose the colour camera gives; samples near a square's edge, where the
+// depth pixel sees both, are left out), and the dark squares have a depth offset of their own
+// against the light ones. A depth offset common to the whole image (warm-up drift, the light
+// squares' own share) is not estimated: over boards 0.8-2.2 m away it is all but the same as a
+// change of the depth focal length with a shift of color_from_depth along the axis (free, it
+// drifted to -3.6 mm on unbiased synthetic views), so it stays in those two, as in any board
+// calibration.
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 #include <string>
@@ -25,7 +37,8 @@ struct DepthBoardView {
 };
 
 struct DepthColorOptions {
-  /// Depth pixels used per view, at most (on a regular grid over the board's inner region).
+  /// Depth pixels used per view, about (on a regular grid over the board's inner region, less
+  /// those near a square's edge).
   int samples_per_view = 400;
   /// The depth pixels are taken inside the inner-corner grid, projected with the starting
   /// model and shrunk by this many pixels: a starting model a few pixels off, depth edges and
@@ -36,6 +49,12 @@ struct DepthColorOptions {
   /// Huber scale of the depth residuals, in sigmas (flying pixels, multipath).
   double huber_sigmas = 3.0;
   bool estimate_distortion = true;  ///< the depth camera's k1, k2 (else kept as started)
+  /// A depth offset of the dark squares against the light ones (above); off: depth as it is.
+  bool estimate_print_offsets = true;
+  /// Samples closer than this fraction of a square to a square's edge are left out when the
+  /// offsets are estimated: a depth pixel (3-4 mm at 1.3 m) and the starting model's error (a few
+  /// mm) must stay inside one square.
+  double square_edge_margin = 0.2;
   int min_views = 6;
   int min_samples_per_view = 60;
   /// Boards must face at least this spread of orientations: parallel boards leave the depth
@@ -52,6 +71,9 @@ struct DepthColorResult {
   double color_rms_px = 0.0;  ///< colour corner reprojection RMS
   /// Same figures with the starting model (board poses from the colour camera alone).
   double start_depth_rms_mm = 0.0;
+  /// How much farther the board's dark squares read than its light ones (mm; the square parity
+  /// that reads nearer is the light one); 0 when not estimated.
+  double dark_offset_mm = 0.0;
   int samples = 0;
   std::vector<std::string> used;
   std::vector<double> per_view_depth_rms_mm;   ///< parallel to `used`

@@ -252,21 +252,23 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   // The imperfect virtual rig (factory camera models, servos with backlash, dead band and lag):
   // the truthful-rig issue's targets for what every step estimates. Two of its figures are not
   // met yet and so not asserted here (the closing notes report them, scripts/imperfect-rig-figures
-  // measures them): the tilt axis point (5.4 mm at seed 1 against 2 mm) and the end-to-end
-  // maximum (2.2 px against 1 px); both follow from where in its dead band each servo stops.
+  // measures them): the tilt axis point (3.4 mm at seed 1 against 2 mm) and the end-to-end
+  // maximum (3.3 px against 1 px); both follow from where in its dead band each servo stops.
   // Session 9's rig (colour image formation, the depth cameras' pixel offsets, albedo bias,
-  // multipath and drift, wobbling axes) puts five more past the targets at seed 1: front
-  // depth fx 0.59 % and fy 0.74 % (0.3), color_from_depth 3.75 mm (1), pan point 4.18 mm (2),
-  // projector translation 3.0 mm (2). Those are guarded at what they are, with a margin for the
-  // seed's noise (about 1.5x), until the depth-colour step models the depth biases (the closing
-  // note and resources/scenes/README.md say so): a regression guard, not the target.
-  const std::pair<const char*, double> missed[] = {{"front_depth_fx_pct", 0.9},
-                                                   {"front_depth_fy_pct", 1.1},
-                                                   {"front_color_from_depth_translation_mm", 5.5},
-                                                   {"pan_point_mm", 6.0},
-                                                   {"projector_translation_mm", 4.5}};
+  // multipath and drift, wobbling axes) puts three more past the targets at seed 1, by a
+  // depth offset a board calibration cannot see: the warm-up drift left at calibration time
+  // (1.1 mm) and the light squares' own albedo bias (0.75 mm) are all but the same as a change of
+  // the depth focal length with a shift of color_from_depth along the optical axis
+  // (calibration/depth_color_calibration.hpp), so they stay in those: front depth fy 0.32 %
+  // (0.3), color_from_depth 1.9 mm (1), and through it the pan point 2.3 mm (2). Guarded at what
+  // they are with a margin for the seed's noise, a regression guard, not the target. The dark
+  // squares' 4 mm, which put them at 0.74 %, 3.75 mm and 4.2 mm, the step now estimates.
+  const std::pair<const char*, double> missed[] = {{"front_depth_fy_pct", 0.45},
+                                                   {"front_color_from_depth_translation_mm", 2.5},
+                                                   {"pan_point_mm", 3.5}};
   for (const auto& [key, limit] : missed) EXPECT_LE(e.at(key).get<double>(), limit) << key;
-  const std::pair<const char*, double> limits[] = {{"front_color_from_depth_rotation_deg", 0.1},
+  const std::pair<const char*, double> limits[] = {{"front_depth_fx_pct", 0.3},
+                                                   {"front_color_from_depth_rotation_deg", 0.1},
                                                    {"pan_gain_pct", 0.2},
                                                    {"tilt_gain_pct", 0.2},
                                                    {"pan_hysteresis_deg", 0.1},
@@ -277,7 +279,8 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
                                                    {"projector_fy_pct", 0.5},
                                                    {"projector_cx_px", 2.0},
                                                    {"projector_cy_px", 2.0},
-                                                   {"projector_rotation_deg", 0.1}};
+                                                   {"projector_rotation_deg", 0.1},
+                                                   {"projector_translation_mm", 2.0}};
   for (const auto& [key, limit] : limits) EXPECT_LE(e.at(key).get<double>(), limit) << key;
   // The platform's believed angle while it pans at full speed (the servo-lag step's own
   // measurement against the board): within 0.2 deg.
@@ -320,9 +323,7 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
     const nlohmann::json& filled = m.at("filled");
     ASSERT_FALSE(filled.at("failed").get<bool>()) << scene << ": " << filled.at("corners_found");
     const double px = filled.at("mean_px").get<double>();
-    // The flat wall's 0.5 px is missed with session 9's rig (0.73 px at seed 1: the rig's
-    // color_from_depth and depth scale above); guarded at 1.0 px as the obstacles are.
-    EXPECT_LE(px, 1.0) << scene;
+    EXPECT_LE(px, scene == "eval_flat_wall" ? 0.5 : 1.0) << scene;
     const nlohmann::json& none = m.at("none");
     if (scene != "eval_flat_wall" && !none.at("failed").get<bool>()) {
       EXPECT_GE(none.at("mean_px").get<double>(), 10.0 * px) << scene;

@@ -66,11 +66,19 @@ struct Board {
   }
 };
 
+/// Depth biases of a time-of-flight camera (metres): every pixel reads `offset` farther (warm-up
+/// drift), and the board's black squares `dark` farther still (albedo). The board's first inner
+/// square (between corners 0, 1, cols, cols + 1) is black, as in the virtual rig's boards.
+struct DepthBias {
+  double offset = 0.0;
+  double dark = 0.0;
+};
+
 /// The view of `board` at color_from_board: corners with `corner_noise_px`, depth ray-cast on the
-/// board (a wall 2.6 m behind elsewhere) with `depth_noise_m`.
+/// board (a wall 2.6 m behind elsewhere) with `depth_noise_m` and `bias`.
 DepthBoardView render(const Board& board, const Eigen::Isometry3d& color_from_board,
                       const RgbdIntrinsics& t, double corner_noise_px, double depth_noise_m,
-                      std::mt19937* rng) {
+                      std::mt19937* rng, const DepthBias& bias = {}) {
   std::normal_distribution<double> px(0.0, corner_noise_px);
   std::normal_distribution<double> mm(0.0, depth_noise_m);
   DepthBoardView v;
@@ -94,15 +102,22 @@ DepthBoardView render(const Board& board, const Eigen::Isometry3d& color_from_bo
         const double x0 = -board.square - board.margin;
         const double x1 = board.cols * board.square + board.margin;
         const double y1 = board.rows * board.square + board.margin;
-        if (s > 0 && hit.x() > x0 && hit.x() < x1 && hit.y() > x0 && hit.y() < y1) z = s;
+        if (s > 0 && hit.x() > x0 && hit.x() < x1 && hit.y() > x0 && hit.y() < y1) {
+          // Black: inside the squares' area, where floor(x / s) + floor(y / s) is even.
+          const double qx = std::floor(hit.x() / board.square);
+          const double qy = std::floor(hit.y() / board.square);
+          const bool black = qx >= -1 && qx < board.cols && qy >= -1 && qy < board.rows &&
+                             std::fmod(std::abs(qx + qy), 2.0) < 0.5;
+          z = s * ray.z() + (black ? bias.dark : 0.0);  // depth along z (ray.z() is 1)
+        }
       }
-      v.depth.at<float>(r, c) = static_cast<float>(z + mm(*rng));
+      v.depth.at<float>(r, c) = static_cast<float>(z + bias.offset + mm(*rng));
     }
   return v;
 }
 
 std::vector<DepthBoardView> views(const RgbdIntrinsics& t, double corner_noise_px,
-                                  double depth_noise_m) {
+                                  double depth_noise_m, const DepthBias& bias = {}) {
   // The calibration scene's intrinsics-board poses (centre, rotation in degrees), in the colour
   // camera's frame.
   const double poses[][6] = {{0.0, 0.0, 1.0, 0, 0, 0},       {-0.25, -0.15, 1.1, 20, -25, 5},
@@ -124,7 +139,7 @@ std::vector<DepthBoardView> views(const RgbdIntrinsics& t, double corner_noise_p
                                0.5 * (board.rows - 1) * board.square, 0.0);
     color_from_board.translation() =
         Eigen::Vector3d(p[0], p[1], p[2]) - color_from_board.linear() * half;
-    out.push_back(render(board, color_from_board, t, corner_noise_px, depth_noise_m, &rng));
+    out.push_back(render(board, color_from_board, t, corner_noise_px, depth_noise_m, &rng, bias));
     out.back().label = "view " + std::to_string(++k);
   }
   return out;
@@ -150,6 +165,39 @@ TEST(DepthColorCalibration, RecoversTheDepthCameraAndColorFromDepthFromTheFactor
   EXPECT_NEAR(r.depth_rms_mm, 1.5, 0.3);
   EXPECT_GT(r.start_depth_rms_mm, 1.2 * r.depth_rms_mm);
   EXPECT_EQ(r.per_view_depth_rms_mm.size(), r.used.size());
+}
+
+// A Kinect v2 reads a chessboard's black squares about 4 mm behind its white ones
+// (resources/scenes/README.md, depth_albedo_bias: 4.05 mm). The dark squares' offset takes it out:
+// the figures hold as on unbiased depth and the offset is measured. Without it the same views
+// move color_from_depth by millimetres.
+TEST(DepthColorCalibration, TheDarkSquaresDepthOffsetIsEstimatedNotAbsorbed) {
+  const RgbdIntrinsics truth = truthModel();
+  const RgbdIntrinsics factory = factoryOf(truth);
+  const DepthBias bias{0.0, 0.00405};
+  const std::vector<DepthBoardView> biased = views(truth, 0.1, 0.0015, bias);
+  const DepthColorResult r = calibrateDepthToColor(biased, truth.color, factory);
+  EXPECT_EQ(r.used.size(), 14u);
+  EXPECT_LT(std::abs(r.depth.fx / truth.depth.fx - 1.0), 0.003);
+  EXPECT_LT(std::abs(r.depth.fy / truth.depth.fy - 1.0), 0.003);
+  const double rotation_deg =
+      radToDeg(rotationAngleBetween(r.color_from_depth.linear(), truth.color_from_depth.linear()));
+  const double translation_mm =
+      1000.0 * (r.color_from_depth.translation() - truth.color_from_depth.translation()).norm();
+  EXPECT_LT(rotation_deg, 0.1);
+  EXPECT_LT(translation_mm, 1.0);
+  // The offset itself: thousands of samples of each colour on every board, 1.5 mm noise.
+  EXPECT_NEAR(r.dark_offset_mm, 4.05, 0.1);
+  EXPECT_NEAR(r.depth_rms_mm, 1.5, 0.3);
+
+  DepthColorOptions plain;
+  plain.estimate_print_offsets = false;
+  const DepthColorResult p = calibrateDepthToColor(biased, truth.color, factory, plain);
+  const double plain_mm =
+      1000.0 * (p.color_from_depth.translation() - truth.color_from_depth.translation()).norm();
+  EXPECT_GT(plain_mm, 1.0);
+  EXPECT_GT(plain_mm, 2.0 * translation_mm) << "the offset made no difference";
+  EXPECT_EQ(p.dark_offset_mm, 0.0);
 }
 
 TEST(DepthColorCalibration, RefusesBoardsThatAllFaceOneWay) {

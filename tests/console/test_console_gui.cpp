@@ -203,22 +203,17 @@ TEST_F(ConsoleGui, TheHandsFreeWizardSavesARigThatMeetsTheCalibrationTargets) {
   sim::VirtualRig truth(sim::loadScene("calibration"), 1);
   const RigErrors e = compareRigs(rig, truth.truth());
   // The limits `air calibrate all --sim` is held to on the imperfect rig (tests/app/test_cli.cpp
-  // says which of the truthful-rig issue's figures are not met yet: those are guarded at what
-  // they are there, and here alike).
-  EXPECT_LE(e.front_depth_fx_pct, 0.9);
+  // says which of the truthful-rig issue's figures are not met yet and why: those are guarded at
+  // what they are there, and here alike).
+  EXPECT_LE(e.front_depth_fx_pct, 0.3);
   EXPECT_LE(e.front_cfd_rotation_deg, 0.1);
-  EXPECT_LE(e.front_cfd_translation_mm, 5.5);
-  EXPECT_LE(e.pan_point_mm, 6.0);
+  EXPECT_LE(e.front_cfd_translation_mm, 2.5);
+  EXPECT_LE(e.pan_point_mm, 3.5);
   EXPECT_LE(e.pan_gain_pct, 0.2);
   EXPECT_LE(e.tilt_gain_pct, 0.2);
   EXPECT_LE(e.pan_hysteresis_deg, 0.1);
   EXPECT_LE(e.pan_lag_ms, 3.0);
-  EXPECT_LE(e.projector_fx_pct, 0.5);
-  EXPECT_LE(e.projector_fy_pct, 0.5);
-  EXPECT_LE(e.projector_cx_px, 2.0);
-  EXPECT_LE(e.projector_cy_px, 2.0);
-  EXPECT_LE(e.projector_rotation_deg, 0.1);
-  EXPECT_LE(e.projector_translation_mm, 4.5);
+  expectProjectorTargets(e);
   EXPECT_NE(log().find("calibration saved to rig.yaml"), std::string::npos);
   // The wizard page: the side view shows the camera with the detection, the chart its residuals.
   const cv::Mat w = shot("wizard-console.png");

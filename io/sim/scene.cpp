@@ -510,7 +510,9 @@ Imperfections readImperfections(const Field& f) {
   f.allowOnly({"factory_models", "factory_errors", "servo_backlash", "servo_lag", "depth_wiggling",
                "depth_pixel_offsets", "depth_albedo_bias", "depth_multipath",
                "depth_correlated_noise", "depth_edge_fattening", "depth_warmup_drift",
-               "depth_errors", "color_imaging", "lens_mismatch", "thin_prism", "axis_wobble"});
+               "depth_errors", "color_imaging", "lens_mismatch", "thin_prism", "axis_wobble",
+               "projector_distortion", "projector_black_level", "projector_falloff",
+               "projector_defocus"});
   const auto flag = [&f](const char* key, bool& value) {
     if (f.has(key)) value = f.need(key).boolean();
   };
@@ -527,6 +529,10 @@ Imperfections readImperfections(const Field& f) {
   flag("color_imaging", m.color_imaging);
   flag("lens_mismatch", m.lens_mismatch);
   flag("axis_wobble", m.axis_wobble);
+  flag("projector_distortion", m.projector_distortion);
+  flag("projector_black_level", m.projector_black_level);
+  flag("projector_falloff", m.projector_falloff);
+  flag("projector_defocus", m.projector_defocus);
   m.thin_prism = f.nonNegative("thin_prism", m.thin_prism);
   if (f.has("depth_errors")) {
     const Field e = f.need("depth_errors");
@@ -907,10 +913,18 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
 
   if (top.has("projector_light")) {
     const Field p = top.need("projector_light");
-    p.allowOnly({"brightness", "blur_px", "gamma"});
-    s.projector.brightness = p.nonNegative("brightness", s.projector.brightness);
-    s.projector.blur_px = p.nonNegative("blur_px", s.projector.blur_px);
-    s.projector.gamma = p.positive("gamma", s.projector.gamma);
+    p.allowOnly({"brightness", "blur_px", "gamma", "black_level", "falloff_reference_m",
+                 "focus_distance_m", "aperture_mm"});
+    ProjectorConfig& c = s.projector;
+    c.brightness = p.nonNegative("brightness", c.brightness);
+    c.blur_px = p.nonNegative("blur_px", c.blur_px);
+    c.gamma = p.positive("gamma", c.gamma);
+    c.black_level = p.nonNegative("black_level", c.black_level);
+    if (c.black_level >= 1.0) p["black_level"].fail("must be below 1 (a fraction of white)");
+    c.falloff_reference_m = p.positive("falloff_reference_m", c.falloff_reference_m);
+    c.focus_distance_m = p.positive("focus_distance_m", c.focus_distance_m);
+    c.aperture_mm = p.nonNegative("aperture_mm", c.aperture_mm);
+    if (c.aperture_mm > 100.0) p["aperture_mm"].fail("must be at most 100 (millimetres)");
   }
   if (top.has("servos")) {
     const Field p = top.need("servos");
@@ -932,6 +946,7 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
                       " s)");
   }
   if (top.has("imperfections")) s.imperfections = readImperfections(top.need("imperfections"));
+  if (!s.imperfections.projector_distortion) s.truth.projector.dist.clear();
   if (top.has("observer")) {
     const Field p = top.need("observer");
     p.allowOnly({"eye", "target", "width", "height", "fov_deg"});

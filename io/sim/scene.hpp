@@ -125,10 +125,25 @@ struct SensorConfig {
 /// Kinect 360 raw 640x480 Bayer (demosaiced by the host), with a wider depth of field.
 ColorImagingConfig defaultColorImaging(DepthModel model);
 
+/// The projector as a light source (sim/projector_light.hpp). Sizes of its imperfections; each
+/// is switched by its key in Imperfections (resources/scenes/README.md, "Imperfections").
 struct ProjectorConfig {
-  double brightness = 1.0;  ///< irradiance of a white pixel relative to ambient 1
-  double blur_px = 0.5;     ///< focus blur, Gaussian sigma in projector pixels
+  double brightness = 1.0;  ///< irradiance of a white pixel relative to ambient 1, at the reference
+  double blur_px = 0.5;     ///< blur in focus, Gaussian sigma in projector pixels
   double gamma = 2.2;       ///< projector response: linear = (value/255)^gamma
+  /// A black pixel still emits this fraction of white (1 / full on/off contrast;
+  /// Imperfections::projector_black_level).
+  double black_level = 0.001;
+  /// Irradiance falls off as (falloff_reference_m / distance)^2 from the projector's centre, so
+  /// `brightness` holds at this distance (metres; 0: no falloff; Imperfections::projector_falloff).
+  double falloff_reference_m = 2.0;
+  /// Thin-lens defocus (Imperfections::projector_defocus): the lens is focused at this depth along
+  /// its axis (metres), its aperture (entrance pupil) is `aperture_mm` across; a point at depth z
+  /// is blurred by a circle of confusion aperture * fx * |1/z - 1/focus| pixels across, whose
+  /// Gaussian stand-in (a uniform disc's standard deviation per axis, diameter / 4) adds in
+  /// quadrature to blur_px. aperture_mm 0: no defocus.
+  double focus_distance_m = 2.0;
+  double aperture_mm = 5.0;
 };
 
 struct ServoConfig {
@@ -250,6 +265,18 @@ struct Imperfections {
 
   /// `depth` with the sizes of the errors turned off set to zero: what the depth cameras apply.
   DepthErrors activeDepthErrors() const;
+  /// The true projector's lens distortion (rig.projector.dist; false clears it at load). Off by
+  /// default for now: with it the evaluation's virtual screen moves by a few pixels, and on
+  /// eval_curved the board's outer corner columns, which sit on the pillar's silhouettes, go off
+  /// them (into the projector's shadow on one side, onto the wall behind on the other: 42 of 54
+  /// found); see resources/scenes/README.md, "Off by default for now".
+  bool projector_distortion = false;
+  /// The projector's black pixels emit ProjectorConfig::black_level of white.
+  bool projector_black_level = true;
+  /// The projector's irradiance falls off with the inverse square of the distance.
+  bool projector_falloff = true;
+  /// The projector's blur grows away from its focus distance (thin-lens circle of confusion).
+  bool projector_defocus = true;
 };
 
 struct ObserverConfig {

@@ -273,7 +273,7 @@ VirtualRig::Impl::Impl(SceneDescription s, std::uint64_t seed_value)
       pan(servoConfig(scene), -kPanLimit, kPanLimit, scene.initial_pan, 0, mix64(seed_value ^ 11)),
       tilt(servoConfig(scene), -kTiltLimit, kTiltLimit, scene.initial_tilt, 0,
            mix64(seed_value ^ 12)),
-      light(scene.truth.projector, scene.projector) {
+      light(scene.truth.projector, projectorLightConfig(scene)) {
   const std::string tag = "virtual rig " + sceneTag() + ": ";
   for (const auto& [field, camera] : std::vector<std::pair<const char*, const PinholeCamera*>>{
            {"truth.front.depth", &scene.truth.front.depth},

@@ -160,6 +160,7 @@ rig:
     height: 800
     throw_ratio: 1.5
     cy: 820                            # lens shift: principal point near the bottom edge
+    dist: [-0.022, 0.010, 0.0, 0.0]        # projection lens: radial k1 k2 (README, Imperfections)
   front_from_projector:
     position: [-0.010, -0.065, 0.008]
     rotation_deg: [-1.5, -0.4, 0.2]

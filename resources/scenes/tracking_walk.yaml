@@ -91,6 +91,7 @@ rig:
     height: 800
     throw_ratio: 1.5
     cy: 790                            # lens shift: principal point near the bottom edge
+    dist: [-0.030, 0.015, 0.0, 0.0]        # projection lens: radial k1 k2 (README, Imperfections)
   front_from_projector:
     position: [0.012, -0.070, 0.005]
     rotation_deg: [-1.0, 0.6, 0.3]

@@ -36,7 +36,8 @@ cv::Mat projectedPattern(const cv::Size& size) {
 
 struct LivingRoom {
   LivingRoom() : rig(loadScene("living_room"), 1) {
-    light = std::make_unique<ProjectorLight>(rig.truth().projector, rig.scene().projector);
+    light =
+        std::make_unique<ProjectorLight>(rig.truth().projector, projectorLightConfig(rig.scene()));
     light->setImage(projectedPattern(rig.projector().resolution()));
     const PanTilt at = rig.servoPosition();
     light->setPose(rig.truth().motors.worldFromFront(at) * rig.truth().front_from_projector);
@@ -157,7 +158,7 @@ BENCHMARK(BM_SensorRays1080p)
 void BM_ProjectorShow(benchmark::State& state) {
   LivingRoom& r = room();
   const cv::Mat pattern = projectedPattern(r.rig.projector().resolution());
-  ProjectorLight light(r.rig.truth().projector, r.rig.scene().projector);
+  ProjectorLight light(r.rig.truth().projector, projectorLightConfig(r.rig.scene()));
   for (auto _ : state) light.setImage(pattern);
 }
 BENCHMARK(BM_ProjectorShow)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();

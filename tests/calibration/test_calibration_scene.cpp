@@ -4,9 +4,11 @@
 // projector's focal length to be determined.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "geometry/pose.hpp"
+#include "sim/projector_light.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
 
@@ -40,6 +42,13 @@ TEST(CalibrationScene, GrayCodeBoardPosesAreLitAndSeen) {
   // projector px at these distances (the projector's pixels are ~0.55 of the camera's): 40 px.
   const double projector_border = 40.0;
   const double camera_border = 25.0;
+  // The projector is focused on the board (README, "Imperfections", projector_defocus): the
+  // finest Gray-code stripes are 1 projector pixel wide, their contrast exp(-pi^2 sigma^2 / 2)
+  // (a Gaussian blur at 0.5 cycles per pixel): 17 % at the 0.6 px in focus, 2 % at 0.9 px, under
+  // 1 % at 1 px. The Gray-code calibration decodes at this scene's worst corner (0.83 px) and
+  // decodes nothing (the decoder's 4 grey levels per bit) at the 1.3-1.9 px of a 2 m focus.
+  const sim::ProjectorLight light(rig.projector, sim::projectorLightConfig(scene));
+  double worst_blur = 0.0;
   int tilted = 0;
   for (size_t k = 0; k < it->poses.size(); ++k) {
     SCOPED_TRACE("pose " + std::to_string(k));
@@ -49,6 +58,8 @@ TEST(CalibrationScene, GrayCodeBoardPosesAreLitAndSeen) {
       const Eigen::Vector3d p = world_from_board * c;
       EXPECT_TRUE(inside(rig.projector, world_from_projector, p, projector_border));
       EXPECT_TRUE(inside(rig.front.color, world_from_color, p, camera_border));
+      worst_blur =
+          std::max(worst_blur, light.blurSigmaAt((world_from_projector.inverse() * p).z()));
       const Eigen::Vector3d origins[] = {world_from_projector.translation(),
                                          world_from_color.translation()};
       for (const Eigen::Vector3d& from : origins) {
@@ -68,6 +79,8 @@ TEST(CalibrationScene, GrayCodeBoardPosesAreLitAndSeen) {
     if (radToDeg(std::acos(normal.dot(Eigen::Vector3d::UnitZ()))) > 15.0) ++tilted;
   }
   EXPECT_GE(tilted, 6);  // Zhang's method (and so the projector's) needs several tilts
+  EXPECT_GT(worst_blur, scene.projector.blur_px);  // defocus is on, a little off the focus
+  EXPECT_LT(worst_blur, 0.9);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@ air_add_test(test_sim_sensors LABEL unit
     ${CMAKE_CURRENT_SOURCE_DIR}/test_imperfections.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/test_color_imaging.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/test_depth_errors.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_projector_imperfections.cpp
   LIBS air::sim opencv_imgproc opencv_imgcodecs)
 
 # The Kinect 360 model against the real Kinect frames in AIR_SHARED_DATA_DIR (PCL reads them).

@@ -1,5 +1,6 @@
 // Light transport of the virtual rig: where a projector pixel lands in a camera image, its
-// brightness (gamma, brightness, Lambert cosine) and its shadows.
+// brightness (gamma, brightness, black level, Lambert cosine, inverse-square falloff) and its
+// shadows. The projector's imperfections each: test_projector_imperfections.cpp.
 // Checks design.md §6 "the image it shows lights the scene (with shadows); color cameras see
 // albedo x (ambient + projector light)", and sensors.md "Projectors" (lens shift, gamma, blur):
 // the test projector has cy = 0.95 x height and lens distortion, the camera Kinect v2-like
@@ -158,7 +159,12 @@ TEST(ProjectorLight, ShadowsAndBrightnessSeenByTheObserver) {
         lit.at<std::uint8_t>(v, u) = 1;
         const Eigen::Vector3d to_projector = (projector_centre - p).normalized();
         const double cosine = to_projector.dot(Eigen::Vector3d(0, 0, -1));
-        expected_lit.at<double>(v, u) = 0.8 * (scene.ambient + scene.projector.brightness * cosine);
+        // White: the black level does not change it; the inverse square does (README,
+        // "Imperfections": normalised at falloff_reference_m).
+        const double falloff =
+            std::pow(scene.projector.falloff_reference_m / (projector_centre - p).norm(), 2.0);
+        expected_lit.at<double>(v, u) =
+            0.8 * (scene.ambient + scene.projector.brightness * cosine * falloff);
       }
     }
   // Two pixels clear of every class boundary (pixel sampling of the edges).
@@ -188,14 +194,16 @@ TEST(ProjectorLight, ShadowsAndBrightnessSeenByTheObserver) {
   std::printf("shadow pixels %d (%d wrong), lit pixels %d (%d wrong, worst %.2f grey levels)\n",
               shadow_n, shadow_wrong, lit_n, lit_wrong, worst_lit_error);
   // The ideal observer has no noise: every pixel within rounding (0.5) plus the encoding table's
-  // step (under 0.5 grey levels at these values) of albedo x (ambient + brightness x cos).
+  // step (under 0.5 grey levels at these values) of albedo x (ambient + brightness x cos x
+  // falloff).
   EXPECT_EQ(shadow_wrong, 0);
   EXPECT_EQ(lit_wrong, 0);
 }
 
 TEST(ProjectorLight, GreyLevelFollowsProjectorGammaAndBrightness) {
-  // A uniform grey 128 image: irradiance = brightness (128/255)^gamma cos, seen by the observer
-  // on the optical axis of the camera (noiseless, ideal).
+  // Uniform grey images: irradiance = brightness (black + (1 - black) (level/255)^gamma) cos
+  // (reference / distance)^2 (black level and falloff: README, "Imperfections"), seen by the
+  // observer on the optical axis of the camera (noiseless, ideal).
   const double wall_z = 2.0;
   SceneDescription scene = test::baseScene("grey");
   scene.shapes.push_back(test::wall(wall_z));
@@ -212,10 +220,12 @@ TEST(ProjectorLight, GreyLevelFollowsProjectorGammaAndBrightness) {
         rig.now());
     const cv::Mat seen = rig.renderObserver();
     const Eigen::Vector3d p(0, 0, wall_z);
-    const Eigen::Vector3d to_projector =
-        (truth.front_from_projector.translation() - p).normalized();
-    const double e = scene.projector.brightness * std::pow(level / 255.0, scene.projector.gamma) *
-                     to_projector.dot(Eigen::Vector3d(0, 0, -1));
+    const Eigen::Vector3d to_projector = truth.front_from_projector.translation() - p;
+    const ProjectorConfig& c = scene.projector;
+    const double emitted = c.black_level + (1.0 - c.black_level) * std::pow(level / 255.0, c.gamma);
+    const double e = c.brightness * emitted *
+                     to_projector.normalized().dot(Eigen::Vector3d(0, 0, -1)) *
+                     std::pow(c.falloff_reference_m / to_projector.norm(), 2.0);
     const double want = 255.0 * std::pow(0.8 * (scene.ambient + e), 1.0 / 2.2);
     const double got = seen.at<cv::Vec3b>(24, 32)[0];
     EXPECT_NEAR(got, want, 1.0) << "projector level " << level;  // 8-bit rounding + table step

@@ -132,10 +132,11 @@ TEST(VirtualRigFrames, ProjectorShowsFromItsTimeOnAndRejectsWrongSizes) {
   EXPECT_EQ(cv::countNonZero(rig.projectedImage().reshape(1)), white.rows * white.cols * 3);
   const RgbdFrame after = *rig.front().grab();
   // The lit wall is brighter once the image shows: ambient alone gives 255 (0.8 x 0.3)^(1/2.2)
-  // = 133, with the white image 0.8 x (0.3 + ~1) saturates near 255.
+  // = 133, with the white image 0.8 x (0.3 + ~0.98 x (2 / 2.5)^2) = 0.74 (the projector's
+  // inverse-square falloff, normalised at 2 m: README, "Imperfections") gives 222.
   const cv::Rect patch(800, 350, 50, 50);  // wall above the box, inside the projected image
   EXPECT_NEAR(cv::mean(before.color(patch))[1], 133.0, 2.0);
-  EXPECT_GT(cv::mean(after.color(patch))[1], 240.0);
+  EXPECT_NEAR(cv::mean(after.color(patch))[1], 222.0, 4.0);  // the cosine over the patch
   EXPECT_THROW(rig.projector().show(cv::Mat(10, 10, CV_8UC3), rig.now()), InvalidInput);
 }
 

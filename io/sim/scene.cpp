@@ -105,7 +105,29 @@ DepthErrors Imperfections::activeDepthErrors() const {
 }
 
 Eigen::Vector3d personHeadCentre(const Person& person, double t, const Eigen::Vector3d& world_up) {
-  return personFloorPosition(person, t) + world_up * (person.height - person.head_radius);
+  const double half_height = (person.shaped ? 1.15 : 1.0) * person.head_radius;
+  return personFloorPosition(person, t) + world_up * (person.height - half_height);
+}
+
+Eigen::Vector3d personRestForward(const Eigen::Vector3d& world_up) {
+  // tessellatePerson's local frame: y = -up, x = y.unitOrthogonal(), forward z = x cross y.
+  const Eigen::Vector3d y = -world_up.normalized();
+  const Eigen::Vector3d x = y.unitOrthogonal();
+  return x.cross(y);
+}
+
+Eigen::Isometry3d personPose(const Person& person, double t, const Eigen::Vector3d& world_up,
+                             const Eigen::Vector3d& faces) {
+  const Eigen::Vector3d up = world_up.normalized();
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = personFloorPosition(person, t);
+  Eigen::Vector3d to = faces - pose.translation();
+  to -= to.dot(up) * up;
+  if (to.norm() < 1e-9) return pose;
+  const Eigen::Vector3d from = personRestForward(up);
+  const double angle = std::atan2(from.cross(to.normalized()).dot(up), from.dot(to.normalized()));
+  pose.linear() = Eigen::AngleAxisd(angle, up).toRotationMatrix();
+  return pose;
 }
 
 Eigen::Vector3d personEyePosition(const Person& person, double t, const Eigen::Vector3d& world_up,
@@ -507,12 +529,13 @@ RigCalibration readRig(const Field& f, const SceneDescription& scene) {
 
 Imperfections readImperfections(const Field& f) {
   Imperfections m;
-  f.allowOnly({"factory_models", "factory_errors", "servo_backlash", "servo_lag", "depth_wiggling",
-               "depth_pixel_offsets", "depth_albedo_bias", "depth_multipath",
-               "depth_correlated_noise", "depth_edge_fattening", "depth_warmup_drift",
-               "depth_errors", "color_imaging", "lens_mismatch", "thin_prism", "axis_wobble",
-               "projector_distortion", "projector_black_level", "projector_falloff",
-               "projector_defocus"});
+  f.allowOnly(
+      {"factory_models",         "factory_errors",        "servo_backlash",     "servo_lag",
+       "depth_wiggling",         "depth_pixel_offsets",   "depth_albedo_bias",  "depth_multipath",
+       "depth_correlated_noise", "depth_edge_fattening",  "depth_warmup_drift", "depth_errors",
+       "color_imaging",          "lens_mismatch",         "thin_prism",         "axis_wobble",
+       "projector_distortion",   "projector_black_level", "projector_falloff",  "projector_defocus",
+       "person_bodies"});
   const auto flag = [&f](const char* key, bool& value) {
     if (f.has(key)) value = f.need(key).boolean();
   };
@@ -533,6 +556,7 @@ Imperfections readImperfections(const Field& f) {
   flag("projector_black_level", m.projector_black_level);
   flag("projector_falloff", m.projector_falloff);
   flag("projector_defocus", m.projector_defocus);
+  flag("person_bodies", m.person_bodies);
   m.thin_prism = f.nonNegative("thin_prism", m.thin_prism);
   if (f.has("depth_errors")) {
     const Field e = f.need("depth_errors");
@@ -947,6 +971,7 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
   }
   if (top.has("imperfections")) s.imperfections = readImperfections(top.need("imperfections"));
   if (!s.imperfections.projector_distortion) s.truth.projector.dist.clear();
+  for (Person& p : s.people) p.shaped = s.imperfections.person_bodies;
   if (top.has("observer")) {
     const Field p = top.need("observer");
     p.allowOnly({"eye", "target", "width", "height", "fov_deg"});

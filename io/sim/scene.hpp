@@ -50,22 +50,35 @@ struct Shape {
   std::string material;  ///< name of a Material
 };
 
-/// A person walking along a polyline on the floor, at constant speed, back and forth.
+/// A person walking along a polyline on the floor, at constant speed, back and forth, facing the
+/// rear camera (a user watching the projection faces the rig). The body (sim/tessellation.hpp,
+/// tessellatePerson) is an anthropometric one by default: legs and torso, rounded shoulders, arms
+/// hanging at the sides, a neck, and a head that is an ellipsoid (longer front to back than across)
+/// with a nose; `shaped` false (Imperfections::person_bodies) gives the first wave's capped
+/// cylinder with a sphere on top (the default for now: Imperfections::person_bodies).
 struct Person {
   std::string name;
   std::vector<Eigen::Vector3d> path;  ///< world points on the floor (at least one)
   double speed = 1.0;                 ///< m/s along the path
   double height = 1.75;               ///< metres, floor to top of head
+  /// Half the shoulder breadth with the arms (metres; adults' biacromial breadth ~0.36-0.41 m plus
+  /// the upper arms); the plain body's cylinder radius.
   double body_radius = 0.2;
+  /// The head's size (metres): its half-length front to back; its half-breadth is 0.8 and its
+  /// half-height (vertex to chin) 1.15 of it (adults: head length ~19-20 cm, breadth 15-16 cm,
+  /// vertex to menton 22-24 cm). The plain body's sphere radius.
   double head_radius = 0.1;
   /// Where the eyes sit below the top of the head, along up (anthropometric mean ~0.11 m); the
-  /// truth for head tracking (personEyePosition). Not rendered: the head is a plain sphere.
+  /// truth for head tracking (personEyePosition).
   double eye_below_top = 0.11;
   /// How far the eyes sit in front of the head's vertical axis (metres, horizontally, towards
-  /// what the person faces: a user watching the projection faces the rig and its rear camera).
-  /// Adults: 8-10 cm from the head's centre to the eyes. Not rendered (no face yet).
+  /// what the person faces: the rear camera). Adults: 8-10 cm from the head's centre to the eyes,
+  /// about a centimetre behind the brow.
   double eye_forward = 0.09;
   std::string material;
+  /// The anthropometric body (true) or the plain one; loadScene sets it from
+  /// Imperfections::person_bodies (off by default for now).
+  bool shaped = false;
 };
 
 /// A printed chessboard on a rigid plate. Board frame as OpenCV's: origin at the first inner
@@ -277,6 +290,11 @@ struct Imperfections {
   bool projector_falloff = true;
   /// The projector's blur grows away from its focus distance (thin-lens circle of confusion).
   bool projector_defocus = true;
+  /// People have bodies with shoulders, arms, a neck and a head with a nose, turned to face the
+  /// rear camera (Person::shaped); off: a cylinder with a sphere on top. Off by default for now:
+  /// the head tracker fits a sphere, and on such a head its eye is 46-48 mm RMS off on the three
+  /// walks (7-10 mm on the plain body); see resources/scenes/README.md, "Off by default for now".
+  bool person_bodies = false;
 };
 
 struct ObserverConfig {
@@ -314,9 +332,15 @@ struct SceneDescription {
 /// Where a person stands at time `t` (seconds): a floor point (world) moving at `speed` along the
 /// path and back again, starting at path[0] at t = 0.
 Eigen::Vector3d personFloorPosition(const Person& person, double t);
-/// Centre of the person's head at time `t`: the floor point raised by height - head_radius along
-/// `world_up`. The body is a capped cylinder from the floor up to height - 2 * head_radius.
+/// Centre of the person's head at time `t`: the floor point raised along `world_up` by the height
+/// less the head's half-height (1.15 head_radius shaped, head_radius plain).
 Eigen::Vector3d personHeadCentre(const Person& person, double t, const Eigen::Vector3d& world_up);
+/// The person's pose at time `t` for its rest mesh (tessellatePerson): a turn about `world_up` that
+/// takes the rest forward (personRestForward) to face `faces` horizontally, then the floor point.
+Eigen::Isometry3d personPose(const Person& person, double t, const Eigen::Vector3d& world_up,
+                             const Eigen::Vector3d& faces);
+/// The horizontal direction the rest mesh of tessellatePerson faces.
+Eigen::Vector3d personRestForward(const Eigen::Vector3d& world_up);
 /// The person's eye point at time `t` (what head tracking estimates): eye_below_top below the top
 /// of the head along `world_up`, eye_forward in front of the head's vertical axis horizontally
 /// towards `faces` (a world point the person faces: the rear camera, for a user watching the

@@ -168,21 +168,82 @@ TriangleMesh tessellateSheet(const Shape& sheet, double t) {
   return m;
 }
 
+namespace {
+
+/// `m` scaled per axis (an ellipsoid from a unit sphere, an elliptic cylinder from a cylinder),
+/// then moved to `centre`. The uvs are left as they are (a person has one uniform material).
+TriangleMesh scaledTo(TriangleMesh m, const Eigen::Vector3d& scale, const Eigen::Vector3d& centre) {
+  const Eigen::Vector3f s = scale.cast<float>();
+  const Eigen::Vector3f c = centre.cast<float>();
+  for (Eigen::Vector3f& v : m.vertices) v = v.cwiseProduct(s) + c;
+  return m;
+}
+
+}  // namespace
+
 TriangleMesh tessellatePerson(const Person& person, const Eigen::Vector3d& world_up) {
-  // Local frame: y along -up (the shapes' axis), so the floor point is the origin.
+  // Local frame: y along -up (the shapes' axis), so the floor point is the origin; z forward
+  // (personRestForward), x to the person's side.
   Eigen::Isometry3d world_from_local = Eigen::Isometry3d::Identity();
   const Eigen::Vector3d y = -world_up.normalized();
   const Eigen::Vector3d x = y.unitOrthogonal();
   world_from_local.linear().col(0) = x;
   world_from_local.linear().col(1) = y;
   world_from_local.linear().col(2) = x.cross(y);
-  const double body = person.height - 2.0 * person.head_radius;
-  TriangleMesh m = tessellateCylinder(person.body_radius, body);
-  m.transform(Eigen::Isometry3d(Eigen::Translation3d(0, -0.5 * body, 0)));
-  TriangleMesh head = tessellateSphere(person.head_radius);
-  head.transform(
-      Eigen::Isometry3d(Eigen::Translation3d(0, -(person.height - person.head_radius), 0)));
-  m.append(head);
+  const double h = person.height;
+  const double r = person.head_radius;
+  TriangleMesh m;
+  if (!person.shaped) {
+    const double body = h - 2.0 * r;
+    m = tessellateCylinder(person.body_radius, body);
+    m.transform(Eigen::Isometry3d(Eigen::Translation3d(0, -0.5 * body, 0)));
+    TriangleMesh head = tessellateSphere(r);
+    head.transform(Eigen::Isometry3d(Eigen::Translation3d(0, -(h - r), 0)));
+    m.append(head);
+    m.transform(world_from_local);
+    return m;
+  }
+  // Proportions of an adult (anthropometric means, e.g. NASA-STD-3000 / ANSUR II): shoulders
+  // (acromion) at 0.818 of the height, the arm to the wrist 0.33 of it, the head an ellipsoid of
+  // half-axes 0.8 r across, 1.15 r high and r front to back, the chest 0.55 of the shoulder
+  // half-breadth deep. Heights are along up from the floor; the mesh's y is minus that.
+  const Eigen::Vector3d head_axes(0.8 * r, 1.15 * r, r);
+  const double head_centre = h - head_axes.y();
+  const double chin = h - 2.0 * head_axes.y();
+  const double shoulder = std::min(0.818 * h, chin - 0.04);
+  const double arm_radius = 0.045;
+  const double half_breadth = person.body_radius;
+  const double torso_half_width = std::max(0.05, half_breadth - arm_radius);
+  const double torso_half_depth = 0.55 * half_breadth;
+  // Legs and torso: one elliptic cylinder from the floor to just under the shoulders.
+  const double torso_top = shoulder - 0.04;
+  m.append(scaledTo(tessellateCylinder(1.0, 1.0, kFacetTolerance / torso_half_width),
+                    {torso_half_width, torso_top, torso_half_depth}, {0, -0.5 * torso_top, 0}));
+  // Rounded shoulders across the torso's top, out to the arms.
+  m.append(scaledTo(tessellateSphere(1.0, kFacetTolerance / half_breadth),
+                    {half_breadth, 0.06, torso_half_depth}, {0, -torso_top, 0}));
+  // Arms hanging at the sides, a hand at each end.
+  const double arm_length = 0.33 * h;
+  for (const double side : {-1.0, 1.0}) {
+    const double ax = side * (half_breadth - arm_radius);
+    m.append(scaledTo(tessellateCylinder(arm_radius, arm_length), {1, 1, 1},
+                      {ax, -(shoulder - 0.02 - 0.5 * arm_length), 0}));
+    m.append(scaledTo(tessellateSphere(0.05), {0.9, 1.6, 0.5},
+                      {ax, -(shoulder - 0.02 - arm_length - 0.05), 0}));
+  }
+  // Neck, from inside the shoulders to inside the head.
+  const double neck_bottom = torso_top;
+  const double neck_top = chin + 0.04;
+  m.append(scaledTo(tessellateCylinder(0.055, neck_top - neck_bottom), {1, 1, 1},
+                    {0, -0.5 * (neck_bottom + neck_top), 0}));
+  // Head.
+  m.append(scaledTo(tessellateSphere(1.0, kFacetTolerance / r), head_axes, {0, -head_centre, 0}));
+  // Nose: out of the face 3.5 cm below the eyes, sticking out about 2 cm.
+  const double nose_height = h - person.eye_below_top - 0.035;
+  const double dy = (nose_height - head_centre) / head_axes.y();
+  const double face_z = head_axes.z() * std::sqrt(std::max(0.0, 1.0 - dy * dy));
+  m.append(scaledTo(tessellateSphere(1.0, kFacetTolerance / 0.02), {0.016, 0.025, 0.02},
+                    {0, -nose_height, face_z}));
   m.transform(world_from_local);
   return m;
 }

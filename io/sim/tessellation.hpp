@@ -39,8 +39,10 @@ TriangleMesh tessellateSphere(double radius, double tolerance = kFacetTolerance)
 TriangleMesh tessellateSheet(const Shape& sheet, double t);
 /// Vertex positions of a sheet's grid at time t (same order as tessellateSheet's).
 void sheetVertices(const Shape& sheet, double t, std::vector<Eigen::Vector3f>& out);
-/// A person standing at the origin of the floor, "up" being `world_up` (world orientation):
-/// body cylinder from the floor to height - 2 head_radius, head sphere on top.
+/// A person standing at the origin of the floor, "up" being `world_up` (world orientation), facing
+/// personRestForward(world_up). Shaped (Person::shaped): legs and torso (an elliptic cylinder),
+/// rounded shoulders, arms with hands, a neck, an ellipsoid head and a nose, in adult proportions
+/// (tessellation.cpp); plain: a cylinder from the floor to height - 2 head_radius, a sphere on top.
 TriangleMesh tessellatePerson(const Person& person, const Eigen::Vector3d& world_up);
 /// The printed face of a board (board frame, z = 0, uv = board x, y: origin at the first inner
 /// corner) and, separately, the rest of the plate (edges and back, z from 0 to thickness).

@@ -423,9 +423,8 @@ struct World::Impl {
       const auto object = static_cast<std::uint32_t>(object_names.size());
       object_names.push_back(p.name);
       const int surface = surfaceFor(p.material, "person " + p.name);
-      Eigen::Isometry3d at = Eigen::Isometry3d::Identity();
-      at.translation() = personFloorPosition(p, 0.0);
-      add(tessellatePerson(p, up), object, surface, Motion::Person, static_cast<int>(i), at);
+      add(tessellatePerson(p, up), object, surface, Motion::Person, static_cast<int>(i),
+          personAt(p, 0.0));
     }
     for (std::size_t i = 0; i < scene.boards.size(); ++i) {
       const Board& b = scene.boards[i];
@@ -475,16 +474,26 @@ struct World::Impl {
     rtcCommitGeometry(g.handle);
   }
 
+  /// Where a person's rest mesh goes at time t: a shaped body turns to face the rear camera (a
+  /// user watching the projection faces the rig); a plain one (rotationally symmetric) only moves.
+  Eigen::Isometry3d personAt(const Person& p, double t) const {
+    if (p.shaped)
+      return personPose(p, t, scene.truth.world_up, scene.truth.world_from_rear.translation());
+    Eigen::Isometry3d at = Eigen::Isometry3d::Identity();
+    at.translation() = personFloorPosition(p, t);
+    return at;
+  }
+
   void setTime(double t) {
     time = t;
     bool changed = false;
     std::vector<Eigen::Vector3f> world;
     for (Geom& g : geoms) {
       if (g.motion == Motion::Person) {
-        const Eigen::Vector3f at =
-            personFloorPosition(scene.people[static_cast<std::size_t>(g.source)], t).cast<float>();
+        const Eigen::Isometry3f at =
+            personAt(scene.people[static_cast<std::size_t>(g.source)], t).cast<float>();
         world.resize(g.local.size());
-        for (std::size_t i = 0; i < g.local.size(); ++i) world[i] = g.local[i] + at;
+        for (std::size_t i = 0; i < g.local.size(); ++i) world[i] = at * g.local[i];
       } else if (g.motion == Motion::Sheet) {
         const Shape& s = scene.shapes[static_cast<std::size_t>(g.source)];
         sheetVertices(s, t, world);

@@ -15,7 +15,7 @@
 namespace air {
 
 struct CaptureQuality {
-  double min_sharpness = 30.0;    ///< variance of the Laplacian over the board
+  double min_sharpness = 30.0;    ///< BoardDetection::sharpness (contrast-normalised)
   double min_coverage = 0.01;     ///< board bounding box over the image area
   double min_pose_change = 0.02;  ///< mean corner shift over the image diagonal
   /// ...or at least this turn of the board (a board tilted the other way about its centre moves

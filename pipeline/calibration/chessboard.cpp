@@ -1,5 +1,7 @@
 #include "calibration/chessboard.hpp"
 
+#include <cstdint>
+
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -138,7 +140,30 @@ void measure(const cv::Mat& gray, BoardDetection* d) {
   cv::Scalar mean;
   cv::Scalar stddev;
   cv::meanStdDev(lap, mean, stddev);
-  d->sharpness = stddev[0] * stddev[0];
+  // The Laplacian's variance grows with the square of the board's contrast as much as with its
+  // sharpness: a projected board on a far wall, or one in dim light, is faint, not blurred. So it
+  // is scaled to the contrast of a printed board in good light (kReferenceContrast grey levels
+  // between its dark and light squares), the contrast measured as the spread between the 3rd and
+  // 97th percentiles of the region's grey levels.
+  constexpr double kReferenceContrast = 200.0;
+  int histogram[256] = {};
+  const cv::Mat region = gray(box);
+  for (int r = 0; r < region.rows; ++r) {
+    const std::uint8_t* row = region.ptr<std::uint8_t>(r);
+    for (int c = 0; c < region.cols; ++c) ++histogram[row[c]];
+  }
+  const double total = static_cast<double>(box.area());
+  const auto percentile = [&](double q) {
+    double seen = 0.0;
+    for (int i = 0; i < 256; ++i) {
+      seen += histogram[i];
+      if (seen >= q * total) return i;
+    }
+    return 255;
+  };
+  const double contrast = std::max(10.0, static_cast<double>(percentile(0.97) - percentile(0.03)));
+  d->sharpness =
+      stddev[0] * stddev[0] * (kReferenceContrast / contrast) * (kReferenceContrast / contrast);
 }
 
 // Mean grey level of a small disc at p, or -1 outside the image.

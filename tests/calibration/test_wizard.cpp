@@ -85,6 +85,28 @@ TEST(Wizard, ProjectorChessboardCornersAreWhereTheyAreDrawn) {
   EXPECT_LT(worst, 0.1);  // symmetric blur keeps the corner; detector subpixel accuracy ~0.05 px
 }
 
+// The sharpness check measures blur, not contrast: the same board at a third of its contrast (a
+// projected board on a far wall) measures as sharp, within the change its 8-bit rounding makes,
+// and a blurred one measures much less.
+TEST(Wizard, BoardSharpnessIsBlurNotContrast) {
+  std::vector<cv::Point2f> corners;
+  const cv::Mat img = projectorChessboard({1280, 800}, 9, 6, &corners);
+  BoardSpec spec;
+  spec.cols = 9;
+  spec.rows = 6;
+  auto sharpness = [&](double blur_px, double contrast) {
+    cv::Mat grey;
+    img.convertTo(grey, CV_8U, contrast, 128.0 * (1.0 - contrast));
+    cv::GaussianBlur(grey, grey, {0, 0}, blur_px);
+    const BoardDetection d = detectBoard(grey, spec);
+    EXPECT_TRUE(d.found) << d.reason;
+    return d.sharpness;
+  };
+  const double sharp = sharpness(1.0, 1.0);
+  EXPECT_NEAR(sharpness(1.0, 0.33) / sharp, 1.0, 0.25);
+  EXPECT_LT(sharpness(3.0, 1.0), 0.3 * sharp);
+}
+
 TEST(Wizard, IntrinsicsStepRefusesWithReasons) {
   auto step = makeIntrinsicsStep(WhichCamera::FrontColor, BoardSpec{}, 3);
   RgbdFrame blank;

@@ -2,7 +2,10 @@
 // boards switch poses with setBoardPose.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
@@ -47,6 +50,7 @@ TEST(WorldMotion, PersonWalksBackAndForthAlongThePath) {
   p.body_radius = 0.2;
   p.head_radius = 0.1;
   p.material = "grey";
+  p.shaped = false;  // the plain body (the default): a cylinder and a sphere, exact distances
   s.people.push_back(p);
   World w(s);
   // Path length 2 m at 0.5 m/s: there at t = 4, back at t = 8.
@@ -70,6 +74,104 @@ TEST(WorldMotion, PersonWalksBackAndForthAlongThePath) {
     // Above the head: nothing.
     EXPECT_FALSE(cast(w, Eigen::Vector3f(0, -0.8f, 0), Eigen::Vector3f(0, 0, 1)).valid);
   }
+}
+
+// The anthropometric body (resources/scenes/README.md, person_bodies): measured by rays across it
+// at known heights, as the rear camera would see it, a person facing the camera at the origin.
+TEST(WorldMotion, APersonHasShouldersArmsANeckAndAHeadWithANoseFacingTheCamera) {
+  SceneDescription s = base();
+  Person p;
+  p.name = "user";
+  p.path = {Eigen::Vector3d(0, 1, -2)};  // floor at y = 1 (y is down), 2 m from the camera
+  p.height = 1.75;
+  p.body_radius = 0.2;
+  p.head_radius = 0.1;
+  p.eye_below_top = 0.11;
+  p.eye_forward = 0.09;
+  p.material = "grey";
+  p.shaped = true;  // the key person_bodies, off by default for now
+  s.people.push_back(p);
+  const Eigen::Vector3f towards_person(0, 0, -1);
+  // Full width of the body at a height above the floor: rays from in front, 2 mm apart.
+  auto width = [&](const World& w, double above_floor) {
+    const float y = static_cast<float>(1.0 - above_floor);
+    float lo = 1e9f, hi = -1e9f;
+    for (float x = -0.4f; x <= 0.4f; x += 0.002f)
+      if (cast(w, Eigen::Vector3f(x, y, 0), towards_person).valid) {
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+    return hi > lo ? static_cast<double>(hi - lo) : 0.0;
+  };
+  // Nearest point of the face along the middle line, at a height above the floor.
+  auto front = [&](const World& w, double above_floor) {
+    const Hit h =
+        cast(w, Eigen::Vector3f(0, static_cast<float>(1.0 - above_floor), 0), towards_person);
+    return h.valid ? static_cast<double>(h.t) : 1e9;
+  };
+  {
+    const World w(s);
+    // The head: 0.8 x head_radius across at its widest (16 cm), not a 20 cm sphere; 2 mm rays.
+    EXPECT_NEAR(width(w, 1.75 - 0.115), 0.16, 0.005);
+    // Shoulders with the arms: the full breadth, 2 body_radius; the neck 11 cm; arms at the
+    // sides at the waist (1.1 m above the floor: the arms reach down to 1.43 - 0.58 m) keep it.
+    EXPECT_NEAR(width(w, 1.40), 0.40, 0.006);
+    EXPECT_NEAR(width(w, 1.49), 0.11, 0.005);
+    EXPECT_NEAR(width(w, 1.10), 0.40, 0.006);
+    // Below the hands only the legs and hips' elliptic cylinder: 2 x (0.2 - 0.045) = 0.31 m.
+    EXPECT_NEAR(width(w, 0.5), 0.31, 0.005);
+    // The nose: the nearest point of the face, 3.5 cm under the eyes, standing 1.2-2.5 cm out
+    // of the face around it (at the eyes' height, off its sides).
+    double nearest = 1e9, nearest_height = 0.0;
+    for (double above = 1.45; above <= 1.75; above += 0.002)
+      if (front(w, above) < nearest) {
+        nearest = front(w, above);
+        nearest_height = above;
+      }
+    EXPECT_NEAR(nearest_height, 1.75 - 0.11 - 0.035, 0.01);
+    const double face_at_eyes = front(w, 1.75 - 0.11);
+    EXPECT_GT(face_at_eyes - nearest, 0.012);
+    EXPECT_LT(face_at_eyes - nearest, 0.025);
+    // The eyes (the tracking truth) sit in the head, behind its front by about a centimetre.
+    const Eigen::Vector3d eye =
+        personEyePosition(p, 0.0, s.truth.world_up, Eigen::Vector3d::Zero());
+    const double eye_depth = -eye.z();  // the camera looks along -z from the origin here
+    EXPECT_GT(eye_depth - face_at_eyes, 0.005);
+    EXPECT_LT(eye_depth - face_at_eyes, 0.02);
+  }
+  // Standing off to the side, the person turns to face the camera: the nose points at it.
+  s.people.front().path = {Eigen::Vector3d(1.2, 1, -2)};
+  const Eigen::Isometry3d pose =
+      personPose(s.people.front(), 0.0, s.truth.world_up, s.truth.world_from_rear.translation());
+  const Eigen::Vector3d facing = pose.linear() * personRestForward(s.truth.world_up);
+  const Eigen::Vector3d wanted = Eigen::Vector3d(-1.2, 0, 2).normalized();
+  EXPECT_NEAR(facing.dot(wanted), 1.0, 1e-9);
+  // The key off: the first wave's plain body, a 20 cm sphere for a head.
+  s.people.front().path = {Eigen::Vector3d(0, 1, -2)};
+  s.people.front().shaped = false;
+  const World plain(s);
+  EXPECT_NEAR(width(plain, 1.65), 0.20, 0.005);
+  EXPECT_NEAR(width(plain, 1.40), 0.40, 0.005);
+}
+
+// The scene key: a shipped scene's people get the body with `imperfections: {person_bodies: true}`
+// and keep the plain one by default (for now; resources/scenes/README.md says why).
+TEST(WorldMotion, ThePersonBodiesKeyShapesTheScenesPeople) {
+  const std::string path = ::testing::TempDir() + "person_bodies.yaml";
+  const std::string scene =
+      "name: t\nmaterials: [{name: grey}]\n"
+      "people: [{name: u, path: [[0, 1, -2]], material: grey}]\n";
+  for (const bool on : {false, true}) {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs((scene + (on ? "imperfections: {person_bodies: true}\n" : "")).c_str(), f);
+    std::fclose(f);
+    const SceneDescription s = loadScene(path);
+    EXPECT_EQ(s.imperfections.person_bodies, on);
+    ASSERT_EQ(s.people.size(), 1u);
+    EXPECT_EQ(s.people.front().shaped, on);
+  }
+  std::remove(path.c_str());
 }
 
 TEST(WorldMotion, SheetFollowsTheTravellingWave) {

@@ -22,7 +22,11 @@ set(air_console_gui_groups
 foreach(group ${air_console_gui_groups})
   string(REPLACE ":" ";" parts "${group}")
   list(GET parts 0 name)
-  string(REGEX REPLACE "^[^:]*:" "" filter "${group}")
+  # Everything after the first colon. Not REGEX REPLACE "^[^:]*:": CMake matches "^" again after
+  # each replacement, which stripped the views group's negative pattern too (it ran *GrayCode*).
+  string(FIND "${group}" ":" colon)
+  math(EXPR colon "${colon} + 1")
+  string(SUBSTRING "${group}" ${colon} -1 filter)
   if(AIR_XVFB_RUN_CONSOLE)
     add_test(NAME air_test_console_gui_${name}
       COMMAND "${AIR_XVFB_RUN_CONSOLE}" -a -s "-screen 0 1920x1080x24"

@@ -332,9 +332,9 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   if (o.estimate_print_offsets) {
     // The squares were told apart with the starting model, a few mm off at a board's far edge:
     // tell them apart again with the fitted one, and fit again from it.
-    const RgbdIntrinsics fitted = modelNow();
+    const RgbdIntrinsics relabel = modelNow();
     for (size_t v = 0; v < used.size(); ++v) {
-      std::vector<Sample> again = boardSamples(*used[v], fromParams(board_params[v]), fitted, o);
+      std::vector<Sample> again = boardSamples(*used[v], fromParams(board_params[v]), relabel, o);
       if (static_cast<int>(again.size()) >= o.min_samples_per_view) samples[v] = std::move(again);
     }
     k0 = k;
@@ -344,17 +344,11 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
     solve(dark);
   }
 
-  out.depth = start.depth;
-  out.depth.fx = k[0];
-  out.depth.fy = k[1];
-  out.depth.cx = k[2];
-  out.depth.cy = k[3];
-  out.depth.dist = dist;
-  out.depth.dist[0] = d[0];
-  out.depth.dist[1] = d[1];
+  const RgbdIntrinsics fitted = modelNow();
+  out.depth = fitted.depth;
   if (const std::string why = out.depth.invalidReason(); !why.empty())
     throw InvalidInput("depth-colour calibration gave an invalid depth camera: " + why);
-  out.color_from_depth = fromParams(cfd);
+  out.color_from_depth = fitted.color_from_depth;
   out.dark_offset_mm = 1000.0 * std::max(offsets[0], offsets[1]);
 
   double ss_depth = 0.0;

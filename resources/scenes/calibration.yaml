@@ -134,14 +134,12 @@ boards:
 front_sensor: {model: kinect_v2, noise_scale: 1.0, rate_hz: 30}
 rear_sensor: {model: kinect_360, noise_scale: 1.0, rate_hz: 30}
 # The projector focused on the Gray-code board (0.8-1.0 m), as a user focuses it before
-# calibrating: defocused for the 2 m of the other scenes, its 1-pixel stripes blur away there
-# (sigma ~1.9 px at 0.8 m) and the Gray code is not decoded. Brightness 0.6 (a white pixel's
-# irradiance at 2 m; ambient 0.35) because the virtual colour camera has a fixed exposure: the
-# inverse square gives the near board 2.4-3.8, so its white clips (as a real camera's auto
-# exposure would not let it); at 1.0 the clipped stripes and corners put the Gray-code rotation
-# past its 0.1 deg target (0.11 deg), at 0.5 the projected chessboards of the projector step on
-# the wall at 2.6 m (0.35 there) were too faint to be found.
-projector_light: {brightness: 0.6, blur_px: 0.6, gamma: 2.2, focus_distance_m: 0.9}
+# calibrating: focused at 2 m (the other scenes'), its 1-pixel stripes blur away on the board
+# (sigma ~1.9 px at 0.8 m) and the Gray code is not decoded at all. Full brightness, as a
+# projector runs: with the inverse square the near board gets 2.4-3.8 (ambient 0.35) and its
+# white clips in the virtual colour camera's fixed exposure (a real camera's auto exposure would
+# not let it); what that costs the Gray-code calibration is reported, not tuned away.
+projector_light: {brightness: 1.0, blur_px: 0.6, gamma: 2.2, focus_distance_m: 0.9}
 servos: {quantization_deg: 0.1, max_speed_deg_s: 300, settle_time_s: 0.15}
 observer: {eye: [0.3, -0.6, -1.8], target: [0.0, -0.2, 2.6], width: 1280, height: 720, fov_deg: 60}
 

@@ -85,16 +85,15 @@ int countColour(const cv::Mat& bgr, cv::Vec3b rgb, int tol) {
 }
 
 /// The calibration issue's targets for the projector (RigErrors and CameraProjectorErrors name
-/// them alike); the translation's limit is the 2 mm unless a caller says why not
-/// (tests/app/test_cli.cpp).
+/// them alike).
 template <class Errors>
-void expectProjectorTargets(const Errors& e, double translation_mm = 2.0) {
+void expectProjectorTargets(const Errors& e) {
   EXPECT_LE(e.projector_fx_pct, 0.5);
   EXPECT_LE(e.projector_fy_pct, 0.5);
   EXPECT_LE(e.projector_cx_px, 2.0);
   EXPECT_LE(e.projector_cy_px, 2.0);
   EXPECT_LE(e.projector_rotation_deg, 0.1);
-  EXPECT_LE(e.projector_translation_mm, translation_mm);
+  EXPECT_LE(e.projector_translation_mm, 2.0);
 }
 
 double meanAbsDiff(const cv::Mat& a, const cv::Mat& b) {
@@ -214,7 +213,7 @@ TEST_F(ConsoleGui, TheHandsFreeWizardSavesARigThatMeetsTheCalibrationTargets) {
   EXPECT_LE(e.tilt_gain_pct, 0.2);
   EXPECT_LE(e.pan_hysteresis_deg, 0.1);
   EXPECT_LE(e.pan_lag_ms, 3.0);
-  expectProjectorTargets(e, 3.0);
+  expectProjectorTargets(e);
   EXPECT_NE(log().find("calibration saved to rig.yaml"), std::string::npos);
   // The wizard page: the side view shows the camera with the detection, the chart its residuals.
   const cv::Mat w = shot("wizard-console.png");

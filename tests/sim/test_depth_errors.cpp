@@ -435,12 +435,7 @@ TEST(DepthErrors, AreAsDocumentedInEveryShippedSceneAtTheDocumentedSizes) {
 
 TEST(DepthErrors, TheirKeysTurnThemOffAndSizeThem) {
   const std::string path = ::testing::TempDir() + "depth_errors.yaml";
-  auto write = [&](const char* text) {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    ASSERT_NE(f, nullptr);
-    std::fputs(text, f);
-    std::fclose(f);
-  };
+  const auto write = [&](const char* text) { test::writeTextFile(path, text); };
   write(
       "name: t\nimperfections: {depth_wiggling: false, depth_pixel_offsets: false, "
       "depth_albedo_bias: false, depth_multipath: false, depth_correlated_noise: false, "

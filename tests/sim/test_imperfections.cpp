@@ -14,6 +14,7 @@
 #include "sim/factory_models.hpp"
 #include "sim/virtual_rig.hpp"
 #include "sim/virtual_servo.hpp"
+#include "test_sensor_scenes.hpp"
 
 namespace air::sim {
 namespace {
@@ -97,15 +98,9 @@ TEST(FactoryModels, AreWhatTheVirtualCamerasReportNeverTheTruth) {
 
 TEST(FactoryModels, SceneKeysTurnThemOffAndSizeThem) {
   const std::string path = ::testing::TempDir() + "imperfect.yaml";
-  {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    ASSERT_NE(f, nullptr);
-    std::fputs(
-        "name: t\nimperfections: {factory_models: false, servo_backlash: false, servo_lag: "
-        "false, factory_errors: {depth_focal_pct: 2.0}}\n",
-        f);
-    std::fclose(f);
-  }
+  test::writeTextFile(path,
+                      "name: t\nimperfections: {factory_models: false, servo_backlash: false, "
+                      "servo_lag: false, factory_errors: {depth_focal_pct: 2.0}}\n");
   const SceneDescription s = loadScene(path);
   EXPECT_FALSE(s.imperfections.factory_models);
   EXPECT_FALSE(s.imperfections.servo_backlash);
@@ -113,12 +108,7 @@ TEST(FactoryModels, SceneKeysTurnThemOffAndSizeThem) {
   EXPECT_DOUBLE_EQ(s.imperfections.factory.depth_focal_pct, 2.0);
   EXPECT_EQ(s.truth.motors.pan.hysteresis, 0.0);
   EXPECT_EQ(s.truth.motors.pan.lag_s, 0.0);
-  {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    ASSERT_NE(f, nullptr);
-    std::fputs("name: t\nimperfections: {factory_model: false}\n", f);
-    std::fclose(f);
-  }
+  test::writeTextFile(path, "name: t\nimperfections: {factory_model: false}\n");
   try {
     loadScene(path);
     FAIL() << "a misspelt imperfection key was accepted";
@@ -137,25 +127,9 @@ TEST(LensMismatch, WithItsKeyEveryTrueLensHasThinPrismTermsTheFactoryModelLacks)
   for (const std::string& name : shippedScenes()) {
     SCOPED_TRACE(name);
     EXPECT_FALSE(loadScene(name).imperfections.lens_mismatch);  // the documented default
-    // The shipped scene with the key on: a copy of its file with `imperfections:` added.
-    const std::string source = resourceDir() + "/scenes/" + name + ".yaml";
-    std::FILE* in = std::fopen(source.c_str(), "r");
-    ASSERT_NE(in, nullptr) << source;
-    std::string text;
-    char buffer[4096];
-    for (std::size_t got; (got = std::fread(buffer, 1, sizeof buffer, in)) > 0;)
-      text.append(buffer, got);
-    std::fclose(in);
-    if (text.find("\nimperfections:") != std::string::npos) continue;  // none ships one today
-    // Beside the original (its meshes and images are relative to it), not named .yaml: a test
-    // listing the shipped scenes meanwhile does not see it.
-    const std::string path = resourceDir() + "/scenes/" + name + ".lens_mismatch_test";
-    std::FILE* out = std::fopen(path.c_str(), "w");
-    ASSERT_NE(out, nullptr);
-    std::fputs((text + "\nimperfections: {lens_mismatch: true}\n").c_str(), out);
-    std::fclose(out);
-    const SceneDescription scene = loadScene(path);
-    std::remove(path.c_str());
+    // The shipped scene with the key on (test::loadWithImperfections).
+    const SceneDescription scene = test::loadWithImperfections(
+        resourceDir() + "/scenes/" + name + ".yaml", "lens_mismatch: true");
     ASSERT_TRUE(scene.imperfections.lens_mismatch);
     const double size = scene.imperfections.thin_prism;
     EXPECT_DOUBLE_EQ(size, 1e-3);  // the documented size
@@ -204,10 +178,7 @@ TEST(AxisWobble, TheTrueAxesWobbleByTheDocumentedSizeAndTheKeyTurnsItOff) {
   EXPECT_GT(off, 0.5 * 0.05 * std::sin(degToRad(35.0)));
   EXPECT_LT(off, 2.0 * 0.05);
   const std::string path = ::testing::TempDir() + "no_wobble.yaml";
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  ASSERT_NE(f, nullptr);
-  std::fputs("name: t\nimperfections: {axis_wobble: false}\n", f);
-  std::fclose(f);
+  test::writeTextFile(path, "name: t\nimperfections: {axis_wobble: false}\n");
   EXPECT_EQ(loadScene(path).truth.motors.pan.wobble, 0.0);
 }
 

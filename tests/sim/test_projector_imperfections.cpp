@@ -116,7 +116,7 @@ void centreGeometry(const RigCalibration& truth, double z, double* distance, dou
 
 // Every shipped scene's rig has its projector's lens distortion, of the documented size; it is off
 // by default for now (resources/scenes/README.md, "Off by default for now"), so the scene is
-// loaded here with its key on: a copy of its file with `imperfections:` added.
+// loaded here with its key on (test::loadWithImperfections).
 TEST(ProjectorImperfections, EveryShippedSceneHasProjectorLensDistortion) {
   setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0);
   int scenes = 0;
@@ -132,23 +132,8 @@ TEST(ProjectorImperfections, EveryShippedSceneHasProjectorLensDistortion) {
     EXPECT_TRUE(plain.imperfections.projector_black_level);
     EXPECT_TRUE(plain.imperfections.projector_falloff);
     EXPECT_TRUE(plain.imperfections.projector_defocus);
-    std::FILE* in = std::fopen(entry.path().c_str(), "r");
-    ASSERT_NE(in, nullptr);
-    std::string text;
-    char buffer[4096];
-    for (std::size_t got; (got = std::fread(buffer, 1, sizeof buffer, in)) > 0;)
-      text.append(buffer, got);
-    std::fclose(in);
-    ASSERT_EQ(text.find("\nimperfections:"), std::string::npos);  // none ships one today
-    // Beside the original (its meshes and images are relative to it), not named .yaml: a test
-    // listing the shipped scenes meanwhile does not see it.
-    const fs::path copy = fs::path(entry.path()).replace_extension(".projector_distortion_test");
-    std::FILE* out = std::fopen(copy.c_str(), "w");
-    ASSERT_NE(out, nullptr);
-    std::fputs((text + "\nimperfections: {projector_distortion: true}\n").c_str(), out);
-    std::fclose(out);
-    const SceneDescription s = loadScene(copy.string());
-    std::remove(copy.c_str());
+    const SceneDescription s =
+        test::loadWithImperfections(entry.path().string(), "projector_distortion: true");
     const PinholeCamera& p = s.truth.projector;
     ASSERT_GE(p.dist.size(), 2u);
     // The README's size: pico/DLP projection lenses, |k1| 0.01-0.05, a smaller k2.
@@ -306,12 +291,7 @@ TEST(ProjectorImperfections, BlurGrowsOffTheFocusDistanceAsAThinLensSays) {
 
 TEST(ProjectorImperfections, SceneKeysTurnThemOffAndSizeThem) {
   const std::string path = ::testing::TempDir() + "projector_imperfect.yaml";
-  auto write = [&](const char* text) {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    ASSERT_NE(f, nullptr);
-    std::fputs(text, f);
-    std::fclose(f);
-  };
+  const auto write = [&](const char* text) { test::writeTextFile(path, text); };
   write(
       "name: t\n"
       "rig: {projector: {dist: [-0.03, 0.015, 0, 0]}}\n"

@@ -2,6 +2,8 @@
 // Scenes built in code for the sensor tests: a true rig with Kinect-like cameras and a
 // lens-shifted projector, walls and boxes at known places.
 #include <Eigen/Geometry>
+#include <cstdio>
+#include <stdexcept>
 #include <string>
 
 #include "../common/kinect_cameras.hpp"
@@ -117,6 +119,41 @@ inline Shape box(const Eigen::Vector3d& centre, const Eigen::Vector3d& extents,
   b.world_from_object = Eigen::Isometry3d::Identity();
   b.world_from_object.translation() = centre;
   return b;
+}
+
+/// Writes `text` to `path` (a scene file a test then loads); throws when it cannot.
+inline void writeTextFile(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error("cannot write " + path);
+  std::fputs(text.c_str(), f);
+  std::fclose(f);
+}
+
+/// The scene file `source` loaded with `imperfections: {KEYS}` added (`keys` e.g.
+/// "lens_mismatch: true"). The copy lies beside the original (its meshes and images are relative
+/// to it), named `source` + ".imperfections_test" so that a test listing the shipped scenes
+/// meanwhile does not see it, and is removed again. Throws when the file already has an
+/// `imperfections:` key (none ships one today) or cannot be read.
+inline SceneDescription loadWithImperfections(const std::string& source, const std::string& keys) {
+  std::FILE* in = std::fopen(source.c_str(), "r");
+  if (in == nullptr) throw std::runtime_error("cannot read " + source);
+  std::string text;
+  char buffer[4096];
+  for (std::size_t got; (got = std::fread(buffer, 1, sizeof buffer, in)) > 0;)
+    text.append(buffer, got);
+  std::fclose(in);
+  if (text.find("\nimperfections:") != std::string::npos)
+    throw std::runtime_error(source + " has its own imperfections: key");
+  const std::string copy = source + ".imperfections_test";
+  writeTextFile(copy, text + "\nimperfections: {" + keys + "}\n");
+  try {
+    SceneDescription scene = loadScene(copy);
+    std::remove(copy.c_str());
+    return scene;
+  } catch (...) {
+    std::remove(copy.c_str());
+    throw;
+  }
 }
 
 }  // namespace air::sim::test

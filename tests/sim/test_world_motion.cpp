@@ -11,6 +11,7 @@
 #include "geometry/pose.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
+#include "test_sensor_scenes.hpp"
 
 using namespace air::sim;
 
@@ -162,10 +163,8 @@ TEST(WorldMotion, ThePersonBodiesKeyShapesTheScenesPeople) {
       "name: t\nmaterials: [{name: grey}]\n"
       "people: [{name: u, path: [[0, 1, -2]], material: grey}]\n";
   for (const bool on : {false, true}) {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    ASSERT_NE(f, nullptr);
-    std::fputs((scene + (on ? "imperfections: {person_bodies: true}\n" : "")).c_str(), f);
-    std::fclose(f);
+    air::sim::test::writeTextFile(path,
+                                  scene + (on ? "imperfections: {person_bodies: true}\n" : ""));
     const SceneDescription s = loadScene(path);
     EXPECT_EQ(s.imperfections.person_bodies, on);
     ASSERT_EQ(s.people.size(), 1u);

@@ -208,6 +208,7 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
           scene.people.push_back(userAt(eye, scene.truth.world_up,
                                         scene.truth.world_from_rear.translation(),
                                         "evaluation_user_skin"));
+          scene.people.back().shaped = scene.imperfections.person_bodies;
         }
         // A calibrated rig has its own world: the front camera's frame at commanded pan = tilt = 0
         // (the calibration's gauge). The eye and the screen, given in the scene's world, are

@@ -105,7 +105,7 @@ DepthErrors Imperfections::activeDepthErrors() const {
 }
 
 Eigen::Vector3d personHeadCentre(const Person& person, double t, const Eigen::Vector3d& world_up) {
-  const double half_height = (person.shaped ? 1.15 : 1.0) * person.head_radius;
+  const double half_height = (person.shaped ? person.head_height_ratio : 1.0) * person.head_radius;
   return personFloorPosition(person, t) + world_up * (person.height - half_height);
 }
 
@@ -820,8 +820,9 @@ Shape readShape(const Field& f, std::size_t index, const fs::path& scene_dir) {
 }
 
 Person readPerson(const Field& f, std::size_t index) {
-  f.allowOnly({"name", "path", "speed", "height", "body_radius", "head_radius", "eye_below_top",
-               "eye_forward", "material"});
+  f.allowOnly({"name", "path", "speed", "height", "body_radius", "head_radius",
+               "head_breadth_ratio", "head_height_ratio", "eye_below_top", "eye_forward",
+               "material"});
   Person p;
   p.name = f.text("name", "person_" + std::to_string(index));
   const Field path = f.need("path");
@@ -833,6 +834,12 @@ Person readPerson(const Field& f, std::size_t index) {
   p.body_radius = f.positive("body_radius", p.body_radius);
   p.head_radius = f.positive("head_radius", p.head_radius);
   if (p.height <= 3.0 * p.head_radius) f["height"].fail("must exceed 3 x head_radius");
+  p.head_breadth_ratio = f.positive("head_breadth_ratio", p.head_breadth_ratio);
+  if (p.head_breadth_ratio < 0.5 || p.head_breadth_ratio > 1.5)
+    f["head_breadth_ratio"].fail("must be in [0.5, 1.5]");
+  p.head_height_ratio = f.positive("head_height_ratio", p.head_height_ratio);
+  if (p.head_height_ratio < 0.5 || p.head_height_ratio > 1.5)
+    f["head_height_ratio"].fail("must be in [0.5, 1.5]");
   p.eye_below_top = f.positive("eye_below_top", p.eye_below_top);
   if (p.eye_below_top >= p.height) f["eye_below_top"].fail("must be below the height");
   p.eye_forward = f.number("eye_forward", p.eye_forward);

@@ -54,8 +54,8 @@ struct Shape {
 /// rear camera (a user watching the projection faces the rig). The body (sim/tessellation.hpp,
 /// tessellatePerson) is an anthropometric one by default: legs and torso, rounded shoulders, arms
 /// hanging at the sides, a neck, and a head that is an ellipsoid (longer front to back than across)
-/// with a nose; `shaped` false (Imperfections::person_bodies) gives the first wave's capped
-/// cylinder with a sphere on top (the default for now: Imperfections::person_bodies).
+/// with a nose; `shaped` false (Imperfections::person_bodies off) gives the first wave's capped
+/// cylinder with a sphere on top.
 struct Person {
   std::string name;
   std::vector<Eigen::Vector3d> path;  ///< world points on the floor (at least one)
@@ -68,6 +68,11 @@ struct Person {
   /// half-height (vertex to chin) 1.15 of it (adults: head length ~19-20 cm, breadth 15-16 cm,
   /// vertex to menton 22-24 cm). The plain body's sphere radius.
   double head_radius = 0.1;
+  /// The shaped head's half-breadth and half-height as fractions of head_radius (the adult means
+  /// 0.8 and 1.15; people differ by about +-0.04: head breadth SD ~0.6 cm, vertex to menton SD
+  /// ~1.1 cm in ANSUR II). Not used by the plain body.
+  double head_breadth_ratio = 0.8;
+  double head_height_ratio = 1.15;
   /// Where the eyes sit below the top of the head, along up (anthropometric mean ~0.11 m); the
   /// truth for head tracking (personEyePosition).
   double eye_below_top = 0.11;
@@ -77,7 +82,7 @@ struct Person {
   double eye_forward = 0.09;
   std::string material;
   /// The anthropometric body (true) or the plain one; loadScene sets it from
-  /// Imperfections::person_bodies (off by default for now).
+  /// Imperfections::person_bodies (on by default).
   bool shaped = false;
 };
 
@@ -291,10 +296,8 @@ struct Imperfections {
   /// The projector's blur grows away from its focus distance (thin-lens circle of confusion).
   bool projector_defocus = true;
   /// People have bodies with shoulders, arms, a neck and a head with a nose, turned to face the
-  /// rear camera (Person::shaped); off: a cylinder with a sphere on top. Off by default for now:
-  /// the head tracker fits a sphere, and on such a head its eye is 46-48 mm RMS off on the three
-  /// walks (7-10 mm on the plain body); see resources/scenes/README.md, "Off by default for now".
-  bool person_bodies = false;
+  /// rear camera (Person::shaped); off: a cylinder with a sphere on top (the first wave's).
+  bool person_bodies = true;
 };
 
 struct ObserverConfig {
@@ -333,7 +336,7 @@ struct SceneDescription {
 /// path and back again, starting at path[0] at t = 0.
 Eigen::Vector3d personFloorPosition(const Person& person, double t);
 /// Centre of the person's head at time `t`: the floor point raised along `world_up` by the height
-/// less the head's half-height (1.15 head_radius shaped, head_radius plain).
+/// less the head's half-height (head_height_ratio x head_radius shaped, head_radius plain).
 Eigen::Vector3d personHeadCentre(const Person& person, double t, const Eigen::Vector3d& world_up);
 /// The person's pose at time `t` for its rest mesh (tessellatePerson): a turn about `world_up` that
 /// takes the rest forward (personRestForward) to face `faces` horizontally, then the floor point.

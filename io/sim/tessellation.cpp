@@ -205,9 +205,10 @@ TriangleMesh tessellatePerson(const Person& person, const Eigen::Vector3d& world
   }
   // Proportions of an adult (anthropometric means, e.g. NASA-STD-3000 / ANSUR II): shoulders
   // (acromion) at 0.818 of the height, the arm to the wrist 0.33 of it, the head an ellipsoid of
-  // half-axes 0.8 r across, 1.15 r high and r front to back, the chest 0.55 of the shoulder
-  // half-breadth deep. Heights are along up from the floor; the mesh's y is minus that.
-  const Eigen::Vector3d head_axes(0.8 * r, 1.15 * r, r);
+  // half-axes head_breadth_ratio r across (mean 0.8), head_height_ratio r high (mean 1.15) and r
+  // front to back, the chest 0.55 of the shoulder half-breadth deep. Heights are along up from the
+  // floor; the mesh's y is minus that.
+  const Eigen::Vector3d head_axes(person.head_breadth_ratio * r, person.head_height_ratio * r, r);
   const double head_centre = h - head_axes.y();
   const double chin = h - 2.0 * head_axes.y();
   const double shoulder = std::min(0.818 * h, chin - 0.04);

@@ -17,6 +17,11 @@ std::string HeadOptions::invalidReason() const {
   if (!(max_head_offset > 0.0)) return "head.max_head_offset: must be > 0 metres";
   if (!(axis_band > 0.0 && axis_band <= head_band))
     return "head.axis_band: must be > 0 and at most head_band";
+  if (!(head_breadth_ratio >= 0.5 && head_breadth_ratio <= 1.5))
+    return "head.head_breadth_ratio: must be in [0.5, 1.5]";
+  if (!(head_height_ratio >= 0.5 && head_height_ratio <= 1.5))
+    return "head.head_height_ratio: must be in [0.5, 1.5]";
+  if (!(head_breadth_sigma > 0.0)) return "head.head_breadth_sigma: must be > 0";
   if (!(min_radius > 0.0 && min_radius < max_radius))
     return "head.min_radius: must be > 0 and below max_radius";
   if (!(default_radius >= min_radius && default_radius <= max_radius))
@@ -39,11 +44,36 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kHuber = 1.5;         // residuals within 1.5 robust sigmas count fully
 constexpr double kRejectSigmas = 4.0;  // beyond: not the head (flying pixels, the neck)
 
-struct SphereFit {
+// The head model: an ellipsoid of half-axes (breadth r, height_ratio r, r) along (across, up,
+// forward) about `centre`, in the head frame (those three axes, about a pivot near the head).
+struct HeadParams {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  double radius = 0.0;
-  Eigen::Matrix4d covariance = Eigen::Matrix4d::Identity();
-  double scale = 0.0;  // robust sigma of the point-to-sphere distances
+  double radius = 0.1;
+  double breadth = 0.8;
+};
+
+// Where the ray o + t d (d unit) meets the model, in the frame where it is the unit sphere (a
+// linear map keeps t): m = (o - c) / axes, e = d / axes, t = (-m.e - sqrt(disc)) / |e|^2. Rays
+// that (nearly) miss it are held at a grazing limit (root >= 0.05 |e|, the sphere's 5 % of its
+// radius), so that the set of points fitted does not depend on the estimate. `off2`: the ray's
+// squared distance from the centre in unit-sphere units (1: grazing).
+double hitDistance(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const HeadParams& p,
+                   double height_ratio, double* off2 = nullptr) {
+  const Eigen::Vector3d axes(p.breadth * p.radius, height_ratio * p.radius, p.radius);
+  const Eigen::Vector3d m = (o - p.centre).cwiseQuotient(axes);
+  const Eigen::Vector3d e = d.cwiseQuotient(axes);
+  const double a = e.squaredNorm();
+  const double b = m.dot(e);
+  const double disc = b * b - a * (m.squaredNorm() - 1.0);
+  if (off2 != nullptr) *off2 = m.squaredNorm() - b * b / a;
+  const double root = std::sqrt(std::max(disc, 0.0025 * a));
+  return (-b - root) / a;
+}
+
+struct HeadFit {
+  HeadParams params;
+  Eigen::Matrix<double, 5, 5> covariance = Eigen::Matrix<double, 5, 5>::Identity();
+  double scale = 0.0;  // robust sigma of the depth residuals
   bool ok = false;
 };
 
@@ -54,45 +84,54 @@ double robustScale(std::vector<double>& abs_residuals) {
   return 1.4826 * *mid;
 }
 
-// Robust Gauss-Newton on the depth residual along each point's ray: e_i = t_i - t_hit(c, r),
-// t_i the measured distance from the camera centre o along the ray through p_i, t_hit where that
-// ray meets the sphere. Depth noise lies along the rays, so at the true sphere these residuals
-// have zero mean; the point-to-sphere distance does not (its noise is curved around the sphere,
-// which biases a cap seen at 3 m with 1.4 cm noise ~1 cm small). Rays that miss the current
-// sphere count as grazing. With `fit_radius` false r stays fixed.
-SphereFit fitSphere(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& index,
-                    const Eigen::Vector3d& origin, Eigen::Vector3d centre, double radius,
-                    bool fit_radius, int iterations) {
-  SphereFit fit;
+// Robust Gauss-Newton on the depth residual along each point's ray: e_i = t_i - t_hit(params),
+// t_i the measured distance from the camera centre o along the ray through p_i. Depth noise lies
+// along the rays, so at the true surface these residuals have zero mean; a point-to-surface
+// distance does not (its noise is curved around the head, which biases a cap seen at 3 m with
+// 1.4 cm noise ~1 cm small). `free`: which of (centre, radius, breadth) move; the breadth, when
+// free, has a prior (breadth_prior, breadth_sigma): the population's spread, which a head seen
+// from one side and at 3 m with centimetres of noise only narrows. Points are in the head frame
+// (rays[i] = unit direction, ranges[i] = measured distance from o).
+HeadFit fitHead(const std::vector<Eigen::Vector3d>& rays, const std::vector<double>& ranges,
+                const std::vector<int>& index, const Eigen::Vector3d& o, HeadParams p,
+                bool free_radius, bool free_breadth, double height_ratio, double breadth_prior,
+                double breadth_sigma, int iterations) {
+  HeadFit fit;
   std::vector<double> abs_e;
   abs_e.reserve(index.size());
-  Eigen::Matrix4d h = Eigen::Matrix4d::Identity();
-  double scale = 0.0;
+  using Vec5 = Eigen::Matrix<double, 5, 1>;
+  using Mat5 = Eigen::Matrix<double, 5, 5>;
+  const auto apply = [&](HeadParams q, const Vec5& step) {
+    q.centre += step.head<3>();
+    q.radius += step(3);
+    q.breadth += step(4);
+    return q;
+  };
   struct Row {
-    Eigen::Vector4d j;
+    Vec5 j;
     double e;
   };
   std::vector<Row> rows;
   rows.reserve(index.size());
+  Mat5 h = Mat5::Identity();
+  double scale = 0.0;
+  constexpr double kStep = 1e-6;
   for (int it = 0; it <= iterations; ++it) {
     rows.clear();
     abs_e.clear();
-    const Eigen::Vector3d m = centre - origin;
-    const double m2 = m.squaredNorm();
-    const double min_root = 0.05 * radius;  // grazing rays: the residual's slope blows up
     for (int i : index) {
-      const Eigen::Vector3d q = points[static_cast<std::size_t>(i)].cast<double>() - origin;
-      const double t = q.norm();
-      if (t < 1e-9) continue;
-      const Eigen::Vector3d d = q / t;
-      const double b = d.dot(m);
-      // Rays that (nearly) miss the current sphere are held at the grazing limit, so that the
-      // set of points fitted does not depend on the estimate.
-      const double root = std::sqrt(std::max(b * b - m2 + radius * radius, min_root * min_root));
+      const auto k = static_cast<std::size_t>(i);
+      const Eigen::Vector3d& d = rays[k];
+      const double t0 = hitDistance(o, d, p, height_ratio);
       Row row;
-      row.e = t - (b - root);
-      row.j.head<3>() = -(d - (b * d - m) / root);
-      row.j(3) = radius / root;
+      row.e = ranges[k] - t0;
+      row.j.setZero();
+      for (int c = 0; c < 5; ++c) {
+        if ((c == 3 && !free_radius) || (c == 4 && !free_breadth)) continue;
+        Vec5 delta = Vec5::Zero();
+        delta(c) = kStep;
+        row.j(c) = -(hitDistance(o, d, apply(p, delta), height_ratio) - t0) / kStep;
+      }
       rows.push_back(row);
       abs_e.push_back(std::abs(row.e));
     }
@@ -100,7 +139,7 @@ SphereFit fitSphere(const std::vector<Eigen::Vector3f>& points, const std::vecto
     // A floor of 1 mm: below it the sensor's quantization, not the fit, limits.
     scale = std::max(robustScale(abs_e), 0.001);
     h.setZero();
-    Eigen::Vector4d g = Eigen::Vector4d::Zero();
+    Vec5 g = Vec5::Zero();
     const double inv_s2 = 1.0 / (scale * scale);
     for (const Row& row : rows) {
       const double ae = std::abs(row.e);
@@ -109,35 +148,38 @@ SphereFit fitSphere(const std::vector<Eigen::Vector3f>& points, const std::vecto
       h.noalias() += w * row.j * row.j.transpose();
       g.noalias() += w * row.j * row.e;
     }
-    if (it == iterations) break;  // the last pass only evaluates h for the covariance
-    Eigen::Vector4d step = Eigen::Vector4d::Zero();
-    if (fit_radius) {
-      const Eigen::LDLT<Eigen::Matrix4d> ldlt(h);
-      if (ldlt.info() != Eigen::Success) return fit;
-      step = -ldlt.solve(g);
-    } else {
-      const Eigen::LDLT<Eigen::Matrix3d> ldlt(h.topLeftCorner<3, 3>());
-      if (ldlt.info() != Eigen::Success) return fit;
-      step.head<3>() = -ldlt.solve(g.head<3>());
+    if (free_breadth) {  // the prior, in the same chi-square units
+      const double w = 1.0 / (breadth_sigma * breadth_sigma);
+      h(4, 4) += w;
+      g(4) += w * (p.breadth - breadth_prior);
     }
+    // Parameters held fixed: an identity block, no step.
+    if (!free_radius) {
+      h(3, 3) = 1.0;
+      g(3) = 0.0;
+    }
+    if (!free_breadth) {
+      h(4, 4) = 1.0;
+      g(4) = 0.0;
+    }
+    if (it == iterations) break;  // the last pass only evaluates h for the covariance
+    const Eigen::LDLT<Mat5> ldlt(h);
+    if (ldlt.info() != Eigen::Success) return fit;
+    Vec5 step = -ldlt.solve(g);
     if (!step.allFinite()) return fit;
     // Keep steps modest: a cap seen from one side is weakly constrained along the view ray.
     const double n = step.head<3>().norm();
-    if (n > 0.05) step *= 0.05 / n;
-    centre += step.head<3>();
-    radius += step(3);
-    if (!(radius > 0.01)) return fit;
+    if (n > 0.05) step.head<4>() *= 0.05 / n;
+    step(4) = std::clamp(step(4), -0.1, 0.1);
+    p = apply(p, step);
+    if (!(p.radius > 0.01) || !(p.breadth > 0.3 && p.breadth < 2.0)) return fit;
     if (step.norm() < 1e-6) it = iterations - 1;  // converged: one more pass evaluates h
   }
-  fit.centre = centre;
-  fit.radius = radius;
+  fit.params = p;
   fit.scale = scale;
-  if (fit_radius) {
-    fit.covariance = h.inverse();
-  } else {
-    fit.covariance.setZero();
-    fit.covariance.topLeftCorner<3, 3>() = h.topLeftCorner<3, 3>().inverse();
-  }
+  fit.covariance = h.inverse();
+  if (!free_radius) fit.covariance(3, 3) = 0.0;
+  if (!free_breadth) fit.covariance(4, 4) = 0.0;
   fit.ok = fit.covariance.allFinite();
   return fit;
 }
@@ -211,52 +253,74 @@ std::optional<HeadMeasurement> HeadEstimator::estimate(const PersonBlob& blob) c
   mean /= static_cast<double>(selected_.size());
   thin(selected_, options_.max_fit_points);
 
-  // Start behind the visible cap: its centroid lies about half a radius in front of the centre.
-  const double r0 = options_.default_radius;
-  const Eigen::Vector3d away = (mean - camera_position_).normalized();
-  const Eigen::Vector3d start = mean + 0.5 * r0 * away;
-  const int iters = options_.iterations;
-  // The radius held at first: a free fit from a poor start can shrink onto part of the cap.
-  SphereFit fit = fitSphere(blob.points, selected_, camera_position_, start, r0, false, 2);
-  if (!fit.ok) return std::nullopt;
-  fit = fitSphere(blob.points, selected_, camera_position_, fit.centre, r0, true, iters);
-  // A sphere that wants a radius outside a head's is not a head (shoulders, a box, an arm).
-  if (!fit.ok || fit.radius < options_.min_radius || fit.radius > options_.max_radius)
-    return std::nullopt;
+  // The head frame: across, up and forward (horizontally towards the camera) about the head
+  // region's mean; each point as its ray from the camera and its measured distance along it.
+  Eigen::Vector3d forward = camera_position_ - mean;
+  forward -= forward.dot(up_) * up_;
+  forward = forward.norm() > 1e-9 ? forward.normalized() : up_.unitOrthogonal();
+  Eigen::Matrix3d basis;  // columns: across, up, forward (world)
+  basis << up_.cross(forward), up_, forward;
+  const Eigen::Vector3d pivot = mean;
+  const Eigen::Vector3d origin = basis.transpose() * (camera_position_ - pivot);
+  rays_.resize(n);
+  ranges_.resize(n);
+  const Eigen::Matrix3d to_head = basis.transpose();
+  const auto prepare = [&](int i) {
+    const auto j = static_cast<std::size_t>(i);
+    const Eigen::Vector3d q = to_head * (blob.points[j].cast<double>() - pivot) - origin;
+    ranges_[j] = q.norm();
+    rays_[j] = ranges_[j] > 1e-9 ? Eigen::Vector3d(q / ranges_[j]) : Eigen::Vector3d::UnitZ();
+  };
+  for (int i : selected_) prepare(i);
+  const double hr = options_.head_height_ratio;
+  const double b0 = options_.head_breadth_ratio;
+  const bool free_b = options_.fit_breadth;
+  const double sb = options_.head_breadth_sigma;
 
-  // Second pass: the points on that sphere's upper part (the neck and shoulders are not), chosen
-  // by where their RAYS meet the sphere, not by their noisy depths (a test on the depth keeps the
-  // points whose noise happens to pull them one way, and biases the fit). Rays meeting the sphere
-  // at a steep incidence (near the silhouette) are left out: there the sensor's lateral jitter
-  // keeps only the rays that hit the head, so depths lie in front of the sphere.
+  // Start behind the visible cap: its centroid lies about half a radius in front of the centre.
+  HeadParams start;
+  start.radius = options_.default_radius;
+  start.breadth = b0;
+  start.centre = 0.5 * start.radius * (-origin).normalized();
+  const int iters = options_.iterations;
+  // The size held at first: a free fit from a poor start can shrink onto part of the cap.
+  HeadFit fit = fitHead(rays_, ranges_, selected_, origin, start, false, false, hr, b0, sb, 2);
+  if (!fit.ok) return std::nullopt;
+  fit = fitHead(rays_, ranges_, selected_, origin, fit.params, true, free_b, hr, b0, sb, iters);
+  // A head that wants a size outside a head's is not a head (shoulders, a box, an arm).
+  const auto sized = [&](const HeadFit& f) {
+    return f.ok && f.params.radius >= options_.min_radius && f.params.radius <= options_.max_radius;
+  };
+  if (!sized(fit)) return std::nullopt;
+
+  // Second pass: the points on that head's upper part (the neck and shoulders are not), chosen
+  // by where their RAYS meet it, not by their noisy depths (a test on the depth keeps the
+  // points whose noise happens to pull them one way, and biases the fit). Rays meeting it at a
+  // steep incidence (near the silhouette) are left out: there the sensor's lateral jitter keeps
+  // only the rays that hit the head, so depths lie in front of it.
   const double shell = std::max(4.0 * fit.scale, 0.02);
-  const double centre_height = fit.centre.dot(up_);
-  const double max_offset = fit.radius * std::sin(options_.max_incidence_deg * kPi / 180.0);
-  const Eigen::Vector3d to_centre = fit.centre - camera_position_;
+  const double max_off = std::sin(options_.max_incidence_deg * kPi / 180.0);
+  const double world_centre_height = (pivot + basis * fit.params.centre).dot(up_);
+  const double hit_floor = fit.params.centre.y() - 0.7 * hr * fit.params.radius;
   selected_.clear();
-  const auto lowest = static_cast<float>(centre_height - 1.5 * fit.radius);
+  const auto lowest = static_cast<float>(world_centre_height - 1.5 * hr * fit.params.radius);
   for (std::size_t i = 0; i < n; ++i) {
     if (heights_[i] < lowest) continue;  // cheap test first: most of a blob is below the head
-    const Eigen::Vector3d q = blob.points[i].cast<double>() - camera_position_;
-    const double t = q.norm();
-    const Eigen::Vector3d d = q / t;
-    const double b = d.dot(to_centre);
-    const double off2 =
-        to_centre.squaredNorm() - b * b;  // squared distance of the ray from the centre
-    if (off2 > max_offset * max_offset) continue;
-    const double t_hit = b - std::sqrt(fit.radius * fit.radius - off2);
-    if (std::abs(t - t_hit) > shell) continue;
-    if ((camera_position_ + t_hit * d).dot(up_) < centre_height - 0.7 * fit.radius) continue;
+    prepare(static_cast<int>(i));
+    double off2 = 0.0;
+    const double t_hit = hitDistance(origin, rays_[i], fit.params, hr, &off2);
+    if (off2 > max_off * max_off) continue;
+    if (std::abs(ranges_[i] - t_hit) > shell) continue;
+    if ((origin + t_hit * rays_[i]).y() < hit_floor) continue;
     selected_.push_back(static_cast<int>(i));
   }
   if (static_cast<int>(selected_.size()) < options_.min_head_points) return std::nullopt;
   const int head_points = static_cast<int>(selected_.size());
   thin(selected_, options_.max_fit_points);
-  fit = fitSphere(blob.points, selected_, camera_position_, fit.centre, fit.radius, true, iters);
-  if (!fit.ok || fit.radius < options_.min_radius || fit.radius > options_.max_radius)
-    return std::nullopt;
-  if (!fit.ok) return std::nullopt;
-  const double range = (fit.centre - camera_position_).norm();
+  fit = fitHead(rays_, ranges_, selected_, origin, fit.params, true, free_b, hr, b0, sb, iters);
+  if (!sized(fit)) return std::nullopt;
+  const Eigen::Vector3d centre = pivot + basis * fit.params.centre;
+  const double range = (centre - camera_position_).norm();
   if (fit.scale >
       options_.max_residual_min + options_.max_residual_sigmas * options_.noise.sigma(range))
     return std::nullopt;
@@ -277,17 +341,19 @@ std::optional<HeadMeasurement> HeadEstimator::estimate(const PersonBlob& blob) c
   }
 
   HeadMeasurement m;
-  m.centre = fit.centre;
-  m.radius = fit.radius;
-  m.top = fit.centre + up_ * fit.radius;
-  Eigen::Vector3d forward = camera_position_ - fit.centre;
-  forward -= forward.dot(up_) * up_;
-  forward = forward.norm() > 1e-9 ? forward.normalized() : Eigen::Vector3d::Zero();
-  m.eye = m.top - up_ * options_.eye_below_top + forward * options_.eye_forward;
-  // eye = c + up (r - eye_below_top) + ...: its covariance from the centre's and radius'.
-  Eigen::Matrix<double, 3, 4> a;
-  a.leftCols<3>().setIdentity();
-  a.col(3) = up_;
+  m.centre = centre;
+  m.radius = fit.params.radius;
+  m.breadth_ratio = fit.params.breadth;
+  m.top = centre + up_ * (hr * fit.params.radius);
+  Eigen::Vector3d ahead = camera_position_ - centre;
+  ahead -= ahead.dot(up_) * up_;
+  ahead = ahead.norm() > 1e-9 ? ahead.normalized() : Eigen::Vector3d::Zero();
+  m.eye = m.top - up_ * options_.eye_below_top + ahead * options_.eye_forward;
+  // eye = pivot + basis c + up (hr r - eye_below_top) + ...: its covariance from the centre's
+  // and the radius' (the breadth does not move it).
+  Eigen::Matrix<double, 3, 5> a = Eigen::Matrix<double, 3, 5>::Zero();
+  a.leftCols<3>() = basis;
+  a.col(3) = hr * up_;
   m.eye_covariance = options_.covariance_inflation * (a * fit.covariance * a.transpose()) +
                      options_.sigma_floor * options_.sigma_floor * Eigen::Matrix3d::Identity();
   m.points = head_points;

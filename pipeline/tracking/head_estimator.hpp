@@ -1,9 +1,13 @@
 #pragma once
 // The head and eye of one person blob. The top of the blob (a high percentile of the heights
 // along up, not one pixel) and the points near it give the head region; a sphere fitted to that
-// region (robust Gauss-Newton on the depth residual along each point's ray, radius bounded) gives
-// the head centre and radius, i.e. the true top of the head even when the camera, looking up from
-// the rig, never sees it. The eye sits eye_below_top below that top along up and eye_forward in
+// region gives the head centre and size, i.e. the true top of the head even when the camera,
+// looking up from the rig, never sees it. A head is not a sphere: it is fitted as an ellipsoid of
+// an adult's mean proportions (narrower across than front to back, taller than long), turned to
+// face the rear camera, by robust Gauss-Newton on the depth residual along each point's ray in the
+// frame where that ellipsoid is a sphere (the ray parameter is kept by a linear map). A person's
+// own head differs from the mean (and has a nose): that mismatch is what the per-user correction
+// (the eye sliders) takes up. The eye sits eye_below_top below that top along up and eye_forward in
 // front of the head's axis, towards the rig (a user watching the projection faces the rear camera).
 // The fit's covariance, inflated for correlated sensor errors, is the measurement noise of the
 // filter.
@@ -35,7 +39,18 @@ struct HeadOptions {
   double max_head_offset = 0.13;
   /// Height band below the top whose horizontal centroid gives that axis (metres).
   double axis_band = 0.08;
-  /// Head radius bounds (metres); a fit outside them is not a head.
+  /// The head's shape: its half-breadth (across) and half-height (vertex to chin) as fractions of
+  /// its half-length (front to back, the "radius"). Adults' means: head breadth 15-16 cm, length
+  /// 19-20 cm, vertex to menton 22-24 cm (ANSUR II), i.e. 0.8 and 1.15. 1 and 1: a sphere.
+  double head_breadth_ratio = 0.8;
+  double head_height_ratio = 1.15;
+  /// The breadth is fitted per head (its width is what a frontal view sees best), with the
+  /// population's spread as its prior (SD ~0.04 of the ratio: head breadth SD ~0.6 cm); the height
+  /// is not (the camera below the head never sees its top). A head narrower than the mean fitted
+  /// with the mean's breadth comes out small, and its top low by a centimetre.
+  bool fit_breadth = true;
+  double head_breadth_sigma = 0.04;
+  /// Head radius (half-length) bounds (metres); a fit outside them is not a head.
   double min_radius = 0.06;
   double max_radius = 0.15;
   /// Radius assumed when nothing better is known (metres).
@@ -67,7 +82,8 @@ struct HeadMeasurement {
   Eigen::Vector3d eye = Eigen::Vector3d::Zero();     ///< world, metres
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< head centre, world
   Eigen::Vector3d top = Eigen::Vector3d::Zero();     ///< top of the head, world
-  double radius = 0.0;
+  double radius = 0.0;         ///< the head's half-length front to back (metres)
+  double breadth_ratio = 0.0;  ///< its half-breadth over radius, as fitted
   Eigen::Matrix3d eye_covariance = Eigen::Matrix3d::Identity();  ///< m²
   int points = 0;             ///< head points selected for the final fit (before thinning)
   double residual = 0.0;      ///< robust RMS point-to-sphere distance, metres
@@ -96,6 +112,8 @@ class HeadEstimator {
   HeadOptions options_;
   mutable std::vector<float> heights_;
   mutable std::vector<int> selected_;
+  mutable std::vector<Eigen::Vector3d> rays_;  // head frame, per blob point
+  mutable std::vector<double> ranges_;
 };
 
 }  // namespace air::tracking

@@ -57,6 +57,8 @@ people:
     height: 1.75
     body_radius: 0.2
     head_radius: 0.10
+    head_breadth_ratio: 0.82     # across / front-to-back (adult mean 0.8; people differ)
+    head_height_ratio: 1.12      # vertex-to-chin / front-to-back (adult mean 1.15)
     eye_below_top: 0.118        # eyes below the top of the head (people differ)
     eye_forward: 0.098          # eyes in front of the head's axis, towards the rig
     material: clothes

@@ -90,7 +90,7 @@ TEST(WorldMotion, APersonHasShouldersArmsANeckAndAHeadWithANoseFacingTheCamera) 
   p.eye_below_top = 0.11;
   p.eye_forward = 0.09;
   p.material = "grey";
-  p.shaped = true;  // the key person_bodies, off by default for now
+  p.shaped = true;  // the key person_bodies (loadScene sets it; a bare Person is plain)
   s.people.push_back(p);
   const Eigen::Vector3f towards_person(0, 0, -1);
   // Full width of the body at a height above the floor: rays from in front, 2 mm apart.
@@ -155,20 +155,40 @@ TEST(WorldMotion, APersonHasShouldersArmsANeckAndAHeadWithANoseFacingTheCamera) 
   EXPECT_NEAR(width(plain, 1.40), 0.40, 0.005);
 }
 
-// The scene key: a shipped scene's people get the body with `imperfections: {person_bodies: true}`
-// and keep the plain one by default (for now; resources/scenes/README.md says why).
+// The scene key: a scene's people get the body by default and the plain one with
+// `imperfections: {person_bodies: false}`; their head proportions are read and checked.
 TEST(WorldMotion, ThePersonBodiesKeyShapesTheScenesPeople) {
   const std::string path = ::testing::TempDir() + "person_bodies.yaml";
   const std::string scene =
       "name: t\nmaterials: [{name: grey}]\n"
-      "people: [{name: u, path: [[0, 1, -2]], material: grey}]\n";
+      "people: [{name: u, path: [[0, 1, -2]], material: grey, head_breadth_ratio: 0.77, "
+      "head_height_ratio: 1.2}]\n";
   for (const bool on : {false, true}) {
     air::sim::test::writeTextFile(path,
-                                  scene + (on ? "imperfections: {person_bodies: true}\n" : ""));
+                                  scene + (on ? "" : "imperfections: {person_bodies: false}\n"));
     const SceneDescription s = loadScene(path);
     EXPECT_EQ(s.imperfections.person_bodies, on);
     ASSERT_EQ(s.people.size(), 1u);
     EXPECT_EQ(s.people.front().shaped, on);
+    EXPECT_DOUBLE_EQ(s.people.front().head_breadth_ratio, 0.77);
+    EXPECT_DOUBLE_EQ(s.people.front().head_height_ratio, 1.2);
+    // The head's centre sits its own half-height below the top (shaped) or a radius (plain).
+    const Eigen::Vector3d up = s.truth.world_up;
+    const double below_top = (personFloorPosition(s.people.front(), 0.0) + up * 1.75 -
+                              personHeadCentre(s.people.front(), 0.0, up))
+                                 .dot(up);
+    EXPECT_NEAR(below_top, on ? 0.12 : 0.1, 1e-12);
+  }
+  // A ratio outside a head's is refused, naming the field.
+  air::sim::test::writeTextFile(path,
+                                "name: t\nmaterials: [{name: grey}]\n"
+                                "people: [{path: [[0, 1, -2]], material: grey, "
+                                "head_height_ratio: 2.5}]\n");
+  try {
+    loadScene(path);
+    ADD_FAILURE() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("head_height_ratio"), std::string::npos) << e.what();
   }
   std::remove(path.c_str());
 }

@@ -10,13 +10,23 @@ namespace {
 
 constexpr double kMiss = std::numeric_limits<double>::infinity();
 
-double hitSphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& c,
-                 double r) {
-  const Eigen::Vector3d m = o - c;
-  const double b = m.dot(d);
-  const double disc = b * b - (m.squaredNorm() - r * r);
+// An ellipsoid of half-axes r * ratios (across, up, forward) about c, its forward the horizontal
+// direction from c towards o: in the frame where it is a sphere of radius r the ray keeps its
+// parameter t.
+double hitHead(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& c,
+               const Eigen::Vector3d& up, double r, double breadth, double height) {
+  Eigen::Vector3d forward = o - c;
+  forward -= forward.dot(up) * up;
+  forward = forward.norm() > 1e-9 ? forward.normalized() : up.unitOrthogonal();
+  const Eigen::Vector3d across = up.cross(forward);
+  const Eigen::Vector3d m((o - c).dot(across) / breadth, (o - c).dot(up) / height,
+                          (o - c).dot(forward));
+  const Eigen::Vector3d e(d.dot(across) / breadth, d.dot(up) / height, d.dot(forward));
+  const double a = e.squaredNorm();
+  const double b = m.dot(e);
+  const double disc = b * b - a * (m.squaredNorm() - r * r);
   if (disc < 0.0) return kMiss;
-  const double t = -b - std::sqrt(disc);
+  const double t = (-b - std::sqrt(disc)) / a;
   return t > 1e-6 ? t : kMiss;
 }
 
@@ -105,9 +115,10 @@ cv::Mat SyntheticRear::render(std::uint64_t seed) const {
       }
       for (const SynthBox& b : boxes) t = std::min(t, hitBox(o, d, b));
       for (const SynthPerson& p : people) {
-        const double body = p.height - 2.0 * p.head_radius;
+        const double body = p.height - 2.0 * p.head_height_ratio * p.head_radius;
         t = std::min(t, hitCylinder(o, d, p.floor, up, p.body_radius, body));
-        t = std::min(t, hitSphere(o, d, p.headCentre(up), p.head_radius));
+        t = std::min(t, hitHead(o, d, p.headCentre(up), up, p.head_radius, p.head_breadth_ratio,
+                                p.head_height_ratio));
       }
       if (!std::isfinite(t)) continue;
       // z of the hit in the camera frame: t along the unit ray, ray_cam has z = 1.

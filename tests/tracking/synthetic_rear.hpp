@@ -1,7 +1,8 @@
 #pragma once
 // A tiny exact ray caster for unit tests of pipeline/tracking without the virtual rig: a pinhole
 // rear camera (no distortion) looking at a wall, boxes and "people" (a vertical capped cylinder
-// with a sphere on top, like io/sim's), depth noise σ(z) of a chosen model along the rays.
+// with an ellipsoid head on top, facing the camera; io/sim's shaped body has shoulders, arms and a
+// nose besides), depth noise σ(z) of a chosen model along the rays.
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <opencv2/core.hpp>
@@ -16,9 +17,12 @@ struct SynthPerson {
   Eigen::Vector3d floor = Eigen::Vector3d::Zero();  ///< world floor point under the head
   double height = 1.75;
   double body_radius = 0.2;
-  double head_radius = 0.1;
+  double head_radius = 0.1;  ///< half-length front to back
+  /// Half-breadth and half-height over head_radius (adult means; 1 and 1: a sphere).
+  double head_breadth_ratio = 0.8;
+  double head_height_ratio = 1.15;
   Eigen::Vector3d headCentre(const Eigen::Vector3d& up) const {
-    return floor + up * (height - head_radius);
+    return floor + up * (height - head_height_ratio * head_radius);
   }
   Eigen::Vector3d eye(const Eigen::Vector3d& up, double below_top = 0.11) const {
     return floor + up * (height - below_top);

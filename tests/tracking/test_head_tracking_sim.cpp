@@ -310,7 +310,12 @@ TEST(HeadTrackingSim, EyeTruthSitsBelowTheTopAndInFrontOfTheHeadsAxis) {
   EXPECT_DOUBLE_EQ(p.eye_forward, 0.085);
   EXPECT_DOUBLE_EQ(sim::Person().eye_forward, 0.09);  // the default
   const Eigen::Vector3d up = scene.truth.world_up;
-  const Eigen::Vector3d top = sim::personHeadCentre(p, 0.7, up) + up * p.head_radius;
+  // Shaped (person_bodies is on by default), with this user's own head proportions.
+  EXPECT_TRUE(p.shaped);
+  EXPECT_DOUBLE_EQ(p.head_breadth_ratio, 0.78);
+  EXPECT_DOUBLE_EQ(p.head_height_ratio, 1.19);
+  const Eigen::Vector3d top = sim::personFloorPosition(p, 0.7) + up * p.height;
+  EXPECT_LT((sim::personHeadCentre(p, 0.7, up) + up * (1.19 * p.head_radius) - top).norm(), 1e-12);
   const Eigen::Vector3d camera = scene.truth.world_from_rear.translation();
   const Eigen::Vector3d eye = sim::personEyePosition(p, 0.7, up, camera);
   const Eigen::Vector3d on_axis = top - 0.105 * up;
@@ -343,8 +348,11 @@ TEST(HeadTrackingSim, EyeTruthSitsBelowTheTopAndInFrontOfTheHeadsAxis) {
 // ------------------------------------------------------------------ face detection
 
 TEST(HeadTrackingSim, FaceDetectionRunsAndIsHarmlessWithoutFaces) {
-  // The virtual rig's heads are plain spheres: no face to find. Face detection must find none
-  // and change nothing.
+  // The virtual rig's heads have no face texture: only the shading of an ellipsoid with a nose,
+  // which the cascade now and then takes for a face (1 of these 20 frames). Where it does, the
+  // detection lies on the head itself, so it may move the eye sideways by a few millimetres at
+  // most (weight 0.5 of the face box's offset from the depth head, which is within the head's
+  // width); it must not take the eye elsewhere, and most frames are not refined at all.
   const test::RearFrames rear =
       test::renderRear(sim::loadScene("tracking_walk"), 20, 10, /*with_color=*/true);
   HeadTrackerOptions off;
@@ -355,16 +363,25 @@ TEST(HeadTrackingSim, FaceDetectionRunsAndIsHarmlessWithoutFaces) {
   const std::vector<FrameRecord> b = test::track(rear, on);
   ASSERT_EQ(a.size(), b.size());
   int measured = 0;
+  int refined = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
     ASSERT_EQ(a[i].measurements.size(), b[i].measurements.size());
     for (std::size_t j = 0; j < b[i].measurements.size(); ++j) {
-      EXPECT_FALSE(b[i].measurements[j].face_refined);
-      EXPECT_EQ(a[i].measurements[j].eye, b[i].measurements[j].eye);
+      const HeadMeasurement& with = b[i].measurements[j];
+      const HeadMeasurement& without = a[i].measurements[j];
+      if (with.face_refined) {
+        ++refined;
+        EXPECT_LT((with.eye - without.eye).norm(), 0.01) << "frame " << i;
+        EXPECT_LT((with.eye - b[i].truth[0]).norm(), (without.eye - a[i].truth[0]).norm() + 0.005)
+            << "frame " << i;
+      } else {
+        EXPECT_EQ(without.eye, with.eye);
+      }
       ++measured;
     }
-    EXPECT_EQ(a[i].viewer.eye, b[i].viewer.eye);
   }
   EXPECT_GT(measured, 15);
+  EXPECT_LE(refined, 3);
 }
 
 }  // namespace

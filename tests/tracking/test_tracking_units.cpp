@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -290,6 +291,57 @@ TEST(HeadEstimator, EyeOffsetsAreAppliedAlongUpAndTowardsTheCamera) {
   const Eigen::Vector3d expected = ra.m->eye + s.up * (0.11 - 0.08) + 0.07 * forward.normalized();
   EXPECT_LT((rb.m->eye - expected).norm(), 1e-9);
   EXPECT_LT((ra.m->top - ra.m->eye - s.up * 0.11).norm(), 1e-9);
+}
+
+// A head is taller than it is long and narrower across: fitted as a sphere its top (centre +
+// radius) falls short; fitted as the adult-mean ellipsoid it does not, and a head that is not the
+// mean (the model mismatch a real person brings) costs about what the difference in shape says.
+// Means over 8 seeds at 2 m (Kinect 360 noise; one fit's eye noise ~3 mm, so ~1 mm on the mean).
+TEST(HeadEstimator, TheHeadIsAnEllipsoidNotASphere) {
+  const auto meanTopError = [](const SynthPerson& p, const HeadOptions& o) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (std::uint64_t seed = 0; seed < 8; ++seed) {
+      const HeadRun run = headOf(p, 500 + seed * 13, o);
+      if (!run.m) continue;
+      const SyntheticRear s;
+      sum += run.m->top - (p.floor + s.up * p.height);
+      ++n;
+    }
+    EXPECT_GE(n, 7);
+    return Eigen::Vector3d(sum / std::max(n, 1));
+  };
+  const SyntheticRear s;
+  SynthPerson mean_head{Eigen::Vector3d(0.2, 1.1, -2.05)};
+  HeadOptions sphere = eyeOnTheAxis();
+  sphere.head_breadth_ratio = sphere.head_height_ratio = 1.0;
+  sphere.fit_breadth = false;
+  const Eigen::Vector3d as_sphere = meanTopError(mean_head, sphere);
+  const Eigen::Vector3d as_ellipsoid = meanTopError(mean_head, eyeOnTheAxis());
+  std::printf(
+      "[ figures  ] top of an adult-mean head at 2 m: as a sphere %.1f mm low, as the "
+      "ellipsoid %.1f mm off\n",
+      -as_sphere.dot(s.up) * 1e3, as_ellipsoid.norm() * 1e3);
+  // The sphere's top: at most the half-length above the centre, 1.15 - 1 = 15 mm short at least.
+  EXPECT_LT(as_sphere.dot(s.up), -0.010);
+  EXPECT_LT(as_ellipsoid.norm(), 0.004);
+  // A taller, narrower head than the mean (1.21 and 0.75): its top is 6 mm above where the mean
+  // height puts it on the same half-length (the breadth is fitted); allow that plus the mean's
+  // 4 mm. With the breadth held at the mean's the fit comes out small and 14 mm low.
+  SynthPerson other = mean_head;
+  other.head_height_ratio = 1.21;
+  other.head_breadth_ratio = 0.75;
+  const Eigen::Vector3d mismatch = meanTopError(other, eyeOnTheAxis());
+  std::printf("[ figures  ] a 1.21/0.75 head fitted as the 1.15/0.8 mean: top %.1f mm off\n",
+              mismatch.norm() * 1e3);
+  EXPECT_LT(mismatch.norm(), 0.010);
+  HeadOptions held = eyeOnTheAxis();
+  held.fit_breadth = false;
+  EXPECT_GT(meanTopError(other, held).norm(), 0.010);
+  // A sphere head is fitted well as a sphere (the plain body of the first wave).
+  SynthPerson ball = mean_head;
+  ball.head_breadth_ratio = ball.head_height_ratio = 1.0;
+  EXPECT_LT(meanTopError(ball, sphere).norm(), 0.004);
 }
 
 TEST(HeadEstimator, ABoxIsNotAHeadNorIsAHeadCutByTheImageBorder) {

@@ -58,6 +58,15 @@ std::vector<Eigen::Vector3d> Board::cornerPoints() const {
   return pts;
 }
 
+Eigen::Vector3d Board::surfacePoint(double x, double y) const {
+  // The extent: from -square - margin to cols * square + margin (tessellateBoardFace).
+  const double x0 = -square - margin, x1 = cols * square + margin;
+  const double y0 = -square - margin, y1 = rows * square + margin;
+  const double xi = (2.0 * x - x0 - x1) / (x1 - x0);
+  const double eta = (2.0 * y - y0 - y1) / (y1 - y0);
+  return {x, y, -bow * (1.0 - xi * xi) * (1.0 - eta * eta)};
+}
+
 Eigen::Vector3d personFloorPosition(const Person& person, double t) {
   if (person.path.empty()) return Eigen::Vector3d::Zero();
   double length = 0.0;
@@ -535,7 +544,7 @@ Imperfections readImperfections(const Field& f) {
        "depth_correlated_noise", "depth_edge_fattening",  "depth_warmup_drift", "depth_errors",
        "color_imaging",          "lens_mismatch",         "thin_prism",         "axis_wobble",
        "projector_distortion",   "projector_black_level", "projector_falloff",  "projector_defocus",
-       "person_bodies"});
+       "person_bodies", "board_warp"});
   const auto flag = [&f](const char* key, bool& value) {
     if (f.has(key)) value = f.need(key).boolean();
   };
@@ -557,6 +566,7 @@ Imperfections readImperfections(const Field& f) {
   flag("projector_falloff", m.projector_falloff);
   flag("projector_defocus", m.projector_defocus);
   flag("person_bodies", m.person_bodies);
+  flag("board_warp", m.board_warp);
   m.thin_prism = f.nonNegative("thin_prism", m.thin_prism);
   if (f.has("depth_errors")) {
     const Field e = f.need("depth_errors");
@@ -850,7 +860,7 @@ Person readPerson(const Field& f, std::size_t index) {
 }
 
 Board readBoard(const Field& f, std::size_t index) {
-  f.allowOnly({"name", "cols", "rows", "square", "margin", "thickness", "white", "black", "poses",
+  f.allowOnly({"name", "cols", "rows", "square", "margin", "thickness", "bow_mm", "white", "black", "poses",
                "active_pose"});
   Board b;
   b.name = f.text("name", "board_" + std::to_string(index));
@@ -861,6 +871,8 @@ Board readBoard(const Field& f, std::size_t index) {
   b.square = f.need("square").positive();
   b.margin = f.nonNegative("margin", b.margin);
   b.thickness = f.positive("thickness", b.thickness);
+  b.bow = 1e-3 * f.number("bow_mm", 0.0);
+  if (std::abs(b.bow) >= b.thickness) f["bow_mm"].fail("must be smaller than the plate's thickness");
   if (f.has("white")) b.white = f.need("white").color();
   if (f.has("black")) b.black = f.need("black").color();
   const Field poses = f.need("poses");
@@ -979,6 +991,8 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
   if (top.has("imperfections")) s.imperfections = readImperfections(top.need("imperfections"));
   if (!s.imperfections.projector_distortion) s.truth.projector.dist.clear();
   for (Person& p : s.people) p.shaped = s.imperfections.person_bodies;
+  if (!s.imperfections.board_warp)
+    for (Board& b : s.boards) b.bow = 0.0;
   if (top.has("observer")) {
     const Field p = top.need("observer");
     p.allowOnly({"eye", "target", "width", "height", "fov_deg"});

@@ -100,8 +100,17 @@ struct Board {
   Eigen::Vector3f white{0.85f, 0.85f, 0.85f};  ///< printed white (squares and margin), linear RGB
   Eigen::Vector3f black{0.04f, 0.04f, 0.04f};  ///< printed black, linear RGB
 
-  /// Board points of the inner corners, row by row (x fastest), as OpenCV lists them.
+  /// How far the printed face bows out of its plane at the centre (metres; > 0 towards the
+  /// viewer, -z), its edges in the plane: z = -bow (1 - xi^2)(1 - eta^2), xi and eta running -1 to
+  /// 1 over the board's extent (margin included). A printed board on a plate is flat to about a
+  /// millimetre (Imperfections::board_warp); calibration assumes it flat.
+  double bow = 0.0;
+
+  /// Board points of the inner corners, row by row (x fastest), as OpenCV lists them: the plane
+  /// a calibration assumes (z = 0).
   std::vector<Eigen::Vector3d> cornerPoints() const;
+  /// Where the print's point (x, y) really is, the bow included (board frame).
+  Eigen::Vector3d surfacePoint(double x, double y) const;
 };
 
 enum class DepthModel { KinectV2, Kinect360, Ideal };
@@ -295,6 +304,8 @@ struct Imperfections {
   bool projector_falloff = true;
   /// The projector's blur grows away from its focus distance (thin-lens circle of confusion).
   bool projector_defocus = true;
+  /// Boards are not flat: each board's printed face bows by its `bow_mm` (Board::bow); off: flat.
+  bool board_warp = true;
   /// People have bodies with shoulders, arms, a neck and a head with a nose, turned to face the
   /// rear camera (Person::shaped); off: a cylinder with a sphere on top (the first wave's).
   bool person_bodies = true;

@@ -260,8 +260,32 @@ TriangleMesh tessellateBoardFace(const Board& board) {
   Eigen::Vector3d lo, hi;
   boardExtent(board, lo, hi);
   TriangleMesh m;
-  addRectangle(m, lo, Eigen::Vector3d(hi.x() - lo.x(), 0, 0),
-               Eigen::Vector3d(0, hi.y() - lo.y(), 0), lo.head<2>());
+  if (board.bow == 0.0) {
+    addRectangle(m, lo, Eigen::Vector3d(hi.x() - lo.x(), 0, 0),
+                 Eigen::Vector3d(0, hi.y() - lo.y(), 0), lo.head<2>());
+    return m;
+  }
+  // A bowed face: a grid fine enough that its facets stay within 1 % of the bow (the bow's
+  // curvature is at most 8 bow / extent^2 along each side; a chord of length c sags
+  // curvature c^2 / 8), at least 8 x 8; uv are the print's (x, y), so the pattern lies on the
+  // bowed paper.
+  const double tolerance = 0.01 * std::abs(board.bow);
+  const auto cells = [&](double extent) {
+    const double curvature = 8.0 * std::abs(board.bow) / (extent * extent);
+    const double chord = std::sqrt(8.0 * tolerance / curvature);
+    return std::max(8, static_cast<int>(std::ceil(extent / chord)));
+  };
+  const int nx = cells(hi.x() - lo.x());
+  const int ny = cells(hi.y() - lo.y());
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) {
+      const double x = lo.x() + (hi.x() - lo.x()) * i / nx;
+      const double y = lo.y() + (hi.y() - lo.y()) * j / ny;
+      addVertex(m, board.surfacePoint(x, y), Eigen::Vector2d(x, y));
+    }
+  const auto at = [&](int i, int j) { return static_cast<Index>(j * (nx + 1) + i); };
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) addQuad(m, at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
   return m;
 }
 

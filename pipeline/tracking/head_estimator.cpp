@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "geometry/errors.hpp"
@@ -34,6 +35,8 @@ std::string HeadOptions::invalidReason() const {
   if (iterations < 1 || iterations > 100) return "head.iterations: must be between 1 and 100";
   if (max_fit_points < min_head_points) return "head.max_fit_points: must be >= min_head_points";
   if (!(covariance_inflation >= 1.0)) return "head.covariance_inflation: must be >= 1";
+  if (correlation_lag_px < 0 || correlation_lag_px > 64)
+    return "head.correlation_lag_px: must be between 0 and 64";
   if (!(sigma_floor >= 0.0)) return "head.sigma_floor: must be >= 0 metres";
   return {};
 }
@@ -195,6 +198,76 @@ void thin(std::vector<int>& index, int max_count) {
   index.swap(kept);
 }
 
+// The residuals of the head points (`points`, their rays and ranges in the head frame) after the
+// fit, laid out on the image over their box, and their correlation along rows and columns up to
+// `lag` pixels.
+struct ResidualField {
+  const std::vector<int>& points;
+  const PersonBlob& blob;
+  int image_width;
+  const std::vector<Eigen::Vector3d>& rays;
+  const std::vector<double>& ranges;
+  int u0, v0, u1, v1;
+};
+
+double residualCorrelationArea(const ResidualField& f, const Eigen::Vector3d& origin,
+                               const HeadParams& params, double height_ratio, double scale,
+                               int lag, int min_points, std::vector<float>& grid) {
+  if (lag <= 0 || f.points.empty()) return 1.0;
+  const int u0 = f.u0, v0 = f.v0, u1 = f.u1, v1 = f.v1;
+  const int gw = u1 - u0 + 1;
+  const int gh = v1 - v0 + 1;
+  grid.assign(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh),
+               std::numeric_limits<float>::quiet_NaN());
+  const int w = f.image_width;
+  const double clip = 3.0 * scale;  // outliers (the nose, the rim) do not set the correlation
+  for (int i : f.points) {
+    const auto k = static_cast<std::size_t>(i);
+    const int pixel = f.blob.pixels[k];
+    const int u = pixel % w - u0;
+    const int v = pixel / w - v0;
+    if (u < 0 || v < 0 || u >= gw || v >= gh) continue;
+    const double e = f.ranges[k] - hitDistance(origin, f.rays[k], params, height_ratio);
+    grid[static_cast<std::size_t>(v * gw + u)] = static_cast<float>(std::clamp(e, -clip, clip));
+  }
+  // Zero-mean residuals: the correlation at each lag along rows and along columns.
+  double sum = 0.0, sum2 = 0.0;
+  int count = 0;
+  for (const float e : grid)
+    if (!std::isnan(e)) {
+      sum += static_cast<double>(e);
+      sum2 += static_cast<double>(e) * static_cast<double>(e);
+      ++count;
+    }
+  if (count < min_points) return 1.0;
+  const double mean = sum / count;
+  const double variance = sum2 / count - mean * mean;
+  if (!(variance > 0.0)) return 1.0;
+  const auto correlationSum = [&](int du, int dv) {
+    double total = 0.0;
+    for (int d = 1; d <= lag; ++d) {
+      double products = 0.0;
+      int pairs = 0;
+      for (int v = 0; v + d * dv < gh; ++v)
+        for (int u = 0; u + d * du < gw; ++u) {
+          const float a = grid[static_cast<std::size_t>(v * gw + u)];
+          const float b = grid[static_cast<std::size_t>((v + d * dv) * gw + u + d * du)];
+          if (std::isnan(a) || std::isnan(b)) continue;
+          products += (static_cast<double>(a) - mean) * (static_cast<double>(b) - mean);
+          ++pairs;
+        }
+      if (pairs < 20) break;
+      const double rho = products / pairs / variance;
+      if (rho <= 0.0) break;  // the correlation has died out (or is noise from here on)
+      total += rho;
+    }
+    return total;
+  };
+  // A separable estimate of the area (in pixels) over which errors move together: one pixel
+  // for white noise, about the matcher's window for a block-matched field.
+  return (1.0 + 2.0 * correlationSum(1, 0)) * (1.0 + 2.0 * correlationSum(0, 1));
+}
+
 }  // namespace
 
 HeadEstimator::HeadEstimator(cv::Size image_size, const Eigen::Vector3d& world_up,
@@ -316,6 +389,7 @@ std::optional<HeadMeasurement> HeadEstimator::estimate(const PersonBlob& blob) c
   }
   if (static_cast<int>(selected_.size()) < options_.min_head_points) return std::nullopt;
   const int head_points = static_cast<int>(selected_.size());
+  all_head_ = selected_;
   thin(selected_, options_.max_fit_points);
   fit = fitHead(rays_, ranges_, selected_, origin, fit.params, true, free_b, hr, b0, sb, iters);
   if (!sized(fit)) return std::nullopt;
@@ -354,7 +428,14 @@ std::optional<HeadMeasurement> HeadEstimator::estimate(const PersonBlob& blob) c
   Eigen::Matrix<double, 3, 5> a = Eigen::Matrix<double, 3, 5>::Zero();
   a.leftCols<3>() = basis;
   a.col(3) = hr * up_;
-  m.eye_covariance = options_.covariance_inflation * (a * fit.covariance * a.transpose()) +
+  // The fit's covariance assumes independent pixels. Depth noise that is correlated over the
+  // head (a structured-light camera's block matcher, quantization terraces) averages away far
+  // less: the residuals' own correlation over the image says by how much.
+  m.noise_correlation_area = residualCorrelationArea(
+      ResidualField{all_head_, blob, w, rays_, ranges_, u0, v0, u1, v1}, origin, fit.params, hr,
+      fit.scale, options_.correlation_lag_px, options_.min_head_points, grid_);
+  const double inflation = std::max(options_.covariance_inflation, m.noise_correlation_area);
+  m.eye_covariance = inflation * (a * fit.covariance * a.transpose()) +
                      options_.sigma_floor * options_.sigma_floor * Eigen::Matrix3d::Identity();
   m.points = head_points;
   m.residual = fit.scale;

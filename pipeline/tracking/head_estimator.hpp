@@ -70,8 +70,12 @@ struct HeadOptions {
   /// Points used per fit at most (evenly thinned beyond).
   int max_fit_points = 1200;
   /// The fit's covariance assumes independent pixels; depth noise is correlated over a head
-  /// (quantization terraces, lateral jitter), so it is multiplied by this and a floor is added.
+  /// (quantization terraces, lateral jitter, a structured-light camera's block matcher), so it is
+  /// multiplied by the area over which the fit's residuals are correlated (measured per head,
+  /// along rows and columns up to correlation_lag_px; 0: not measured), at least by
+  /// covariance_inflation, and a floor is added.
   double covariance_inflation = 4.0;
+  int correlation_lag_px = 12;
   double sigma_floor = 0.002;  ///< metres, per axis
 
   std::string invalidReason() const;
@@ -84,6 +88,8 @@ struct HeadMeasurement {
   Eigen::Vector3d top = Eigen::Vector3d::Zero();     ///< top of the head, world
   double radius = 0.0;         ///< the head's half-length front to back (metres)
   double breadth_ratio = 0.0;  ///< its half-breadth over radius, as fitted
+  /// The image area (pixels) over which the residuals are correlated: 1 for white noise.
+  double noise_correlation_area = 1.0;
   Eigen::Matrix3d eye_covariance = Eigen::Matrix3d::Identity();  ///< m²
   int points = 0;             ///< head points selected for the final fit (before thinning)
   double residual = 0.0;      ///< robust RMS point-to-sphere distance, metres
@@ -114,6 +120,8 @@ class HeadEstimator {
   mutable std::vector<int> selected_;
   mutable std::vector<Eigen::Vector3d> rays_;  // head frame, per blob point
   mutable std::vector<double> ranges_;
+  mutable std::vector<int> all_head_;  // the head points before thinning
+  mutable std::vector<float> grid_;    // their residuals over their image box
 };
 
 }  // namespace air::tracking

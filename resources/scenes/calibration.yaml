@@ -42,6 +42,7 @@ boards:
     rows: 6
     square: 0.055             # metres
     margin: 0.02              # white border, metres
+    bow_mm: 0.8               # out of flat at the centre (board_warp; printed boards: ~1 mm)
     poses:
       - {center: [0.0, 0.0, 2.0], rotation_deg: [0, 25, 0]}
   - name: intrinsics_board
@@ -49,6 +50,7 @@ boards:
     rows: 6
     square: 0.05
     margin: 0.03
+    bow_mm: 0.6               # out of flat at the centre (board_warp; printed boards: ~1 mm)
     active_pose: -1
     poses:
       - {center: [0.0, 0.0, 1.0], rotation_deg: [0, 0, 0]}
@@ -79,6 +81,7 @@ boards:
     rows: 6
     square: 0.04
     margin: 0.03
+    bow_mm: -0.7               # out of flat at the centre (board_warp; printed boards: ~1 mm)
     poses:
       - {center: [0.0, 0.05, -1.5], rotation_deg: [0, 180, 0]}
       - {center: [-0.3, 0.0, -1.6], rotation_deg: [10, 160, 0]}
@@ -93,6 +96,7 @@ boards:
     rows: 6
     square: 0.05
     margin: 0.03
+    bow_mm: 0.5               # out of flat at the centre (board_warp; printed boards: ~1 mm)
     active_pose: -1
     poses:
       - {center: [0.0, -0.05, -1.0], rotation_deg: [0, 180, 0]}
@@ -119,6 +123,7 @@ boards:
     rows: 6
     square: 0.03
     margin: 0.03
+    bow_mm: -0.4               # out of flat at the centre (board_warp; printed boards: ~1 mm)
     active_pose: -1
     poses:
       # 0.8-1.0 m ahead, high in the view, where the projector (lens shift upwards) lights it

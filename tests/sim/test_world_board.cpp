@@ -3,6 +3,11 @@
 // filtered print is unbiased. And the analytic filter equals a brute-force integral.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -10,6 +15,7 @@
 #include "geometry/pose.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
+#include "test_sensor_scenes.hpp"
 
 using namespace air::sim;
 
@@ -206,4 +212,61 @@ TEST(WorldBoard, FilteredAlbedoEqualsANumericTentIntegral) {
     // 1e-3 here.
     EXPECT_NEAR(sample(x, y, spread), sum / weights, 1.5e-3) << x << " " << y;
   }
+}
+
+// Imperfections::board_warp (resources/scenes/README.md): a bowed board's face lies on its bow,
+// its print follows it (the corners are detected where the camera projects the bowed corners, not
+// the plane's), and the shipped calibration boards carry their bows unless the key is off.
+TEST(WorldBoard, ABowedBoardsPrintLiesOnItsBow) {
+  SceneDescription s = boardScene({-0.1, 0.08, 0.9}, {-25, 30, -10});
+  s.boards[0].bow = 0.001;  // 1 mm towards the viewer at the centre
+  const Board& b = s.boards[0];
+  const World w(s);
+  // Rays to bowed points hit at their distance: the facets are within 1 % of the bow (10 um).
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{
+           {0.16, 0.10}, {0.0, 0.0}, {0.3, 0.05}, {0.08, 0.18}}) {
+    const Eigen::Vector3d p = b.poses[0] * b.surfacePoint(x, y);
+    Ray r;
+    r.direction = p.normalized().cast<float>();
+    Hit h;
+    w.intersect(&r, &h, 1);
+    ASSERT_TRUE(h.valid);
+    EXPECT_NEAR(static_cast<double>(h.t), p.norm(), 2e-5) << x << " " << y;
+  }
+  // The bow at the middle of the extent is the full bow; the extent's edges are flat.
+  const double xc = 0.5 * (b.cols - 1) * b.square, yc = 0.5 * (b.rows - 1) * b.square;
+  EXPECT_NEAR(b.surfacePoint(xc, yc).z(), -0.001, 1e-12);
+  EXPECT_NEAR(b.surfacePoint(-b.square - b.margin, yc).z(), 0.0, 1e-12);
+  // Detected corners against the bowed projections (the flat board's 0.1 px, RenderedCorners...)
+  // and against the plane's: this pose shows the bow as up to ~0.3 px.
+  const air::PinholeCamera cam = idealCamera();
+  const cv::Mat img = render(w, cam, true);
+  std::vector<cv::Point2f> corners;
+  ASSERT_TRUE(cv::findChessboardCorners(img, cv::Size(b.cols, b.rows), corners,
+                                        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE));
+  cv::cornerSubPix(img, corners, cv::Size(5, 5), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+  double worst_bowed = 0.0, worst_flat_shift = 0.0;
+  for (const Eigen::Vector3d& c : b.cornerPoints()) {
+    const Eigen::Vector2d bowed = cam.project(b.poses[0] * b.surfacePoint(c.x(), c.y()));
+    const Eigen::Vector2d flat = cam.project(b.poses[0] * c);
+    double nearest = 1e9;
+    for (const cv::Point2f& d : corners)
+      nearest = std::min(nearest, (Eigen::Vector2d(d.x, d.y) - bowed).norm());
+    worst_bowed = std::max(worst_bowed, nearest);
+    worst_flat_shift = std::max(worst_flat_shift, (bowed - flat).norm());
+  }
+  EXPECT_LT(worst_bowed, 0.1);
+  EXPECT_GT(worst_flat_shift, 0.15);
+  // The shipped calibration scene's boards are bowed by their bow_mm; the key off flattens them.
+  const SceneDescription shipped = loadScene("calibration");
+  int bowed = 0;
+  for (const Board& board : shipped.boards) {
+    EXPECT_LE(std::abs(board.bow), 0.001) << board.name;  // a printed board: within a millimetre
+    if (board.bow != 0.0) ++bowed;
+  }
+  EXPECT_EQ(bowed, static_cast<int>(shipped.boards.size()));
+  const SceneDescription flat = air::sim::test::loadWithImperfections(
+      resourceDir() + "/scenes/calibration.yaml", "board_warp: false");
+  for (const Board& board : flat.boards) EXPECT_EQ(board.bow, 0.0) << board.name;
 }

@@ -4,6 +4,8 @@
 #include <limits>
 #include <random>
 
+#include <opencv2/imgproc.hpp>
+
 namespace air::tracking::test {
 
 namespace {
@@ -104,6 +106,15 @@ cv::Mat SyntheticRear::render(std::uint64_t seed) const {
         rays_[static_cast<std::size_t>(v * camera.width + u)] =
             camera.rayThrough(Eigen::Vector2d(u, v));
   }
+  cv::Mat field;  // correlated unit noise per pixel, when asked for
+  if (correlation_px > 1) {
+    cv::Mat white(camera.height, camera.width, CV_32FC1);
+    for (int v = 0; v < camera.height; ++v)
+      for (int u = 0; u < camera.width; ++u) white.at<float>(v, u) = static_cast<float>(gauss(rng));
+    cv::boxFilter(white, field, CV_32F, cv::Size(correlation_px, correlation_px),
+                  cv::Point(-1, -1), true, cv::BORDER_REFLECT_101);
+    field *= static_cast<double>(correlation_px);
+  }
   for (int v = 0; v < camera.height; ++v)
     for (int u = 0; u < camera.width; ++u) {
       const Eigen::Vector3d& ray_cam = rays_[static_cast<std::size_t>(v * camera.width + u)];
@@ -123,7 +134,8 @@ cv::Mat SyntheticRear::render(std::uint64_t seed) const {
       if (!std::isfinite(t)) continue;
       // z of the hit in the camera frame: t along the unit ray, ray_cam has z = 1.
       double z = t / ray_cam.norm();
-      z += noise_scale * noise.sigma(z) * gauss(rng);
+      const double g = field.empty() ? gauss(rng) : static_cast<double>(field.at<float>(v, u));
+      z += noise_scale * noise.sigma(z) * g;
       depth.at<float>(v, u) = static_cast<float>(z);
     }
   return depth;

@@ -45,6 +45,9 @@ struct SyntheticRear {
   std::vector<SynthBox> boxes;
   DepthNoise noise;          ///< σ(z) of the depth noise, along the rays
   double noise_scale = 1.0;  ///< 0: exact depths
+  /// > 1: the noise is white noise box-averaged over this many pixels square (rescaled to keep
+  /// σ), as a structured-light camera's block matcher correlates it; 1: white per pixel.
+  int correlation_px = 1;
 
   SyntheticRear();
   /// Depth image (CV_32FC1, metres along z; 0 = nothing hit) for noise seed `seed`.

@@ -5,10 +5,12 @@
 // with a stable primary; leaving and coming back; the face detector harmless without faces.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <ostream>
 
 #include "geometry/errors.hpp"
 
@@ -31,6 +33,9 @@ struct Walk {
   const char* scene;
   double speed;  // m/s, as in the scene file
 };
+// Printed by name: ctest registers each case by its printed parameter, which must not be the
+// struct's bytes (a pointer that changes with every build).
+void PrintTo(const Walk& walk, std::ostream* os) { *os << walk.scene; }
 
 class WalkAccuracy : public ::testing::TestWithParam<Walk> {};
 
@@ -65,7 +70,7 @@ TEST_P(WalkAccuracy, EyeWithinOneCentimetreAndPredictionBeatsLag) {
   options.head.eye_forward = rear.scene.people.at(0).eye_forward;
   const std::vector<FrameRecord> rec = test::track(rear, options);
 
-  std::vector<double> measured, filtered, predicted, unpredicted;
+  std::vector<double> measured, filtered, predicted, unpredicted, areas;
   double nearest = 1e9, farthest = 0.0;
   int evaluated = 0;
   for (const FrameRecord& r : rec) {
@@ -79,8 +84,10 @@ TEST_P(WalkAccuracy, EyeWithinOneCentimetreAndPredictionBeatsLag) {
     ASSERT_TRUE(r.viewer.live);
     double d = 0.0;
     ASSERT_EQ(test::nearestPerson(r, r.primary_eye, &d), 0);
-    if (const HeadMeasurement* m = test::measurementOf(r, 0))
+    if (const HeadMeasurement* m = test::measurementOf(r, 0)) {
       measured.push_back((m->eye - r.truth[0]).norm());
+      areas.push_back(m->noise_correlation_area);
+    }
     filtered.push_back(d);
     if (r.t >= 0.3) {
       predicted.push_back((r.viewer.eye - r.truth_display[0]).norm());
@@ -94,6 +101,9 @@ TEST_P(WalkAccuracy, EyeWithinOneCentimetreAndPredictionBeatsLag) {
     nearest = std::min(nearest, range);
     farthest = std::max(farthest, range);
   }
+  std::sort(areas.begin(), areas.end());
+  std::printf("[ figures  ] %s: residuals correlated over %.1f px (median; 1 = white)\n",
+              walk.scene, areas.empty() ? 0.0 : areas[areas.size() / 2]);
   const double rms_measured = test::rms(measured);
   const double rms_filtered = test::rms(filtered);
   const double rms_predicted = test::rms(predicted);
@@ -127,6 +137,33 @@ INSTANTIATE_TEST_SUITE_P(Speeds, WalkAccuracy,
                          [](const ::testing::TestParamInfo<Walk>& walk) {
                            return std::string(walk.param.scene).substr(9);  // after "tracking_"
                          });
+
+// The Kinect 360's spatially correlated noise and edge fattening (resources/scenes/README.md,
+// off by default for now): the same walks with both keys on, the tracker's defaults.
+TEST(HeadTrackingSim, WalksWithTheStructuredLightCamerasCorrelatedNoiseAndFattenedEdges) {
+  for (const Walk walk : {Walk{"tracking_walk_slow", 0.5}, Walk{"tracking_walk", 1.0},
+                          Walk{"tracking_walk_fast", 1.5}}) {
+    sim::SceneDescription scene = sim::loadScene(walk.scene);
+    scene.imperfections.depth_correlated_noise = true;
+    scene.imperfections.depth_edge_fattening = true;
+    const double leg = std::hypot(0.6, 2.0) / walk.speed;
+    const int frames = static_cast<int>(std::ceil(leg * 30.0)) + 1;
+    const test::RearFrames rear = test::renderRear(scene, frames);
+    const std::vector<FrameRecord> rec = test::track(rear, HeadTrackerOptions());
+    std::vector<double> errors;
+    for (const FrameRecord& r : rec) {
+      if (r.t < 0.1 || r.t + HeadTrackerOptions().viewer.display_latency > leg || !r.has_primary)
+        continue;
+      double d = 0.0;
+      test::nearestPerson(r, r.primary_eye, &d);
+      errors.push_back(d);
+    }
+    ASSERT_GT(errors.size(), 10u);
+    std::printf("[ figures  ] %s, correlated noise and fattened edges: eye RMS %.1f mm\n",
+                walk.scene, test::rms(errors) * 1e3);
+    EXPECT_LE(test::rms(errors), 0.015) << walk.scene;
+  }
+}
 
 TEST(HeadTrackingSim, LearnsTheBackgroundWhileThePersonWalksWithAKinectV2) {
   // No empty room: the tracker learns its first second of frames with the person in them

@@ -344,6 +344,36 @@ TEST(HeadEstimator, TheHeadIsAnEllipsoidNotASphere) {
   EXPECT_LT(meanTopError(ball, sphere).norm(), 0.004);
 }
 
+// Depth noise correlated over the image (a structured-light camera's block matcher) averages
+// away far less over a head than white noise: the estimator measures the area over which its
+// residuals are correlated and inflates the eye's covariance by it, so the filter does not trust
+// one frame's fit as if its thousand points were independent. A 9 x 9 box-averaged field has
+// correlation (9 - lag) / 9 along a row, a separable area of (1 + 2 * 36/9)^2 = 81 px; the
+// estimate stops where the measured correlation first falls to zero, so it reads lower.
+TEST(HeadEstimator, CorrelatedDepthNoiseInflatesTheEyesCovariance) {
+  const SynthPerson p{Eigen::Vector3d(0.0, 1.1, -1.55)};
+  const auto run = [&](int correlation_px) {
+    SyntheticRear s;
+    s.correlation_px = correlation_px;
+    s.people.push_back(p);
+    const Segmented seg = segmentScene(s, 61);
+    EXPECT_FALSE(seg.blobs.empty());
+    const HeadEstimator est(s.camera.size(), s.up, s.world_from_rear.translation(),
+                            eyeOnTheAxis());
+    return seg.blobs.empty() ? std::optional<HeadMeasurement>() : est.estimate(seg.blobs.front());
+  };
+  const std::optional<HeadMeasurement> white = run(1);
+  const std::optional<HeadMeasurement> correlated = run(9);
+  ASSERT_TRUE(white && correlated);
+  std::printf("[ figures  ] residuals correlated over %.1f px (white) and %.1f px (9 x 9 field)\n",
+              white->noise_correlation_area, correlated->noise_correlation_area);
+  EXPECT_LT(white->noise_correlation_area, 2.5);  // white: 1 plus the estimate's own noise
+  EXPECT_GT(correlated->noise_correlation_area, 20.0);
+  EXPECT_LT(correlated->noise_correlation_area, 120.0);
+  // The covariance follows (the default inflation, 4, is the floor).
+  EXPECT_GT(correlated->eye_covariance.trace(), 4.0 * white->eye_covariance.trace());
+}
+
 TEST(HeadEstimator, ABoxIsNotAHeadNorIsAHeadCutByTheImageBorder) {
   SyntheticRear s;
   s.boxes.push_back({Eigen::Vector3d(0.0, 0.2, -2.0), {0.4, 1.8, 0.4}});  // a person-sized box

@@ -222,7 +222,9 @@ TEST(WorldBoard, ABowedBoardsPrintLiesOnItsBow) {
   s.boards[0].bow = 0.001;  // 1 mm towards the viewer at the centre
   const Board& b = s.boards[0];
   const World w(s);
-  // Rays to bowed points hit at their distance: the facets are within 1 % of the bow (10 um).
+  // Rays to bowed points hit at their distance: each grid line's chords sag at most 1 % of the bow
+  // (10 um), a cell's two triangles across a doubly curved patch up to about twice that, and an
+  // oblique ray (this pose: ~40 deg) sees it 1.3x longer: 40 um, 4 % of the bow.
   for (const auto& [x, y] : std::vector<std::pair<double, double>>{
            {0.16, 0.10}, {0.0, 0.0}, {0.3, 0.05}, {0.08, 0.18}}) {
     const Eigen::Vector3d p = b.poses[0] * b.surfacePoint(x, y);
@@ -231,7 +233,7 @@ TEST(WorldBoard, ABowedBoardsPrintLiesOnItsBow) {
     Hit h;
     w.intersect(&r, &h, 1);
     ASSERT_TRUE(h.valid);
-    EXPECT_NEAR(static_cast<double>(h.t), p.norm(), 2e-5) << x << " " << y;
+    EXPECT_NEAR(static_cast<double>(h.t), p.norm(), 4e-5) << x << " " << y;
   }
   // The bow at the middle of the extent is the full bow; the extent's edges are flat.
   const double xc = 0.5 * (b.cols - 1) * b.square, yc = 0.5 * (b.rows - 1) * b.square;

@@ -211,14 +211,17 @@ struct ResidualField {
 };
 
 double residualCorrelationArea(const ResidualField& f, const Eigen::Vector3d& origin,
-                               const HeadParams& params, double height_ratio, double scale,
-                               int lag, int min_points, std::vector<float>& grid) {
+                               const HeadParams& params, double height_ratio, double scale, int lag,
+                               int min_points, std::vector<float>& grid) {
   if (lag <= 0 || f.points.empty()) return 1.0;
   const int u0 = f.u0, v0 = f.v0, u1 = f.u1, v1 = f.v1;
   const int gw = u1 - u0 + 1;
   const int gh = v1 - v0 + 1;
+  const auto cell = [gw](int u, int v) {
+    return static_cast<std::size_t>(v) * static_cast<std::size_t>(gw) + static_cast<std::size_t>(u);
+  };
   grid.assign(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh),
-               std::numeric_limits<float>::quiet_NaN());
+              std::numeric_limits<float>::quiet_NaN());
   const int w = f.image_width;
   const double clip = 3.0 * scale;  // outliers (the nose, the rim) do not set the correlation
   for (int i : f.points) {
@@ -228,7 +231,7 @@ double residualCorrelationArea(const ResidualField& f, const Eigen::Vector3d& or
     const int v = pixel / w - v0;
     if (u < 0 || v < 0 || u >= gw || v >= gh) continue;
     const double e = f.ranges[k] - hitDistance(origin, f.rays[k], params, height_ratio);
-    grid[static_cast<std::size_t>(v * gw + u)] = static_cast<float>(std::clamp(e, -clip, clip));
+    grid[cell(u, v)] = static_cast<float>(std::clamp(e, -clip, clip));
   }
   // Zero-mean residuals: the correlation at each lag along rows and along columns.
   double sum = 0.0, sum2 = 0.0;
@@ -250,8 +253,8 @@ double residualCorrelationArea(const ResidualField& f, const Eigen::Vector3d& or
       int pairs = 0;
       for (int v = 0; v + d * dv < gh; ++v)
         for (int u = 0; u + d * du < gw; ++u) {
-          const float a = grid[static_cast<std::size_t>(v * gw + u)];
-          const float b = grid[static_cast<std::size_t>((v + d * dv) * gw + u + d * du)];
+          const float a = grid[cell(u, v)];
+          const float b = grid[cell(u + d * du, v + d * dv)];
           if (std::isnan(a) || std::isnan(b)) continue;
           products += (static_cast<double>(a) - mean) * (static_cast<double>(b) - mean);
           ++pairs;

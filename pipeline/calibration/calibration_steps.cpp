@@ -144,13 +144,19 @@ class IntrinsicsStep final : public WizardStep {
     StepReport rep;
     rep.step = id();
     rep.passed = r.rms < 1.0;
-    rep.verdict = title() + fmt(": reprojection RMS %.3f px over %zu views", r.rms, r.used.size()) +
-                  (r.rejected.empty() ? "" : fmt(", %zu rejected", r.rejected.size()));
+    rep.verdict =
+        title() + fmt(": reprojection RMS %.3f px over %zu views", r.rms, r.used.size()) +
+        (r.board_shape.empty() ? std::string()
+                               : fmt("; the board is %.2f mm out of flat (estimated with the lens)",
+                                     r.board_flatness_max * 1e3)) +
+        (r.rejected.empty() ? "" : fmt(", %zu rejected", r.rejected.size()));
     rep.figures = {{"fx (px)", r.camera.fx},
                    {"fy (px)", r.camera.fy},
                    {"cx (px)", r.camera.cx},
                    {"cy (px)", r.camera.cy},
                    {"RMS (px)", r.rms}};
+    if (!r.board_shape.empty())
+      rep.figures.emplace_back("board out of flat, max (mm)", r.board_flatness_max * 1e3);
     for (size_t i = 0; i < r.used.size(); ++i)
       rep.per_capture_px.emplace_back(r.used[i], r.per_view_rms[i]);
     return rep;

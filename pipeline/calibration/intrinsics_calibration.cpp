@@ -1,10 +1,16 @@
 #include "calibration/intrinsics_calibration.hpp"
 
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <array>
 #include <opencv2/calib3d.hpp>
 
 #include "geometry/errors.hpp"
@@ -53,6 +59,127 @@ Solve solve(const std::vector<const BoardView*>& views, cv::Size size, const Int
   }
   s.per_view.assign(per_view.begin<double>(), per_view.end<double>());
   return s;
+}
+
+// One corner of a board whose face is z(xi, eta) = a xi^2 + b eta^2 + c xi eta + d xi^2 eta^2
+// in its own frame, seen by a 5-coefficient OpenCV camera.
+struct ShapedCornerCost {
+  ShapedCornerCost(const cv::Point2f& uv, const cv::Point3f& p, double xi_, double eta_)
+      : u(static_cast<double>(uv.x)),
+        v(static_cast<double>(uv.y)),
+        x(static_cast<double>(p.x)),
+        y(static_cast<double>(p.y)),
+        xi(xi_),
+        eta(eta_) {}
+  template <typename T>
+  bool operator()(const T* k, const T* d, const T* pose, const T* shape, T* res) const {
+    const T z = shape[0] * xi * xi + shape[1] * eta * eta + shape[2] * xi * eta +
+                shape[3] * xi * xi * eta * eta;
+    const T xb[3] = {T(x), T(y), z};
+    T xc[3];
+    ceres::AngleAxisRotatePoint(pose, xb, xc);
+    for (int i = 0; i < 3; ++i) xc[i] += pose[3 + i];
+    const T a = xc[0] / xc[2];
+    const T b = xc[1] / xc[2];
+    const T r2 = a * a + b * b;
+    const T radial = T(1.0) + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
+    const T ad = a * radial + T(2.0) * d[2] * a * b + d[3] * (r2 + T(2.0) * a * a);
+    const T bd = b * radial + d[2] * (r2 + T(2.0) * b * b) + T(2.0) * d[3] * a * b;
+    res[0] = k[0] * ad + k[2] - u;
+    res[1] = k[1] * bd + k[3] - v;
+    return true;
+  }
+  double u, v, x, y, xi, eta;
+};
+
+struct BoardShape {
+  std::array<double, 4> terms{};
+  double x0 = 0.0, x1 = 1.0, y0 = 0.0, y1 = 1.0;  // the corner grid's extent
+  double xi(double x) const { return (2.0 * x - x0 - x1) / (x1 - x0); }
+  double eta(double y) const { return (2.0 * y - y0 - y1) / (y1 - y0); }
+  double z(double x, double y) const {
+    const double a = xi(x), b = eta(y);
+    return terms[0] * a * a + terms[1] * b * b + terms[2] * a * b + terms[3] * a * a * b * b;
+  }
+};
+
+// Refines a flat solve (5 coefficients) with the board's shape: intrinsics, distortion, every
+// view's pose and the four shape terms in one problem. The RMS and per-view RMS are OpenCV's
+// (sqrt of the mean squared corner distance).
+void refineWithBoardShape(const std::vector<const BoardView*>& views, Solve& s, BoardShape& shape) {
+  double x0 = 1e30, x1 = -1e30, y0 = 1e30, y1 = -1e30;
+  for (const BoardView* v : views)
+    for (const cv::Point3f& p : v->object_points) {
+      x0 = std::min(x0, static_cast<double>(p.x));
+      x1 = std::max(x1, static_cast<double>(p.x));
+      y0 = std::min(y0, static_cast<double>(p.y));
+      y1 = std::max(y1, static_cast<double>(p.y));
+    }
+  if (!(x1 > x0) || !(y1 > y0)) return;
+  shape.x0 = x0;
+  shape.x1 = x1;
+  shape.y0 = y0;
+  shape.y1 = y1;
+  std::array<double, 4> k = {s.k.at<double>(0, 0), s.k.at<double>(1, 1), s.k.at<double>(0, 2),
+                             s.k.at<double>(1, 2)};
+  std::array<double, 5> d{};
+  for (int i = 0; i < 5; ++i) d[static_cast<std::size_t>(i)] = s.d.at<double>(i);
+  std::vector<std::array<double, 6>> poses(views.size());
+  ceres::Problem problem;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    for (int j = 0; j < 3; ++j) {
+      poses[i][static_cast<std::size_t>(j)] = s.rvecs[i].at<double>(j);
+      poses[i][static_cast<std::size_t>(3 + j)] = s.tvecs[i].at<double>(j);
+    }
+    const BoardView& v = *views[i];
+    for (std::size_t c = 0; c < v.image_points.size(); ++c) {
+      const cv::Point3f& p = v.object_points[c];
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<ShapedCornerCost, 2, 4, 5, 6, 4>(
+              new ShapedCornerCost(v.image_points[c], p, shape.xi(static_cast<double>(p.x)),
+                                   shape.eta(static_cast<double>(p.y)))),
+          nullptr, k.data(), d.data(), poses[i].data(), shape.terms.data());
+    }
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_SCHUR;
+  so.max_num_iterations = 100;
+  so.function_tolerance = 1e-12;
+  so.parameter_tolerance = 1e-12;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (!summary.IsSolutionUsable()) return;
+  // The errors per view, as OpenCV reports them.
+  std::vector<double> per_view;
+  double total = 0.0;
+  std::size_t points = 0;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const BoardView& v = *views[i];
+    double sum = 0.0;
+    for (std::size_t c = 0; c < v.image_points.size(); ++c) {
+      const cv::Point3f& p = v.object_points[c];
+      const ShapedCornerCost cost(v.image_points[c], p, shape.xi(static_cast<double>(p.x)),
+                                  shape.eta(static_cast<double>(p.y)));
+      double r[2];
+      cost(k.data(), d.data(), poses[i].data(), shape.terms.data(), r);
+      sum += r[0] * r[0] + r[1] * r[1];
+    }
+    per_view.push_back(std::sqrt(sum / static_cast<double>(v.image_points.size())));
+    total += sum;
+    points += v.image_points.size();
+  }
+  s.k.at<double>(0, 0) = k[0];
+  s.k.at<double>(1, 1) = k[1];
+  s.k.at<double>(0, 2) = k[2];
+  s.k.at<double>(1, 2) = k[3];
+  for (int i = 0; i < 5; ++i) s.d.at<double>(i) = d[static_cast<std::size_t>(i)];
+  for (std::size_t i = 0; i < views.size(); ++i)
+    for (int j = 0; j < 3; ++j) {
+      s.rvecs[i].at<double>(j) = poses[i][static_cast<std::size_t>(j)];
+      s.tvecs[i].at<double>(j) = poses[i][static_cast<std::size_t>(3 + j)];
+    }
+  s.per_view = per_view;
+  s.rms = std::sqrt(total / static_cast<double>(std::max<std::size_t>(points, 1)));
 }
 
 // Zhang's method needs boards at two or more orientations: parallel boards (however placed)
@@ -121,6 +248,32 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Si
     refuse_if_too_few();
     s = solve(active, image_size, options);
     refuseParallelBoards(s, options);
+  }
+
+  if (options.estimate_board_shape && !options.rational_model && s.d.total() == 5) {
+    BoardShape shape;
+    for (cv::Mat& m : s.rvecs) m = m.clone();  // refined in place
+    for (cv::Mat& m : s.tvecs) m = m.clone();
+    s.d = s.d.reshape(1, 1).clone();
+    refineWithBoardShape(active, s, shape);
+    result.board_shape.assign(shape.terms.begin(), shape.terms.end());
+    // The corners' distances from their best-fit plane.
+    std::vector<Eigen::Vector3d> pts;
+    for (const cv::Point3f& p : active.front()->object_points)
+      pts.emplace_back(p.x, p.y, shape.z(static_cast<double>(p.x), static_cast<double>(p.y)));
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& p : pts) centroid += p / static_cast<double>(pts.size());
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (const auto& p : pts) scatter += (p - centroid) * (p - centroid).transpose();
+    const Eigen::Vector3d normal =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0);
+    double sum2 = 0.0;
+    for (const auto& p : pts) {
+      const double dist = std::abs((p - centroid).dot(normal));
+      result.board_flatness_max = std::max(result.board_flatness_max, dist);
+      sum2 += dist * dist;
+    }
+    result.board_flatness_rms = std::sqrt(sum2 / static_cast<double>(pts.size()));
   }
 
   PinholeCamera& c = result.camera;

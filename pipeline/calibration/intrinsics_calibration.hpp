@@ -27,6 +27,14 @@ struct IntrinsicsOptions {
   /// Views whose boards all face within this angle of one orientation are refused: parallel
   /// planes leave the focal length undetermined (Zhang), however many there are.
   double min_orientation_spread_deg = 5.0;
+  /// A printed board is not flat to better than about a millimetre, and a calibration that takes
+  /// it as flat bends the lens model to meet it (a 1 mm bow at 0.9 m: fx 1.7 % off). With this on,
+  /// OpenCV's flat solution is refined with Ceres together with a smooth shape of the board
+  /// (z = a xi^2 + b eta^2 + c xi eta + d xi^2 eta^2, xi and eta running -1 to 1 over the corner
+  /// grid: bows along and across, a twist, a dome), after Strobl & Hirzinger (ICCV Workshops 2011,
+  /// who release every point; four terms keep the principal point as well determined as with a
+  /// flat board). 5-coefficient lens models only (rational_model: the flat board).
+  bool estimate_board_shape = true;
 };
 
 struct RejectedView {
@@ -42,7 +50,12 @@ struct IntrinsicsResult {
   std::vector<RejectedView> rejected;  ///< not found or outliers, with why
   std::vector<cv::Mat> rvecs;          ///< board poses (camera_from_board), parallel to `used`
   std::vector<cv::Mat> tvecs;
-  cv::Mat std_intrinsics;  ///< standard deviations of fx fy cx cy k1 k2 p1 p2 k3 ...
+  cv::Mat std_intrinsics;  ///< standard deviations of fx fy cx cy k1 k2 p1 p2 k3 ... (flat board)
+  /// With estimate_board_shape: the board's shape terms (a, b, c, d above, metres) and how far its
+  /// corners are from flat: the largest and RMS distance from their best-fit plane (metres).
+  std::vector<double> board_shape;
+  double board_flatness_max = 0.0;
+  double board_flatness_rms = 0.0;
 };
 
 /// Calibrates from views. Throws InvalidInput (naming why) when fewer than min_views are usable,

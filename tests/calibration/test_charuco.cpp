@@ -219,7 +219,10 @@ TEST(Charuco, RecoversTheKnownIntrinsics) {
 TEST(Charuco, AgreesWithOpenCvsCalibrateCameraCharuco) {
   const Rendered& r = rendered();
   const PinholeCamera truth = trueCamera();
-  const IntrinsicsResult c = calibrateIntrinsics(r.views, truth.size(), {});
+  // OpenCV's is the flat-board model: compared with the board's shape left out.
+  IntrinsicsOptions flat;
+  flat.estimate_board_shape = false;
+  const IntrinsicsResult c = calibrateIntrinsics(r.views, truth.size(), flat);
   const BoardSpec b = charuco();
   const auto board = cv::aruco::CharucoBoard::create(
       b.cols, b.rows, static_cast<float>(b.square), static_cast<float>(b.marker),
@@ -233,6 +236,13 @@ TEST(Charuco, AgreesWithOpenCvsCalibrateCameraCharuco) {
   EXPECT_NEAR(rms, c.rms, 1e-6);
   EXPECT_NEAR(k.at<double>(0, 0), c.camera.fx, 1e-6 * c.camera.fx);
   EXPECT_NEAR(k.at<double>(1, 2), c.camera.cy, 1e-4);
+  // With the shape estimated (the default) the rendered board, which is flat, comes out flat
+  // (partial views of it too), and the camera within the flat solution's own noise of it.
+  const IntrinsicsResult shaped = calibrateIntrinsics(r.views, truth.size(), {});
+  ASSERT_EQ(shaped.board_shape.size(), 4u);
+  EXPECT_LT(shaped.board_flatness_max, 0.0001);  // 0.1 mm: a tenth of a printed board's bow
+  EXPECT_NEAR(shaped.camera.fx, c.camera.fx, 1e-3 * c.camera.fx);
+  EXPECT_NEAR(shaped.camera.cy, c.camera.cy, 0.5);
 }
 
 TEST(Charuco, DictionaryNamesAndBoardChecks) {

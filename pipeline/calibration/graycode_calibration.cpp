@@ -174,6 +174,9 @@ GrayCodeCalibration GrayCodeCalibrator::calibrate() const {
 
   // Camera: calibrated from every pose whose board was found, or given.
   std::map<std::string, double> camera_view_rms;
+  // The camera's own calibration from these poses, with the board's estimated shape (none when
+  // the camera is given).
+  IntrinsicsResult camera_fit;
   if (options_.camera) {
     out.camera = *options_.camera;
     out.camera_fixed = true;
@@ -197,7 +200,7 @@ GrayCodeCalibration GrayCodeCalibrator::calibrate() const {
         v.object_points.push_back(board_points[static_cast<size_t>(id)]);
       views.push_back(std::move(v));
     }
-    IntrinsicsResult cam;
+    IntrinsicsResult& cam = camera_fit;
     try {
       cam = calibrateIntrinsics(views, camera_size_, options_.camera_intrinsics);
     } catch (const InvalidInput& e) {
@@ -250,6 +253,16 @@ GrayCodeCalibration GrayCodeCalibrator::calibrate() const {
   cv::Mat per_view;
   out.projector_rms = cv::calibrateCamera(obj, proj, options_.projector, kp, dp, rvecs, tvecs,
                                           std_in, std_ex, per_view, flags, criteria);
+  // A bowed board (its shape estimated with the camera): the projector and the stereo pair see
+  // the board's points where they really are. OpenCV needs an intrinsic guess for points off a
+  // plane: the flat solution's.
+  if (!camera_fit.board_shape.empty()) {
+    for (auto& o : obj)
+      for (cv::Point3f& p : o) p = camera_fit.shapedBoardPoint(p);
+    out.projector_rms =
+        cv::calibrateCamera(obj, proj, options_.projector, kp, dp, rvecs, tvecs, std_in, std_ex,
+                            per_view, flags | cv::CALIB_USE_INTRINSIC_GUESS, criteria);
+  }
   for (size_t k = 0; k < usable.size(); ++k)
     out.poses[usable[k]].projector_rms = per_view.at<double>(static_cast<int>(k));
   out.projector = cameraFrom(kp, dp, options_.projector);

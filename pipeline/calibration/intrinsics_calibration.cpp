@@ -127,9 +127,9 @@ void refineWithBoardShape(const std::vector<const BoardView*>& views, Solve& s, 
   std::vector<std::array<double, 6>> poses(views.size());
   ceres::Problem problem;
   for (std::size_t i = 0; i < views.size(); ++i) {
-    for (int j = 0; j < 3; ++j) {
-      poses[i][static_cast<std::size_t>(j)] = s.rvecs[i].at<double>(j);
-      poses[i][static_cast<std::size_t>(3 + j)] = s.tvecs[i].at<double>(j);
+    for (std::size_t j = 0; j < 3; ++j) {
+      poses[i][j] = s.rvecs[i].at<double>(static_cast<int>(j));
+      poses[i][j + 3] = s.tvecs[i].at<double>(static_cast<int>(j));
     }
     const BoardView& v = *views[i];
     for (std::size_t c = 0; c < v.image_points.size(); ++c) {
@@ -174,9 +174,9 @@ void refineWithBoardShape(const std::vector<const BoardView*>& views, Solve& s, 
   s.k.at<double>(1, 2) = k[3];
   for (int i = 0; i < 5; ++i) s.d.at<double>(i) = d[static_cast<std::size_t>(i)];
   for (std::size_t i = 0; i < views.size(); ++i)
-    for (int j = 0; j < 3; ++j) {
-      s.rvecs[i].at<double>(j) = poses[i][static_cast<std::size_t>(j)];
-      s.tvecs[i].at<double>(j) = poses[i][static_cast<std::size_t>(3 + j)];
+    for (std::size_t j = 0; j < 3; ++j) {
+      s.rvecs[i].at<double>(static_cast<int>(j)) = poses[i][j];
+      s.tvecs[i].at<double>(static_cast<int>(j)) = poses[i][j + 3];
     }
   s.per_view = per_view;
   s.rms = std::sqrt(total / static_cast<double>(std::max<std::size_t>(points, 1)));
@@ -257,6 +257,10 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Si
     s.d = s.d.reshape(1, 1).clone();
     refineWithBoardShape(active, s, shape);
     result.board_shape.assign(shape.terms.begin(), shape.terms.end());
+    result.board_extent[0] = shape.x0;
+    result.board_extent[1] = shape.x1;
+    result.board_extent[2] = shape.y0;
+    result.board_extent[3] = shape.y1;
     // The corners' distances from their best-fit plane.
     std::vector<Eigen::Vector3d> pts;
     for (const cv::Point3f& p : active.front()->object_points)
@@ -293,6 +297,18 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Si
   const std::string why = c.invalidReason();
   if (!why.empty()) throw InvalidInput("intrinsics: calibration diverged: " + why);
   return result;
+}
+
+cv::Point3f IntrinsicsResult::shapedBoardPoint(const cv::Point3f& p) const {
+  if (board_shape.size() != 4) return p;
+  BoardShape shape;
+  for (std::size_t i = 0; i < 4; ++i) shape.terms[i] = board_shape[i];
+  shape.x0 = board_extent[0];
+  shape.x1 = board_extent[1];
+  shape.y0 = board_extent[2];
+  shape.y1 = board_extent[3];
+  return {p.x, p.y,
+          p.z + static_cast<float>(shape.z(static_cast<double>(p.x), static_cast<double>(p.y)))};
 }
 
 void saveOpenCvIntrinsics(const std::string& path, const IntrinsicsResult& r,

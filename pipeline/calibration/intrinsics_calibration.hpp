@@ -54,8 +54,13 @@ struct IntrinsicsResult {
   /// With estimate_board_shape: the board's shape terms (a, b, c, d above, metres) and how far its
   /// corners are from flat: the largest and RMS distance from their best-fit plane (metres).
   std::vector<double> board_shape;
+  double board_extent[4] = {0.0, 1.0, 0.0, 1.0};  ///< x0 x1 y0 y1 of the corner grid (xi, eta)
   double board_flatness_max = 0.0;
   double board_flatness_rms = 0.0;
+
+  /// A board point (z = 0 in the board's plane) where the estimated shape puts it (as is
+  /// without a shape estimate).
+  cv::Point3f shapedBoardPoint(const cv::Point3f& p) const;
 };
 
 /// Calibrates from views. Throws InvalidInput (naming why) when fewer than min_views are usable,

@@ -502,13 +502,12 @@ TEST_F(Cli, CalibrateProjectorByGrayCodeOnTheVirtualRigAndFromItsCaptures) {
     EXPECT_TRUE(j.at("rms").contains(key)) << key;
   EXPECT_GT(j.at("seconds").get<double>(), 0.0);
   EXPECT_EQ(j.at("captures"), 5);
-  // The targets for each projector method, against the virtual rig's truth. One is
-  // missed: the calibration scene's projector runs at full brightness, and with its inverse
-  // square the near board's white clips in the virtual colour camera's fixed exposure, which puts
-  // the rotation at 0.116 deg (seed 1; target 0.1). Guarded at that with a margin, a regression
-  // guard, not the target, until the camera exposes for the scene (resources/scenes/README.md).
+  // The targets for each projector method, against the virtual rig's truth. The board
+  // is bowed (board_warp): the camera's calibration from these poses estimates its shape, and
+  // the projector and the stereo pair use the shaped board (0.019 deg, 1.07 mm; taken flat the
+  // rotation was 0.116 deg and the translation 2.6 mm).
   const nlohmann::json& e = j.at("errors_vs_truth");
-  const double rotation_guard_deg = 0.15;
+  const double rotation_guard_deg = 0.1;
   const std::pair<const char*, double> limits[] = {{"projector_fx_pct", 0.5},
                                                    {"projector_fy_pct", 0.5},
                                                    {"projector_cx_px", 2.0},
@@ -517,8 +516,7 @@ TEST_F(Cli, CalibrateProjectorByGrayCodeOnTheVirtualRigAndFromItsCaptures) {
                                                    {"projector_translation_mm", 2.0}};
   for (const auto& [key, limit] : limits) EXPECT_LE(e.at(key).get<double>(), limit) << key;
   EXPECT_LE(j.at("rms").at("projector").get<double>(), 0.3);
-  for (const auto& missed : j.at("targets_missed"))
-    EXPECT_EQ(missed.get<std::string>(), "projector_rotation_deg") << j.at("targets_missed");
+  EXPECT_TRUE(j.at("targets_missed").empty()) << j.at("targets_missed");
   // The folder: five poses of 44 images (1280x800: 21 bits, pattern and inverse, white, black).
   int pose_folders = 0;
   for (const auto& entry : fs::directory_iterator(captures)) {

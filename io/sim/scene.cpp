@@ -538,13 +538,28 @@ RigCalibration readRig(const Field& f, const SceneDescription& scene) {
 
 Imperfections readImperfections(const Field& f) {
   Imperfections m;
-  f.allowOnly(
-      {"factory_models",         "factory_errors",        "servo_backlash",     "servo_lag",
-       "depth_wiggling",         "depth_pixel_offsets",   "depth_albedo_bias",  "depth_multipath",
-       "depth_correlated_noise", "depth_edge_fattening",  "depth_warmup_drift", "depth_errors",
-       "color_imaging",          "lens_mismatch",         "thin_prism",         "axis_wobble",
-       "projector_distortion",   "projector_black_level", "projector_falloff",  "projector_defocus",
-       "person_bodies", "board_warp"});
+  f.allowOnly({"factory_models",
+               "factory_errors",
+               "servo_backlash",
+               "servo_lag",
+               "depth_wiggling",
+               "depth_pixel_offsets",
+               "depth_albedo_bias",
+               "depth_multipath",
+               "depth_correlated_noise",
+               "depth_edge_fattening",
+               "depth_warmup_drift",
+               "depth_errors",
+               "color_imaging",
+               "lens_mismatch",
+               "thin_prism",
+               "axis_wobble",
+               "projector_distortion",
+               "projector_black_level",
+               "projector_falloff",
+               "projector_defocus",
+               "person_bodies",
+               "board_warp"});
   const auto flag = [&f](const char* key, bool& value) {
     if (f.has(key)) value = f.need(key).boolean();
   };
@@ -860,8 +875,8 @@ Person readPerson(const Field& f, std::size_t index) {
 }
 
 Board readBoard(const Field& f, std::size_t index) {
-  f.allowOnly({"name", "cols", "rows", "square", "margin", "thickness", "bow_mm", "white", "black", "poses",
-               "active_pose"});
+  f.allowOnly({"name", "cols", "rows", "square", "margin", "thickness", "bow_mm", "white", "black",
+               "poses", "active_pose"});
   Board b;
   b.name = f.text("name", "board_" + std::to_string(index));
   b.cols = f.need("cols").integer();
@@ -872,7 +887,8 @@ Board readBoard(const Field& f, std::size_t index) {
   b.margin = f.nonNegative("margin", b.margin);
   b.thickness = f.positive("thickness", b.thickness);
   b.bow = 1e-3 * f.number("bow_mm", 0.0);
-  if (std::abs(b.bow) >= b.thickness) f["bow_mm"].fail("must be smaller than the plate's thickness");
+  if (std::abs(b.bow) >= b.thickness)
+    f["bow_mm"].fail("must be smaller than the plate's thickness");
   if (f.has("white")) b.white = f.need("white").color();
   if (f.has("black")) b.black = f.need("black").color();
   const Field poses = f.need("poses");

@@ -244,8 +244,9 @@ TEST(WorldBoard, ABowedBoardsPrintLiesOnItsBow) {
   const air::PinholeCamera cam = idealCamera();
   const cv::Mat img = render(w, cam, true);
   std::vector<cv::Point2f> corners;
-  ASSERT_TRUE(cv::findChessboardCorners(img, cv::Size(b.cols, b.rows), corners,
-                                        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE));
+  ASSERT_TRUE(
+      cv::findChessboardCorners(img, cv::Size(b.cols, b.rows), corners,
+                                cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE));
   cv::cornerSubPix(img, corners, cv::Size(5, 5), cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
   double worst_bowed = 0.0, worst_flat_shift = 0.0;

@@ -111,8 +111,8 @@ cv::Mat SyntheticRear::render(std::uint64_t seed) const {
     cv::Mat white(camera.height, camera.width, CV_32FC1);
     for (int v = 0; v < camera.height; ++v)
       for (int u = 0; u < camera.width; ++u) white.at<float>(v, u) = static_cast<float>(gauss(rng));
-    cv::boxFilter(white, field, CV_32F, cv::Size(correlation_px, correlation_px),
-                  cv::Point(-1, -1), true, cv::BORDER_REFLECT_101);
+    cv::boxFilter(white, field, CV_32F, cv::Size(correlation_px, correlation_px), cv::Point(-1, -1),
+                  true, cv::BORDER_REFLECT_101);
     field *= static_cast<double>(correlation_px);
   }
   for (int v = 0; v < camera.height; ++v)

@@ -35,7 +35,9 @@ struct Walk {
 };
 // Printed by name: ctest registers each case by its printed parameter, which must not be the
 // struct's bytes (a pointer that changes with every build).
-void PrintTo(const Walk& walk, std::ostream* os) { *os << walk.scene; }
+void PrintTo(const Walk& walk, std::ostream* os) {
+  *os << walk.scene;
+}
 
 class WalkAccuracy : public ::testing::TestWithParam<Walk> {};
 

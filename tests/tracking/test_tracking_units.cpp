@@ -358,8 +358,7 @@ TEST(HeadEstimator, CorrelatedDepthNoiseInflatesTheEyesCovariance) {
     s.people.push_back(p);
     const Segmented seg = segmentScene(s, 61);
     EXPECT_FALSE(seg.blobs.empty());
-    const HeadEstimator est(s.camera.size(), s.up, s.world_from_rear.translation(),
-                            eyeOnTheAxis());
+    const HeadEstimator est(s.camera.size(), s.up, s.world_from_rear.translation(), eyeOnTheAxis());
     return seg.blobs.empty() ? std::optional<HeadMeasurement>() : est.estimate(seg.blobs.front());
   };
   const std::optional<HeadMeasurement> white = run(1);

@@ -13,6 +13,7 @@
 #include <array>
 #include <opencv2/calib3d.hpp>
 
+#include "calibration/camera_projection.hpp"
 #include "geometry/errors.hpp"
 
 namespace air {
@@ -79,14 +80,10 @@ struct ShapedCornerCost {
     T xc[3];
     ceres::AngleAxisRotatePoint(pose, xb, xc);
     for (int i = 0; i < 3; ++i) xc[i] += pose[3 + i];
-    const T a = xc[0] / xc[2];
-    const T b = xc[1] / xc[2];
-    const T r2 = a * a + b * b;
-    const T radial = T(1.0) + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
-    const T ad = a * radial + T(2.0) * d[2] * a * b + d[3] * (r2 + T(2.0) * a * a);
-    const T bd = b * radial + d[2] * (r2 + T(2.0) * b * b) + T(2.0) * d[3] * a * b;
-    res[0] = k[0] * ad + k[2] - u;
-    res[1] = k[1] * bd + k[3] - v;
+    T uv[2];
+    projectWithDistortionParams(k, d, xc, uv);
+    res[0] = uv[0] - u;
+    res[1] = uv[1] - v;
     return true;
   }
   double u, v, x, y, xi, eta;
@@ -261,10 +258,16 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Si
     result.board_extent[1] = shape.x1;
     result.board_extent[2] = shape.y0;
     result.board_extent[3] = shape.y1;
-    // The corners' distances from their best-fit plane.
+    // The corners' distances from their best-fit plane: every board point some view saw (a
+    // ChArUco view may show part of the board).
     std::vector<Eigen::Vector3d> pts;
-    for (const cv::Point3f& p : active.front()->object_points)
-      pts.emplace_back(p.x, p.y, shape.z(static_cast<double>(p.x), static_cast<double>(p.y)));
+    for (const BoardView* v : active)
+      for (const cv::Point3f& p : v->object_points) {
+        const Eigen::Vector3d q(p.x, p.y,
+                                shape.z(static_cast<double>(p.x), static_cast<double>(p.y)));
+        if (std::none_of(pts.begin(), pts.end(), [&](const Eigen::Vector3d& o) { return o == q; }))
+          pts.push_back(q);
+      }
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     for (const auto& p : pts) centroid += p / static_cast<double>(pts.size());
     Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();

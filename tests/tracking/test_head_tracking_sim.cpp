@@ -41,6 +41,20 @@ void PrintTo(const Walk& walk, std::ostream* os) {
 
 class WalkAccuracy : public ::testing::TestWithParam<Walk> {};
 
+// The primary's filtered eye against the walker's true eye with the tracker's defaults, per frame
+// from 0.1 s (a track is confirmed on its third frame) until the walk's first turn (`leg` s).
+std::vector<double> defaultEyeErrors(const test::RearFrames& rear, double leg) {
+  std::vector<double> errors;
+  for (const FrameRecord& r : test::track(rear, HeadTrackerOptions())) {
+    if (r.t < 0.1 || r.t + HeadTrackerOptions().viewer.display_latency > leg || !r.has_primary)
+      continue;
+    double d = 0.0;
+    test::nearestPerson(r, r.primary_eye, &d);
+    errors.push_back(d);
+  }
+  return errors;
+}
+
 TEST_P(WalkAccuracy, EyeWithinOneCentimetreAndPredictionBeatsLag) {
   const Walk walk = GetParam();
   // One leg of the walk, 1.0 m to 3.0 m away (2.09 m of path), then it turns back.
@@ -53,15 +67,7 @@ TEST_P(WalkAccuracy, EyeWithinOneCentimetreAndPredictionBeatsLag) {
   // within 1.5 cm RMS with the defaults; the filter's own figures (1 cm, prediction) are taken
   // with the per-user correction the console's eye sliders make.
   {
-    const std::vector<FrameRecord> plain = test::track(rear, HeadTrackerOptions());
-    std::vector<double> errors;
-    for (const FrameRecord& r : plain) {
-      if (r.t < 0.1 || r.t + HeadTrackerOptions().viewer.display_latency > leg || !r.has_primary)
-        continue;
-      double d = 0.0;
-      test::nearestPerson(r, r.primary_eye, &d);
-      errors.push_back(d);
-    }
+    const std::vector<double> errors = defaultEyeErrors(rear, leg);
     ASSERT_GT(errors.size(), 10u);
     std::printf("[ figures  ] %s with the tracker's default eye: RMS %.1f mm\n", walk.scene,
                 test::rms(errors) * 1e3);
@@ -151,15 +157,7 @@ TEST(HeadTrackingSim, WalksWithTheStructuredLightCamerasCorrelatedNoiseAndFatten
     const double leg = std::hypot(0.6, 2.0) / walk.speed;
     const int frames = static_cast<int>(std::ceil(leg * 30.0)) + 1;
     const test::RearFrames rear = test::renderRear(scene, frames);
-    const std::vector<FrameRecord> rec = test::track(rear, HeadTrackerOptions());
-    std::vector<double> errors;
-    for (const FrameRecord& r : rec) {
-      if (r.t < 0.1 || r.t + HeadTrackerOptions().viewer.display_latency > leg || !r.has_primary)
-        continue;
-      double d = 0.0;
-      test::nearestPerson(r, r.primary_eye, &d);
-      errors.push_back(d);
-    }
+    const std::vector<double> errors = defaultEyeErrors(rear, leg);
     ASSERT_GT(errors.size(), 10u);
     std::printf("[ figures  ] %s, correlated noise and fattened edges: eye RMS %.1f mm\n",
                 walk.scene, test::rms(errors) * 1e3);

@@ -110,6 +110,27 @@ std::vector<std::string> writeCalibrationReport(const std::string& dir,
         md += "| " + label + " | " + num(v, 3) + " |\n";
       md += "\n";
     }
+    // The depth camera's depth against range and the correction fitted to it.
+    {
+      const std::vector<double>* z = nullptr;
+      const std::vector<double>* measured = nullptr;
+      const std::vector<double>* correction = nullptr;
+      for (const auto& [name, values] : s.series) {
+        if (name == "depth against range: bin centre (m)") z = &values;
+        if (name == "depth against range: measured minus board (mm)") measured = &values;
+        if (name == "depth against range: correction (mm)") correction = &values;
+      }
+      if (z && measured && correction && !z->empty()) {
+        const std::string png = s.step + "_range_bias.png";
+        savePng((fs::path(dir) / png).string(),
+                xyChart(s.step + ": depth on the boards against range", "depth (m)",
+                        "measured minus board (mm)", *z,
+                        {{"boards' depth, mean per 5 cm", *measured, cv::Scalar(200, 110, 40)},
+                         {"depth correction", *correction, cv::Scalar(40, 40, 220)}}));
+        written.push_back(png);
+        md += "![depth against range](" + png + ")\n\n";
+      }
+    }
     for (const auto& [name, values] : s.series) {
       if (name.find("axis residual") == std::string::npos || values.empty()) continue;
       std::vector<std::string> labels;

@@ -30,6 +30,70 @@ std::string number(double v) {
 
 }  // namespace
 
+cv::Mat xyChart(const std::string& title, const std::string& x_label, const std::string& y_label,
+                const std::vector<double>& x, const std::vector<Series>& series) {
+  const int width = 720;
+  const int height = 420;
+  const cv::Rect plot(70, 50, width - 110, height - 130);
+  cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  text(img, title, {10, 25}, 0.55, kInk, 1);
+  if (x.empty()) return img;
+  const double x0 = *std::min_element(x.begin(), x.end());
+  double x1 = *std::max_element(x.begin(), x.end());
+  if (!(x1 > x0)) x1 = x0 + 1.0;
+  double y0 = 1e300;
+  double y1 = -1e300;
+  for (const Series& s : series)
+    for (double v : s.values)
+      if (std::isfinite(v)) {
+        y0 = std::min(y0, v);
+        y1 = std::max(y1, v);
+      }
+  if (!(y1 >= y0)) y0 = -1.0, y1 = 1.0;
+  const double pad = std::max(1e-9, 0.1 * (y1 - y0));
+  y0 -= pad;
+  y1 += pad;
+  const auto px = [&](double xv, double yv) {
+    return cv::Point(plot.x + static_cast<int>(std::lround((xv - x0) / (x1 - x0) * plot.width)),
+                     plot.y + plot.height -
+                         static_cast<int>(std::lround((yv - y0) / (y1 - y0) * plot.height)));
+  };
+  for (int i = 0; i <= 5; ++i) {
+    const double yv = y0 + (y1 - y0) * i / 5.0;
+    const int y = px(x0, yv).y;
+    cv::line(img, {plot.x, y}, {plot.x + plot.width, y}, kGrid, 1);
+    text(img, number(yv), {5, y + 4}, 0.4);
+    const double xv = x0 + (x1 - x0) * i / 5.0;
+    const int xp = px(xv, y0).x;
+    cv::line(img, {xp, plot.y}, {xp, plot.y + plot.height}, kGrid, 1);
+    text(img, number(xv), {xp - 14, plot.y + plot.height + 18}, 0.4);
+  }
+  if (y0 < 0.0 && y1 > 0.0) cv::line(img, px(x0, 0.0), px(x1, 0.0), cv::Scalar(150, 150, 150), 1);
+  cv::rectangle(img, plot, kInk, 1);
+  text(img, y_label, {5, plot.y - 10}, 0.42);
+  text(img, x_label, {plot.x + plot.width / 2 - 40, plot.y + plot.height + 40}, 0.42);
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const Series& s = series[k];
+    const std::size_t n = std::min(s.values.size(), x.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (k == 0) {
+        cv::circle(img, px(x[i], s.values[i]), 3, s.color, cv::FILLED, cv::LINE_AA);
+      } else if (i > 0) {
+        cv::line(img, px(x[i - 1], s.values[i - 1]), px(x[i], s.values[i]), s.color, 2,
+                 cv::LINE_AA);
+      }
+    }
+    const int ly = plot.y + plot.height + 62;
+    const int lx = 20 + static_cast<int>(k) * 330;
+    if (k == 0)
+      cv::circle(img, {lx + 8, ly - 4}, 3, s.color, cv::FILLED, cv::LINE_AA);
+    else
+      cv::line(img, {lx, ly - 4}, {lx + 16, ly - 4}, s.color, 2, cv::LINE_AA);
+    text(img, s.name, {lx + 22, ly}, 0.42);
+  }
+  return img;
+}
+
 cv::Mat barChart(const std::string& title, const std::string& y_label,
                  const std::vector<std::string>& labels, const std::vector<Series>& series,
                  double threshold, const std::string& threshold_label) {

@@ -18,6 +18,11 @@ cv::Mat barChart(const std::string& title, const std::string& y_label,
                  const std::vector<std::string>& labels, const std::vector<Series>& series,
                  double threshold = 0.0, const std::string& threshold_label = "");
 
+/// Curves of y against x (each series' values against `x`, same length): the first series as
+/// dots (measurements), the rest as lines (fits); a zero line when the range crosses it.
+cv::Mat xyChart(const std::string& title, const std::string& x_label, const std::string& y_label,
+                const std::vector<double>& x, const std::vector<Series>& series);
+
 /// Residual vectors drawn at their image positions over an image of `size`, scaled by `gain`.
 cv::Mat vectorMap(const std::string& title, cv::Size size, const std::vector<cv::Point2f>& at,
                   const std::vector<cv::Point2f>& vec, double gain);

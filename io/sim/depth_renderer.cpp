@@ -149,6 +149,18 @@ Scratch& scratch() {
 
 }  // namespace
 
+DepthCorrection DepthRenderer::trueRangeBias() const {
+  DepthCorrection c;
+  if (!model_.timeOfFlight() || model_.errors.wiggling_mm <= 0.0) return c;
+  // A sin(theta + phi) = A cos(phi) sin(theta) + A sin(phi) cos(theta).
+  c.period_m = model_.errors.wiggling_period_m;
+  c.harmonics_mm = {model_.errors.wiggling_mm * std::cos(wiggling_phase_),
+                    model_.errors.wiggling_mm * std::sin(wiggling_phase_)};
+  c.z_min = 0.3;
+  c.z_max = 10.0;
+  return c;
+}
+
 DepthRenderer::DepthRenderer(const DepthSensorModel& model, const PinholeCamera& camera,
                              double noise_scale, const NoiseStream& unit)
     : model_(model), scaled_(withNoiseScale(model, std::max(0.0, noise_scale))), rays_(camera) {

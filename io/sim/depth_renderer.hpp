@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "geometry/depth_correction.hpp"
 #include "sim/depth_sensor_model.hpp"
 #include "sim/noise_hash.hpp"
 #include "sim/sensor_rays.hpp"
@@ -40,6 +41,9 @@ class DepthRenderer {
   /// The model with its random figures multiplied by the noise scale: what render() applies.
   const DepthSensorModel& scaledModel() const { return scaled_; }
   const PinholeCamera& camera() const { return rays_.camera(); }
+  /// This unit's range bias (its wiggling) as the depth correction a perfect calibration would
+  /// find, over 0.3-10 m: the truth's depth_correction. Empty without wiggling.
+  DepthCorrection trueRangeBias() const;
 
  private:
   // The model's angular terms tabulated against cos(incidence) (kCosBins + 1 entries, linear

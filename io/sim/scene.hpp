@@ -276,12 +276,11 @@ struct Imperfections {
   /// which is all AIR's motor-axis estimator fits.
   bool axis_wobble = true;
   double thin_prism = 1e-3;
-  /// The depth cameras' systematic errors (DepthErrors), each turned off by its own key. Three
-  /// are off by default until AIR estimates or withstands them (resources/scenes/README.md): the
-  /// wiggling (the depth-colour calibration has no depth-bias model: color_from_depth 12.8 mm
-  /// off with it), the structured light's correlated noise and edge fattening (the tracked eye
-  /// 19 mm RMS on the slow walk with them, against the 15 mm target).
-  bool depth_wiggling = false;
+  /// The depth cameras' systematic errors (DepthErrors), each turned off by its own key. Two
+  /// are off by default until AIR withstands them (resources/scenes/README.md): the structured
+  /// light's correlated noise and edge fattening (the filtered eye 11-12.5 mm RMS with them,
+  /// against the 10 mm target). The wiggling is estimated as the depth correction.
+  bool depth_wiggling = true;
   bool depth_pixel_offsets = true;
   bool depth_albedo_bias = true;
   bool depth_multipath = true;

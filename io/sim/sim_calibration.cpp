@@ -161,20 +161,30 @@ SimCalibrationSession::SimCalibrationSession(VirtualRig& rig, const SimCalibrati
     // Each RGB-D camera: its colour lens from the board's poses, then its depth camera and
     // color_from_depth from the same poses seen in both images.
     const int rear_intr = boardIndex(scene, o.rear_intrinsics_board);
+    bool has_depth_board = false;
+    for (const Board& b : scene.boards) has_depth_board |= b.name == o.depth_board;
     for (const bool front : {true, false}) {
-      const int board = front ? intr : rear_intr;
-      const Board& b = scene.boards[static_cast<size_t>(board)];
-      const int poses = static_cast<int>(b.poses.size());
+      const int intrinsics_board = front ? intr : rear_intr;
+      // The front depth camera's own board at distances over the working range, where the scene
+      // has one (its depth correction needs them).
+      const int depth_board =
+          front && has_depth_board ? boardIndex(scene, o.depth_board) : intrinsics_board;
       const WhichCamera which = front ? WhichCamera::FrontColor : WhichCamera::RearColor;
-      w.add(makeIntrinsicsStep(which, specOf(b), poses - 2));
-      w.add(makeDepthColorStep(which, specOf(b), poses - 4));
-      for (int step = 0; step < 2; ++step)
+      for (int step = 0; step < 2; ++step) {
+        const int board = step == 0 ? intrinsics_board : depth_board;
+        const Board& b = scene.boards[static_cast<size_t>(board)];
+        const int poses = static_cast<int>(b.poses.size());
+        if (step == 0)
+          w.add(makeIntrinsicsStep(which, specOf(b), poses - 2));
+        else
+          w.add(makeDepthColorStep(which, specOf(b), poses - 4));
         m.plans.push_back({[&d] {
                              d.hideBoards();
                              d.moveTo({0.0, 0.0});
                            },
                            [r, board, poses](int k) { r->setBoardPose(board, k % poses); }, front,
                            !front, poses});
+      }
     }
   }
   w.add(makeMotorAxesStep(specOf(scene.boards[static_cast<size_t>(axis)]), o.sweep));

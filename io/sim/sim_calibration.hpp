@@ -30,6 +30,9 @@ struct SimCalibrationOptions {
   std::string axis_board = "axis_board";
   std::string rear_board = "rear_board";
   std::string rear_intrinsics_board = "rear_intrinsics_board";
+  /// The front depth-colour step's board, held at distances over the working range (its depth
+  /// correction needs them); a scene without one uses the intrinsics board.
+  std::string depth_board = "depth_board";
   /// Called after every capture: step id, progress, verdict.
   std::function<void(const WizardStep&, const CaptureVerdict&)> on_capture;
   /// Called when a step has been solved.

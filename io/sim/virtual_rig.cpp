@@ -121,6 +121,7 @@ class VirtualRig::Impl::Camera final : public RgbdSource {
   }
   /// The factory model, never the truth (design.md §6).
   RgbdIntrinsics intrinsics() const override { return reported_; }
+  DepthCorrection trueRangeBias() const { return depth_.trueRangeBias(); }
 
   std::optional<RgbdFrame> grab() override {
     std::lock_guard<std::mutex> lock(rig_.mutex);
@@ -299,6 +300,9 @@ VirtualRig::Impl::Impl(SceneDescription s, std::uint64_t seed_value)
   rear = std::make_unique<Camera>(*this, false, scene.rear_sensor, scene.truth.rear,
                                   reportedIntrinsics(scene, seed, FactoryCamera::Rear),
                                   kRearDepthStream, kRearColorStream);
+  // The perfect calibration's depth correction is each unit's own wiggling.
+  scene.truth.front.depth_correction = front->trueRangeBias();
+  scene.truth.rear.depth_correction = rear->trueRangeBias();
   drive = std::make_unique<Drive>(*this);
   projector = std::make_unique<Projector>(*this);
   moveTo(0);

@@ -193,9 +193,10 @@ class DepthColorStep final : public WizardStep {
   }
   std::string instructions() const override {
     return "Hold the " + std::to_string(board_.cols) + "x" + std::to_string(board_.rows) +
-           " board flat and still 0.7-1.5 m from the " + cameraName() +
-           " camera, tilted a different way each time, where both its colour and depth images "
-           "see it whole (" +
+           " board flat and still 0.8-2.5 m from the " + cameraName() +
+           " camera, near and far in turn over the distances you will project at (the depth "
+           "correction is estimated only over the distances the board was held at), tilted a "
+           "different way each time, where both its colour and depth images see it whole (" +
            std::to_string(views_.size()) + " of " + std::to_string(needed_) + " captures)";
   }
   CaptureVerdict capture(const CaptureInput& in) override {
@@ -243,6 +244,7 @@ class DepthColorStep final : public WizardStep {
     const RgbdIntrinsics before = camera;
     camera.depth = r.depth;
     camera.color_from_depth = r.color_from_depth;
+    camera.depth_correction = r.depth_correction;
     rig->residuals[id() + "_rms_mm"] = r.depth_rms_mm;
     StepReport rep;
     rep.step = id();
@@ -254,7 +256,12 @@ class DepthColorStep final : public WizardStep {
                       "model), colour %.3f px, over %zu views and %d depth pixels; the "
                       "board's dark squares read %.1f mm farther than its light ones",
                       r.depth_rms_mm, r.start_depth_rms_mm, r.color_rms_px, r.used.size(),
-                      r.samples, r.dark_offset_mm);
+                      r.samples, r.dark_offset_mm) +
+        (r.depth_correction.empty()
+             ? "; " + r.correction_note
+             : fmt("; a range bias of %.1f mm peak to peak over %.2f-%.2f m is corrected",
+                   r.depth_correction.peakToPeakMm(), r.depth_correction.z_min,
+                   r.depth_correction.z_max));
     const Eigen::Isometry3d change = r.color_from_depth * before.color_from_depth.inverse();
     rep.figures = {
         {"depth fx (px)", r.depth.fx},
@@ -266,12 +273,16 @@ class DepthColorStep final : public WizardStep {
         {"depth plane RMS (mm)", r.depth_rms_mm},
         {"depth plane RMS, factory model (mm)", r.start_depth_rms_mm},
         {"dark squares' depth offset (mm)", r.dark_offset_mm},
+        {"depth correction, peak to peak (mm)", r.depth_correction.peakToPeakMm()},
         {"colour RMS (px)", r.color_rms_px},
         {"color_from_depth change (deg)", radToDeg(Eigen::AngleAxisd(change.linear()).angle())},
         {"color_from_depth change (mm)", 1000.0 * change.translation().norm()}};
     for (size_t i = 0; i < r.used.size(); ++i)
       rep.per_capture_px.emplace_back(r.used[i], r.per_view_depth_rms_mm[i]);
-    rep.series = {{"per-view depth bias (mm)", r.per_view_depth_bias_mm}};
+    rep.series = {{"per-view depth bias (mm)", r.per_view_depth_bias_mm},
+                  {"depth against range: bin centre (m)", r.profile_z_m},
+                  {"depth against range: measured minus board (mm)", r.profile_measured_mm},
+                  {"depth against range: correction (mm)", r.profile_correction_mm}};
     return rep;
   }
   void reset() override {

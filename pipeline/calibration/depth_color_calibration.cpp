@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <opencv2/imgproc.hpp>
 
 #include "calibration/camera_projection.hpp"
@@ -58,12 +60,23 @@ struct ColorCornerCost {
 
 /// A depth pixel on the board: its point, through the depth camera (k = fx fy cx cy, d = k1 k2;
 /// p1 p2 k3 kept as started) and color_from_depth, must lie on the board's plane (board z = 0).
+/// Its depth has the square colour's offset and the range bias taken out: the bias at its depth
+/// is w0..w3 (the Fourier terms at its depth) times the coefficients c0..c3 (mm).
 struct DepthPlaneCost {
-  DepthPlaneCost(double u_, double v_, double z_, double p1_, double p2_, double k3_, double sigma)
-      : u(u_), v(v_), z(z_), p1(p1_), p2(p2_), k3(k3_), inv_sigma(1.0 / sigma) {}
+  DepthPlaneCost(double u_, double v_, double z_, double p1_, double p2_, double k3_, double sigma,
+                 const double weights[4])
+      : u(u_),
+        v(v_),
+        z(z_),
+        p1(p1_),
+        p2(p2_),
+        k3(k3_),
+        inv_sigma(1.0 / sigma),
+        w{weights[0], weights[1], weights[2], weights[3]} {}
   template <typename T>
   bool operator()(const T* k, const T* d, const T* color_from_depth, const T* color_from_board,
-                  const T* offset, T* res) const {
+                  const T* offset, const T* c0, const T* c1, const T* c2, const T* c3,
+                  T* res) const {
     // Undistort the pixel (fixed-point iteration, as cv::undistortPoints; exact for Jets too).
     const T xd = (T(u) - k[2]) / k[0];
     const T yd = (T(v) - k[3]) / k[1];
@@ -77,7 +90,9 @@ struct DepthPlaneCost {
       x = (xd - dx) / radial;
       y = (yd - dy) / radial;
     }
-    const T zc = T(z) - offset[0];  // the depth with its offset for this square colour taken out
+    // The depth with its offset for this square colour and the range bias taken out.
+    const T bias_mm = T(w[0]) * c0[0] + T(w[1]) * c1[0] + T(w[2]) * c2[0] + T(w[3]) * c3[0];
+    const T zc = T(z) - offset[0] - T(1e-3) * bias_mm;
     const T pd[3] = {x * zc, y * zc, zc};
     T pc[3];
     ceres::AngleAxisRotatePoint(color_from_depth, pd, pc);
@@ -90,6 +105,7 @@ struct DepthPlaneCost {
     return true;
   }
   double u, v, z, p1, p2, k3, inv_sigma;
+  double w[4];
 };
 
 struct Sample {
@@ -176,6 +192,13 @@ double planeDistance(const Sample& s, const PinholeCamera& depth,
   return (color_from_board.inverse() * color_from_depth * p).z();
 }
 
+/// A number with two decimals, for the notes.
+std::string f2(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.2f", v);
+  return buf;
+}
+
 double orientationSpreadDeg(const std::vector<Eigen::Isometry3d>& poses) {
   double spread = 0.0;
   for (size_t i = 0; i < poses.size(); ++i)
@@ -197,6 +220,9 @@ std::string DepthColorOptions::invalidReason() const {
   if (!(color_sigma_px > 0.0)) return "color_sigma_px: must be positive";
   if (!(depth_sigma_m > 0.0)) return "depth_sigma_m: must be positive";
   if (!(huber_sigmas > 0.0)) return "huber_sigmas: must be positive";
+  if (!(correction_period_m >= 0.0)) return "correction_period_m: must not be negative";
+  if (correction_harmonics < 1 || correction_harmonics > 2) return "correction_harmonics: 1 or 2";
+  if (!(min_correction_mm >= 0.0)) return "min_correction_mm: must not be negative";
   if (min_views < 3) return "min_views: at least 3";
   if (min_samples_per_view < 10) return "min_samples_per_view: at least 10";
   return {};
@@ -275,16 +301,49 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   // Depth offsets of the two square colours (metres), parity 0 and 1.
   std::array<double, 2> offsets = {0.0, 0.0};
 
+  // The range bias: a Fourier series in depth over the period the options give (none when the
+  // boards' depths span less than half of it: one distance says nothing of how the bias changes).
+  DepthCorrection correction;
+  {
+    double lo = 1e9;
+    double hi = -1e9;
+    for (const auto& view : samples)
+      for (const Sample& smp : view) {
+        lo = std::min(lo, smp.z);
+        hi = std::max(hi, smp.z);
+      }
+    if (o.correction_period_m > 0.0 && hi - lo >= 0.5 * o.correction_period_m) {
+      correction.period_m = o.correction_period_m;
+      correction.z_min = lo;
+      correction.z_max = hi;
+      correction.harmonics_mm.assign(static_cast<std::size_t>(2 * o.correction_harmonics), 0.0);
+    } else if (o.correction_period_m > 0.0) {
+      out.correction_note =
+          "no depth correction: the boards' depths span " + f2(std::max(0.0, hi - lo)) +
+          " m, at least " + f2(0.5 * o.correction_period_m) +
+          " m (half the wiggling period) needed: hold the board at more distances";
+    }
+  }
+  bool corrected = !correction.empty();
+  // The coefficients (mm); without a correction every sample's weights are zero and they stay.
+  std::vector<double> control(4, 0.0);
+  const auto weightsOf = [&](double z, double w[4]) {
+    w[0] = w[1] = w[2] = w[3] = 0.0;
+    if (corrected) DepthCorrection::basis(z, correction.period_m, 2 * o.correction_harmonics, w);
+  };
+
   // One solve with the depth offset of one square parity free (the other's is the reference, 0).
   std::array<double, 4> k0 = k;
   std::array<double, 2> d0 = d;
   Pose6 cfd0 = cfd;
   std::vector<Pose6> boards0 = board_params;
+  std::vector<double> control0 = control;
   const auto solve = [&](std::size_t free_parity) {
     k = k0;
     d = d0;
     cfd = cfd0;
     board_params = boards0;
+    control = control0;
     offsets = {0.0, 0.0};
     ceres::Problem problem;
     for (size_t v = 0; v < used.size(); ++v) {
@@ -293,13 +352,22 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
             new ceres::AutoDiffCostFunction<ColorCornerCost, 2, 6>(new ColorCornerCost(
                 used[v]->color_points[i], used[v]->object_points[i], &color, o.color_sigma_px)),
             nullptr, board_params[v].data());
-      for (const Sample& s : samples[v])
+      for (const Sample& s : samples[v]) {
+        double w[4];
+        weightsOf(s.z, w);
+        double* c = control.data();
         problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<DepthPlaneCost, 1, 4, 2, 6, 6, 1>(
-                new DepthPlaneCost(s.u, s.v, s.z, dist[2], dist[3], dist[4], o.depth_sigma_m)),
+            new ceres::AutoDiffCostFunction<DepthPlaneCost, 1, 4, 2, 6, 6, 1, 1, 1, 1, 1>(
+                new DepthPlaneCost(s.u, s.v, s.z, dist[2], dist[3], dist[4], o.depth_sigma_m, w)),
             new ceres::HuberLoss(o.huber_sigmas), k.data(), d.data(), cfd.data(),
-            board_params[v].data(), &offsets[static_cast<std::size_t>(s.parity)]);
+            board_params[v].data(), &offsets[static_cast<std::size_t>(s.parity)], c, c + 1, c + 2,
+            c + 3);
+      }
     }
+    for (std::size_t j = 0; j < control.size(); ++j)
+      if (problem.HasParameterBlock(&control[j]) &&
+          static_cast<int>(j) >= (corrected ? 2 * o.correction_harmonics : 0))
+        problem.SetParameterBlockConstant(&control[j]);
     if (!o.estimate_distortion) problem.SetParameterBlockConstant(d.data());
     for (std::size_t p = 0; p < offsets.size(); ++p)
       if (problem.HasParameterBlock(&offsets[p]) && (!o.estimate_print_offsets || p != free_parity))
@@ -341,7 +409,26 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
     d0 = d;
     cfd0 = cfd;
     boards0 = board_params;
+    control0 = control;
     solve(dark);
+  }
+  if (corrected) {
+    correction.harmonics_mm.assign(control.begin(), control.begin() + 2 * o.correction_harmonics);
+    // A correction of less than noise is none: kept only where the bias it takes out is real.
+    if (correction.peakToPeakMm() >= o.min_correction_mm) {
+      out.depth_correction = correction;
+    } else {
+      out.correction_note = "no depth correction: no range bias found (" +
+                            f2(correction.peakToPeakMm()) + " mm peak to peak over " +
+                            f2(correction.z_min) + "-" + f2(correction.z_max) + " m, below " +
+                            f2(o.min_correction_mm) + " mm)";
+      correction = DepthCorrection();
+      // Fit again without it: the intrinsics must not keep what the dropped terms took.
+      corrected = false;
+      std::fill(control.begin(), control.end(), 0.0);
+      control0 = control;
+      solve(dark);
+    }
   }
 
   const RgbdIntrinsics fitted = modelNow();
@@ -359,8 +446,9 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
     double ss = 0.0;
     double sum = 0.0;
     for (const Sample& s : samples[v]) {
-      const double e = planeDistance(s, out.depth, out.color_from_depth, board,
-                                     offsets[static_cast<std::size_t>(s.parity)]);
+      const double e =
+          planeDistance(s, out.depth, out.color_from_depth, board,
+                        offsets[static_cast<std::size_t>(s.parity)] + correction.biasAt(s.z));
       ss += e * e;
       sum += e;
     }
@@ -379,6 +467,33 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
     }
   }
   out.depth_rms_mm = 1000.0 * std::sqrt(ss_depth / std::max(1, out.samples));
+
+  // The profile against range: each sample's depth against where its ray meets the board.
+  {
+    const double bin = 0.05;
+    std::map<long, std::pair<double, int>> bins;
+    for (size_t v = 0; v < used.size(); ++v) {
+      const Eigen::Isometry3d board_from_depth =
+          fromParams(board_params[v]).inverse() * out.color_from_depth;
+      for (const Sample& s : samples[v]) {
+        const Eigen::Vector3d ray = board_from_depth.linear() * out.depth.rayThrough({s.u, s.v});
+        const Eigen::Vector3d& origin = board_from_depth.translation();
+        if (std::abs(ray.z()) < 1e-9) continue;
+        const double z_board = -origin.z() / ray.z();  // the ray has z = 1 in the depth frame
+        const double measured = s.z - offsets[static_cast<std::size_t>(s.parity)] - z_board;
+        auto& b = bins[static_cast<long>(std::floor(s.z / bin))];
+        b.first += measured;
+        ++b.second;
+      }
+    }
+    for (const auto& [index, b] : bins) {
+      const double z = (static_cast<double>(index) + 0.5) * bin;
+      out.profile_z_m.push_back(z);
+      out.profile_measured_mm.push_back(1000.0 * b.first / b.second);
+      out.profile_samples.push_back(b.second);
+      out.profile_correction_mm.push_back(1000.0 * correction.biasAt(z));
+    }
+  }
   out.color_rms_px = std::sqrt(ss_color / std::max(1, n_color));
   return out;
 }

@@ -18,11 +18,23 @@
 // change of the depth focal length with a shift of color_from_depth along the axis (free, it
 // drifted to -3.6 mm on unbiased synthetic views), so it stays in those two, as in any board
 // calibration.
+//
+// The depth camera's range bias: a time-of-flight camera's depth error oscillates with distance
+// by a few mm ("wiggling"). Over boards at several distances it shows as a depth residual that
+// depends on the range, which no intrinsic parameter can take up; left in, it bends the fit of
+// the depth focal length and color_from_depth (on the virtual rig's Kinect v2, 2.5 mm of it put
+// color_from_depth 12.8 mm off). So each sample's depth carries a bias b(z), a Fourier series in
+// depth over the camera's wiggling period (geometry/depth_correction.hpp: the first two
+// harmonics), estimated with the rest and saved in rig.yaml for every stage that reads depth.
+// A free-form curve of depth (a B-spline with 0.1 m knots) was tried first: with one or two
+// boards at each distance it gives each board's distance an offset of its own, which trades
+// against the depth focal length (0.35-0.6 % off on views the series fits to 0.2 %).
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
+#include "geometry/depth_correction.hpp"
 #include "ports/frames.hpp"
 
 namespace air {
@@ -55,6 +67,13 @@ struct DepthColorOptions {
   /// offsets are estimated: a depth pixel (3-4 mm at 1.3 m) and the starting model's error (a few
   /// mm) must stay inside one square.
   double square_edge_margin = 0.2;
+  /// The range bias's period (m; above); 0: none estimated. The default is a Kinect v2's: its
+  /// 80 MHz modulation's unambiguous range (1.87 m) over four.
+  double correction_period_m = 0.4684;
+  /// Harmonics of the period in the series (1 or 2).
+  int correction_harmonics = 2;
+  /// A fitted bias of less than this peak to peak over the boards' depths is noise, not kept.
+  double min_correction_mm = 0.5;
   int min_views = 6;
   int min_samples_per_view = 60;
   /// Boards must face at least this spread of orientations: parallel boards leave the depth
@@ -79,6 +98,17 @@ struct DepthColorResult {
   std::vector<double> per_view_depth_rms_mm;   ///< parallel to `used`
   std::vector<double> per_view_depth_bias_mm;  ///< mean signed residual, parallel to `used`
   std::vector<std::string> rejected;           ///< "label: why"
+  /// The depth camera's range bias (empty when not estimated; then `correction_note` says why).
+  DepthCorrection depth_correction;
+  std::string correction_note;
+  /// The boards' depth against range, for a plot: per 5 cm bin of depth (bin centres, m), the
+  /// mean of each sample's depth less its square colour's offset less the board plane's depth
+  /// along its ray (mm: what the data say the bias is, its mean and slope still in), the sample
+  /// count, and the fitted correction at the bin centre (mm).
+  std::vector<double> profile_z_m;
+  std::vector<double> profile_measured_mm;
+  std::vector<int> profile_samples;
+  std::vector<double> profile_correction_mm;
 };
 
 /// Throws InvalidInput naming why when too few views have a board in depth, the boards are all

@@ -239,7 +239,8 @@ bool cornerPointFromDepth(const cv::Point2f& color_corner, const cv::Mat& depth,
     for (int x = static_cast<int>(centre.x()) - half; x <= static_cast<int>(centre.x()) + half;
          ++x) {
       if (x < 0 || x >= depth.cols) continue;
-      const float z = depth.at<float>(y, x);
+      // The depth camera's range bias out (rig.yaml depth_correction).
+      const float z = camera.depth_correction.corrected(depth.at<float>(y, x));
       if (!(z > 0.0f)) continue;
       const Eigen::Vector3d p = camera.depth.unproject({x, y}, static_cast<double>(z));
       const Eigen::Vector2d c = camera.color.project(camera.color_from_depth * p);

@@ -1,5 +1,6 @@
 #include "calibration/rig_comparison.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "calibration/motor_axis_calibration.hpp"
@@ -26,6 +27,29 @@ RigCalibration inCommandedZeroGauge(const RigCalibration& truth) {
   g.world_from_rear = world_from_new.inverse() * truth.world_from_rear;
   g.world_up = world_from_new.linear().transpose() * truth.world_up;
   return g;
+}
+
+double depthCorrectionDifferenceMm(const DepthCorrection& a, const DepthCorrection& b, double z0,
+                                   double z1) {
+  // Least squares of d(z) = a(z) - b(z) against 1 and z on a 1 cm grid, then the rest's RMS.
+  double s1 = 0, sz = 0, szz = 0, sd = 0, szd = 0;
+  std::vector<std::pair<double, double>> d;
+  for (double z = z0; z <= z1 + 1e-9; z += 0.01) {
+    const double v = 1000.0 * (a.biasAt(z) - b.biasAt(z));
+    d.emplace_back(z, v);
+    s1 += 1;
+    sz += z;
+    szz += z * z;
+    sd += v;
+    szd += z * v;
+  }
+  const double det = s1 * szz - sz * sz;
+  if (d.empty() || std::abs(det) < 1e-12) return 0.0;
+  const double slope = (s1 * szd - sz * sd) / det;
+  const double intercept = (sd - slope * sz) / s1;
+  double ss = 0.0;
+  for (const auto& [z, v] : d) ss += (v - intercept - slope * z) * (v - intercept - slope * z);
+  return std::sqrt(ss / static_cast<double>(d.size()));
 }
 
 RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_original,
@@ -75,6 +99,9 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
   e.front_cfd_translation_mm = 1000.0 * (est.front.color_from_depth.translation() -
                                          truth.front.color_from_depth.translation())
                                             .norm();
+  e.front_depth_correction_mm =
+      depthCorrectionDifferenceMm(est.front.depth_correction, truth.front.depth_correction, 0.9,
+                                  2.3);
   e.rear_color_fx_pct = pct(est.rear.color.fx, truth.rear.color.fx);
   e.rear_color_fy_pct = pct(est.rear.color.fy, truth.rear.color.fy);
   e.rear_depth_fx_pct = pct(est.rear.depth.fx, truth.rear.depth.fx);
@@ -145,6 +172,7 @@ std::vector<std::pair<std::string, double>> RigErrors::table() const {
           {"front_depth_cy_px", front_depth_cy_px},
           {"front_color_from_depth_rotation_deg", front_cfd_rotation_deg},
           {"front_color_from_depth_translation_mm", front_cfd_translation_mm},
+          {"front_depth_correction_mm", front_depth_correction_mm},
           {"rear_color_fx_pct", rear_color_fx_pct},
           {"rear_color_fy_pct", rear_color_fy_pct},
           {"rear_depth_fx_pct", rear_depth_fx_pct},
@@ -182,6 +210,23 @@ std::vector<ModelRow> compareModels(const RigCalibration& factory, const RigCali
                       1000.0 * f.color_from_depth.translation()(i),
                       1000.0 * e.color_from_depth.translation()(i),
                       1000.0 * t.color_from_depth.translation()(i)});
+    // The range bias over the calibration's distances: its size, and how far each model's is
+    // from the truth's (less a line, see RigErrors).
+    auto p2p = [](const DepthCorrection& c) {
+      double lo = 0.0;
+      double hi = 0.0;
+      for (double z = 0.9; z <= 2.3; z += 0.005) {
+        lo = std::min(lo, 1000.0 * c.biasAt(z));
+        hi = std::max(hi, 1000.0 * c.biasAt(z));
+      }
+      return hi - lo;
+    };
+    rows.push_back({cam + "depth range bias, peak to peak over 0.9-2.3 m (mm)",
+                    p2p(f.depth_correction), p2p(e.depth_correction), p2p(t.depth_correction)});
+    rows.push_back({cam + "depth range bias, RMS from the truth less a line (mm)",
+                    depthCorrectionDifferenceMm(f.depth_correction, t.depth_correction, 0.9, 2.3),
+                    depthCorrectionDifferenceMm(e.depth_correction, t.depth_correction, 0.9, 2.3),
+                    0.0});
     rows.push_back(
         {cam + "color_from_depth rotation from the truth (deg)",
          radToDeg(rotationAngleBetween(f.color_from_depth.linear(), t.color_from_depth.linear())),

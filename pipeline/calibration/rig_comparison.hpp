@@ -33,6 +33,10 @@ struct RigErrors {
   double front_depth_fx_pct = 0, front_depth_fy_pct = 0;
   double front_depth_cx_px = 0, front_depth_cy_px = 0;
   double front_cfd_rotation_deg = 0, front_cfd_translation_mm = 0;
+  /// The front depth correction against the true range bias, RMS over 0.9-2.3 m (the
+  /// calibration's boards), less the least-squares line of the difference (a constant and a
+  /// slope stay in the intrinsics and color_from_depth by design). No correction counts as zero.
+  double front_depth_correction_mm = 0;
   // rear RGB-D camera's models
   double rear_color_fx_pct = 0, rear_color_fy_pct = 0;
   double rear_depth_fx_pct = 0, rear_depth_fy_pct = 0;
@@ -56,6 +60,11 @@ struct WorkingRange {
 
 /// The truth in the commanded-zero gauge (world re-defined, offsets folded into the axes).
 RigCalibration inCommandedZeroGauge(const RigCalibration& truth);
+
+/// The RMS (mm) over [z0, z1] of the difference of two depth corrections less its least-squares
+/// line.
+double depthCorrectionDifferenceMm(const DepthCorrection& a, const DepthCorrection& b, double z0,
+                                   double z1);
 
 RigErrors compareRigs(const RigCalibration& estimate, const RigCalibration& truth,
                       const WorkingRange& range = {});

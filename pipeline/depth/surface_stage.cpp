@@ -136,13 +136,21 @@ void SurfaceStage::process(const RgbdFrame& frame, const PanTilt& angles, bool m
   previous_time_ = frame.depth_time;
 
   StageClock::time_point step = StageClock::now();
+  // The depth camera's range bias (rig.yaml front.depth_correction) out first: every later
+  // stage works on the corrected depth.
+  const cv::Mat* measured_depth = &frame.depth;
+  if (!rig_.front.depth_correction.empty()) {
+    rig_.front.depth_correction.apply(frame.depth, corrected_);
+    measured_depth = &corrected_;
+  }
+  const cv::Mat& depth_in = *measured_depth;
   cv::Mat& filtered = filtered_;
   if (options_.filter) {
-    filter_.apply(frame.depth, filtered);
+    filter_.apply(depth_in, filtered);
   } else {
-    filtered.create(frame.depth.size(), CV_32FC1);
+    filtered.create(depth_in.size(), CV_32FC1);
     for (int v = 0; v < filtered.rows; ++v) {
-      const float* in = frame.depth.ptr<float>(v);
+      const float* in = depth_in.ptr<float>(v);
       float* out = filtered.ptr<float>(v);
       for (int u = 0; u < filtered.cols; ++u) out[u] = depth_detail::measured(in[u]) ? in[u] : 0.0f;
     }

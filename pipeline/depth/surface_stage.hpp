@@ -115,7 +115,8 @@ class SurfaceStage {
   HoleFiller filler_;
   SurfaceFusion fusion_;
   DepthMesher mesher_;
-  cv::Mat filtered_;  // the filter's output, reused from frame to frame
+  cv::Mat filtered_;   // the filter's output, reused from frame to frame
+  cv::Mat corrected_;  // the frame's depth with the depth correction taken out
   std::optional<PanTilt> previous_angles_;
   Timestamp previous_time_ = 0;
 };

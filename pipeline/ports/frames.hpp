@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "geometry/depth_correction.hpp"
 #include "geometry/pinhole_camera.hpp"
 #include "ports/clock.hpp"
 
@@ -15,6 +16,9 @@ struct RgbdIntrinsics {
   PinholeCamera depth;
   PinholeCamera color;
   Eigen::Isometry3d color_from_depth = Eigen::Isometry3d::Identity();
+  /// The depth camera's range-dependent bias, taken out of every depth frame the pipeline reads
+  /// (estimated by the depth-colour calibration; a factory model has none).
+  DepthCorrection depth_correction;
 };
 
 struct RgbdFrame {

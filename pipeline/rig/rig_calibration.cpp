@@ -50,6 +50,15 @@ void writeRgbd(cv::FileStorage& fs, const std::string& key, const RgbdIntrinsics
   writeCamera(fs, "depth", r.depth);
   writeCamera(fs, "color", r.color);
   writePose(fs, "color_from_depth", r.color_from_depth);
+  if (!r.depth_correction.empty()) {
+    // The depth camera's range bias (geometry/depth_correction.hpp): a Fourier series in depth.
+    fs << "depth_correction"
+       << "{";
+    fs << "period_m" << r.depth_correction.period_m;
+    fs << "harmonics_mm" << cv::Mat(r.depth_correction.harmonics_mm, true).reshape(1, 1);
+    fs << "z_min_m" << r.depth_correction.z_min << "z_max_m" << r.depth_correction.z_max;
+    fs << "}";
+  }
   fs << "}";
 }
 
@@ -177,6 +186,19 @@ struct Reader {
     r.depth = camera(n, "depth", key + ".");
     r.color = camera(n, "color", key + ".");
     r.color_from_depth = pose(n, "color_from_depth", key + ".");
+    // Optional: rig.yaml files written before the depth correction have none.
+    if (!n["depth_correction"].empty()) {
+      const std::string p = key + ".depth_correction.";
+      const cv::FileNode c = n["depth_correction"];
+      if (!c.isMap()) fail(key + ".depth_correction", "must be a map");
+      r.depth_correction.period_m = number(c, "period_m", p);
+      r.depth_correction.z_min = number(c, "z_min_m", p);
+      r.depth_correction.z_max = number(c, "z_max_m", p);
+      const cv::Mat m = matrix(c, "harmonics_mm", p, 0, 0);
+      r.depth_correction.harmonics_mm.assign(m.begin<double>(), m.end<double>());
+      const std::string why = r.depth_correction.invalidReason();
+      if (!why.empty()) fail(key + ".depth_correction", why);
+    }
     return r;
   }
 };
@@ -193,7 +215,11 @@ std::string RigCalibration::invalidReason() const {
     const std::string why = cam->invalidReason();
     if (!why.empty()) return std::string(name) + ": " + why;
   }
-  std::string why = motors.pan.invalidReason();
+  std::string why = front.depth_correction.invalidReason();
+  if (!why.empty()) return "front.depth_correction: " + why;
+  why = rear.depth_correction.invalidReason();
+  if (!why.empty()) return "rear.depth_correction: " + why;
+  why = motors.pan.invalidReason();
   if (!why.empty()) return "motors.pan: " + why;
   why = motors.tilt.invalidReason();
   if (!why.empty()) return "motors.tilt: " + why;

@@ -144,9 +144,17 @@ void HeadTracker::checkFrame(const RgbdFrame& frame) const {
                        std::to_string(last_time_) + " ns");
 }
 
+const cv::Mat& HeadTracker::correctedDepth(const RgbdFrame& frame) {
+  // The rear depth camera's range bias (rig.yaml rear.depth_correction) out before anything
+  // reads the depth.
+  if (rear_.depth_correction.empty()) return frame.depth;
+  rear_.depth_correction.apply(frame.depth, corrected_);
+  return corrected_;
+}
+
 void HeadTracker::learnBackground(const RgbdFrame& frame) {
   checkFrame(frame);
-  background_.learn(frame.depth);
+  background_.learn(correctedDepth(frame));
 }
 
 const HeadTracker::Track* HeadTracker::findTrack(int id) const {
@@ -351,20 +359,21 @@ void HeadTracker::setPrimary(int id) {
 
 const HeadTrackingResult& HeadTracker::process(const RgbdFrame& frame) {
   checkFrame(frame);
+  const cv::Mat& depth = correctedDepth(frame);
   const Timestamp t = frame.depth_time;
   result_.time = t;
   result_.learning = false;
   result_.measurements.clear();
 
   if (!background_.learned()) {
-    background_.learn(frame.depth);
+    background_.learn(depth);
     result_.learning = true;
   } else {
-    background_.foreground(frame.depth, foreground_);
-    std::vector<PersonBlob> blobs = segmenter_.segment(frame.depth, foreground_, &labels_);
+    background_.foreground(depth, foreground_);
+    std::vector<PersonBlob> blobs = segmenter_.segment(depth, foreground_, &labels_);
     if (static_cast<int>(blobs.size()) > options_.max_people)
       blobs.resize(static_cast<std::size_t>(options_.max_people));
-    people_.create(frame.depth.size(), CV_8UC1);
+    people_.create(depth.size(), CV_8UC1);
     people_.setTo(0);
     for (std::size_t b = 0; b < blobs.size(); ++b) {
       std::optional<HeadMeasurement> m = estimator_.estimate(blobs[b]);
@@ -375,7 +384,7 @@ const HeadTrackingResult& HeadTracker::process(const RgbdFrame& frame) {
       people_.setTo(255, labels_ == static_cast<int>(b) + 1);
     }
     associate(t, result_.measurements);
-    background_.update(frame.depth, people_);
+    background_.update(depth, people_);
   }
   have_time_ = true;
   last_time_ = t;

@@ -165,6 +165,7 @@ class HeadTracker {
   struct Track;
   void checkFrame(const RgbdFrame& frame) const;
   void refineWithFace(const cv::Mat& color, HeadMeasurement& m) const;
+  const cv::Mat& correctedDepth(const RgbdFrame& frame);
   void associate(Timestamp t, std::vector<HeadMeasurement>& measurements);
   void choosePrimary(Timestamp t);
   void refreshViewer(Timestamp t);
@@ -196,6 +197,7 @@ class HeadTracker {
   double fade_at_transition_ = 0.0;
   Eigen::Vector3d held_eye_ = Eigen::Vector3d::Zero();
 
+  cv::Mat corrected_;  // the frame's depth with the depth correction taken out
   cv::Mat foreground_;
   cv::Mat labels_;
   cv::Mat people_;

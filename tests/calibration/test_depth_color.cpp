@@ -72,6 +72,13 @@ struct Board {
 struct DepthBias {
   double offset = 0.0;
   double dark = 0.0;
+  /// Time-of-flight wiggling: wiggle sin(2 pi z / period + phase) at true depth z.
+  double wiggle = 0.0;
+  double period = 0.4684;
+  double phase = 0.0;
+  double at(double z) const {
+    return offset + wiggle * std::sin(2.0 * 3.14159265358979323846 * z / period + phase);
+  }
 };
 
 /// The view of `board` at color_from_board: corners with `corner_noise_px`, depth ray-cast on the
@@ -111,22 +118,16 @@ DepthBoardView render(const Board& board, const Eigen::Isometry3d& color_from_bo
           z = s * ray.z() + (black ? bias.dark : 0.0);  // depth along z (ray.z() is 1)
         }
       }
-      v.depth.at<float>(r, c) = static_cast<float>(z + bias.offset + mm(*rng));
+      v.depth.at<float>(r, c) = static_cast<float>(z + bias.at(z) + mm(*rng));
     }
   return v;
 }
 
-std::vector<DepthBoardView> views(const RgbdIntrinsics& t, double corner_noise_px,
-                                  double depth_noise_m, const DepthBias& bias = {}) {
-  // The calibration scene's intrinsics-board poses (centre, rotation in degrees), in the colour
-  // camera's frame.
-  const double poses[][6] = {{0.0, 0.0, 1.0, 0, 0, 0},       {-0.25, -0.15, 1.1, 20, -25, 5},
-                             {0.25, -0.15, 1.1, 20, 25, -5}, {-0.25, 0.15, 1.0, -20, -25, 0},
-                             {0.25, 0.15, 1.0, -20, 25, 0},  {0.0, 0.0, 0.8, 30, 0, 10},
-                             {0.0, 0.0, 1.3, -30, 0, -10},   {-0.3, 0.0, 1.2, 0, -35, 0},
-                             {0.3, 0.0, 1.2, 0, 35, 0},      {0.0, -0.2, 1.2, 35, 0, 0},
-                             {0.0, 0.2, 1.2, -35, 0, 0},     {0.1, 0.05, 0.9, 15, 15, 30},
-                             {-0.5, -0.25, 1.2, 15, -20, 0}, {0.5, 0.25, 1.2, -15, 20, 0}};
+/// Poses (centre, rotation in degrees, in the colour camera's frame) rendered into views.
+template <std::size_t N>
+std::vector<DepthBoardView> viewsAt(const double (&poses)[N][6], const RgbdIntrinsics& t,
+                                    double corner_noise_px, double depth_noise_m,
+                                    const DepthBias& bias) {
   Board board;
   std::mt19937 rng(11);
   std::vector<DepthBoardView> out;
@@ -145,11 +146,28 @@ std::vector<DepthBoardView> views(const RgbdIntrinsics& t, double corner_noise_p
   return out;
 }
 
+std::vector<DepthBoardView> views(const RgbdIntrinsics& t, double corner_noise_px,
+                                  double depth_noise_m, const DepthBias& bias = {}) {
+  // The calibration scene's intrinsics-board poses (centre, rotation in degrees), in the colour
+  // camera's frame.
+  const double poses[][6] = {{0.0, 0.0, 1.0, 0, 0, 0},       {-0.25, -0.15, 1.1, 20, -25, 5},
+                             {0.25, -0.15, 1.1, 20, 25, -5}, {-0.25, 0.15, 1.0, -20, -25, 0},
+                             {0.25, 0.15, 1.0, -20, 25, 0},  {0.0, 0.0, 0.8, 30, 0, 10},
+                             {0.0, 0.0, 1.3, -30, 0, -10},   {-0.3, 0.0, 1.2, 0, -35, 0},
+                             {0.3, 0.0, 1.2, 0, 35, 0},      {0.0, -0.2, 1.2, 35, 0, 0},
+                             {0.0, 0.2, 1.2, -35, 0, 0},     {0.1, 0.05, 0.9, 15, 15, 30},
+                             {-0.5, -0.25, 1.2, 15, -20, 0}, {0.5, 0.25, 1.2, -15, 20, 0}};
+  return viewsAt(poses, t, corner_noise_px, depth_noise_m, bias);
+}
+
 TEST(DepthColorCalibration, RecoversTheDepthCameraAndColorFromDepthFromTheFactoryModel) {
   const RgbdIntrinsics truth = truthModel();
   const RgbdIntrinsics factory = factoryOf(truth);
   // Kinect v2 depth noise at about 1 m (sensors.md: 1-2 mm), corners to 0.1 px.
   const DepthColorResult r = calibrateDepthToColor(views(truth, 0.1, 0.0015), truth.color, factory);
+  // No range bias in these views: none found (the fitted series stays below 0.5 mm).
+  EXPECT_TRUE(r.depth_correction.empty());
+  EXPECT_NE(r.correction_note.find("no range bias found"), std::string::npos) << r.correction_note;
   EXPECT_EQ(r.used.size(), 14u);
   EXPECT_LT(std::abs(r.depth.fx / truth.depth.fx - 1.0), 0.003);
   EXPECT_LT(std::abs(r.depth.fy / truth.depth.fy - 1.0), 0.003);
@@ -198,6 +216,113 @@ TEST(DepthColorCalibration, TheDarkSquaresDepthOffsetIsEstimatedNotAbsorbed) {
   EXPECT_GT(plain_mm, 1.0);
   EXPECT_GT(plain_mm, 2.0 * translation_mm) << "the offset made no difference";
   EXPECT_EQ(p.dark_offset_mm, 0.0);
+}
+
+// A Kinect v2's depth wiggles with range (resources/scenes/README.md, depth_wiggling: 2.5 mm,
+// period 0.468 m). Boards held from 0.8 to 2.4 m (the calibration scene's depth board) show it
+// as a depth residual against range; the correction takes it up and the depth camera and
+// color_from_depth come out as without it. The same views without the correction: millimetres
+// off.
+TEST(DepthColorCalibration, TheRangeBiasIsEstimatedAsADepthCorrection) {
+  const RgbdIntrinsics truth = truthModel();
+  const RgbdIntrinsics factory = factoryOf(truth);
+  DepthBias bias;
+  bias.dark = 0.00405;
+  bias.wiggle = 0.0025;
+  bias.phase = 1.3;  // chosen once; any unit's phase
+  // The intrinsics-board poses (0.8-1.3 m) and the calibration scene's depth-board poses
+  // beyond, to 2.4 m.
+  const double poses[][6] = {{0.0, 0.0, 1.0, 0, 0, 0},       {-0.25, -0.15, 1.1, 20, -25, 5},
+                             {0.25, -0.15, 1.1, 20, 25, -5}, {-0.25, 0.15, 1.0, -20, -25, 0},
+                             {0.25, 0.15, 1.0, -20, 25, 0},  {0.0, 0.0, 0.8, 30, 0, 10},
+                             {0.0, 0.0, 1.3, -30, 0, -10},   {-0.3, 0.0, 1.2, 0, -35, 0},
+                             {0.3, 0.0, 1.2, 0, 35, 0},      {0.0, -0.2, 1.2, 35, 0, 0},
+                             {0.0, 0.2, 1.2, -35, 0, 0},     {0.1, 0.05, 0.9, 15, 15, 30},
+                             {-0.5, -0.25, 1.2, 15, -20, 0}, {0.5, 0.25, 1.2, -15, 20, 0},
+                             {-0.3, 0.1, 1.5, 10, -30, 0},   {0.3, -0.1, 1.6, -10, 30, 0},
+                             {0.0, 0.0, 1.75, 30, 0, 10},    {-0.4, 0.0, 1.9, 0, -30, 0},
+                             {0.4, 0.0, 2.0, 0, 30, 0},      {0.0, -0.3, 2.1, 30, 0, 0},
+                             {0.0, 0.3, 2.25, -30, 0, 0},    {0.2, 0.2, 2.4, -20, 20, 0}};
+  const std::vector<DepthBoardView> v = viewsAt(poses, truth, 0.1, 0.0015, bias);
+  const DepthColorResult r = calibrateDepthToColor(v, truth.color, factory);
+  ASSERT_EQ(r.used.size(), 22u);
+  ASSERT_FALSE(r.depth_correction.empty()) << r.correction_note;
+  EXPECT_NEAR(r.depth_correction.period_m, 0.4684, 1e-9);
+  EXPECT_LT(r.depth_correction.z_min, 0.75);
+  EXPECT_GT(r.depth_correction.z_max, 2.45);
+  const auto errors = [&](const DepthColorResult& x) {
+    return std::pair{
+        radToDeg(
+            rotationAngleBetween(x.color_from_depth.linear(), truth.color_from_depth.linear())),
+        1000.0 * (x.color_from_depth.translation() - truth.color_from_depth.translation()).norm()};
+  };
+  const auto [rotation_deg, translation_mm] = errors(r);
+  EXPECT_LT(std::abs(r.depth.fx / truth.depth.fx - 1.0), 0.003);
+  EXPECT_LT(std::abs(r.depth.fy / truth.depth.fy - 1.0), 0.003);
+  EXPECT_LT(rotation_deg, 0.1);
+  EXPECT_LT(translation_mm, 1.0);
+  EXPECT_NEAR(r.depth_rms_mm, 1.5, 0.3);
+
+  // The correction against the true wiggle over the covered range, each less its least-squares
+  // line (which the intrinsics and the offsets take). Thousands of samples at 1.5 mm on every
+  // board: within 0.3 mm.
+  std::vector<double> zs, est, tru;
+  for (double z = r.depth_correction.z_min; z <= r.depth_correction.z_max; z += 0.01) {
+    zs.push_back(z);
+    est.push_back(1000.0 * r.depth_correction.biasAt(z));
+    tru.push_back(1000.0 * bias.wiggle *
+                  std::sin(2.0 * 3.14159265358979323846 * z / bias.period + bias.phase));
+  }
+  const auto detrend = [&](std::vector<double> y) {
+    Eigen::MatrixXd a(static_cast<Eigen::Index>(zs.size()), 2);
+    Eigen::VectorXd b(a.rows());
+    for (Eigen::Index i = 0; i < a.rows(); ++i) {
+      a(i, 0) = 1.0;
+      a(i, 1) = zs[static_cast<std::size_t>(i)];
+      b(i) = y[static_cast<std::size_t>(i)];
+    }
+    const Eigen::VectorXd line = a.colPivHouseholderQr().solve(b);
+    const Eigen::VectorXd rest = b - a * line;
+    return std::vector<double>(rest.data(), rest.data() + rest.size());
+  };
+  const std::vector<double> e = detrend(est);
+  const std::vector<double> t = detrend(tru);
+  double ss = 0.0;
+  double ss_truth = 0.0;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    ss += (e[i] - t[i]) * (e[i] - t[i]);
+    ss_truth += t[i] * t[i];
+  }
+  const double rms_mm = std::sqrt(ss / e.size());
+  EXPECT_LT(rms_mm, 0.3) << "the correction is not the wiggle";
+  EXPECT_GT(std::sqrt(ss_truth / t.size()), 1.5);  // the wiggle is there to find: 2.5 / sqrt 2
+  // The plot's profile: bins over the range, the correction beside the data.
+  ASSERT_GT(r.profile_z_m.size(), 25u);
+  EXPECT_EQ(r.profile_measured_mm.size(), r.profile_z_m.size());
+  EXPECT_EQ(r.profile_correction_mm.size(), r.profile_z_m.size());
+
+  DepthColorOptions plain;
+  plain.correction_period_m = 0.0;
+  const DepthColorResult p = calibrateDepthToColor(v, truth.color, factory, plain);
+  EXPECT_TRUE(p.depth_correction.empty());
+  const auto [plain_deg, plain_mm] = errors(p);
+  EXPECT_GT(plain_mm, 2.0 * translation_mm) << "the correction made no difference";
+  EXPECT_GT(p.depth_rms_mm, r.depth_rms_mm);
+}
+
+// Boards all at one distance say nothing of how the bias changes with range: no correction, and
+// the result says why.
+TEST(DepthColorCalibration, NoCorrectionFromBoardsAtOneDistance) {
+  const RgbdIntrinsics truth = truthModel();
+  const double poses[][6] = {{0.0, 0.0, 1.0, 0, 0, 0},      {-0.25, -0.1, 1.0, 10, -15, 5},
+                             {0.25, -0.1, 1.0, 10, 15, -5}, {-0.25, 0.1, 1.0, -10, -15, 0},
+                             {0.25, 0.1, 1.0, -10, 15, 0},  {0.0, 0.0, 1.0, 15, 0, 10},
+                             {0.0, 0.1, 1.0, -15, 0, -10}};
+  const DepthColorResult r =
+      calibrateDepthToColor(viewsAt(poses, truth, 0.1, 0.0015, {}), truth.color, factoryOf(truth));
+  EXPECT_TRUE(r.depth_correction.empty());
+  EXPECT_NE(r.correction_note.find("hold the board at more distances"), std::string::npos)
+      << r.correction_note;
 }
 
 TEST(DepthColorCalibration, RefusesBoardsThatAllFaceOneWay) {

@@ -1,6 +1,7 @@
 #include "sim/sim_calibration.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <functional>
 #include <utility>
 
@@ -164,27 +165,51 @@ SimCalibrationSession::SimCalibrationSession(VirtualRig& rig, const SimCalibrati
     bool has_depth_board = false;
     for (const Board& b : scene.boards) has_depth_board |= b.name == o.depth_board;
     for (const bool front : {true, false}) {
-      const int intrinsics_board = front ? intr : rear_intr;
-      // The front depth camera's own board at distances over the working range, where the scene
-      // has one (its depth correction needs them).
-      const int depth_board =
-          front && has_depth_board ? boardIndex(scene, o.depth_board) : intrinsics_board;
+      const int board = front ? intr : rear_intr;
+      const Board& b = scene.boards[static_cast<size_t>(board)];
+      const int poses = static_cast<int>(b.poses.size());
+      // The front depth step also holds the board farther (the depth board's poses, the same
+      // print), where the scene has them: its depth correction needs distances over the range.
+      const int far = front && has_depth_board ? boardIndex(scene, o.depth_board) : -1;
+      const int far_poses =
+          far >= 0 ? static_cast<int>(scene.boards[static_cast<size_t>(far)].poses.size()) : 0;
+      const auto same = [](const BoardSpec& x, const BoardSpec& y) {
+        return x.cols == y.cols && x.rows == y.rows && std::abs(x.square - y.square) < 1e-9;
+      };
+      if (far >= 0 && !same(specOf(scene.boards[static_cast<size_t>(far)]), specOf(b)))
+        throw InvalidInput("calibration: scene '" + scene.name + "': board '" + o.depth_board +
+                           "' must be the same print as '" + b.name + "' (its square size)");
       const WhichCamera which = front ? WhichCamera::FrontColor : WhichCamera::RearColor;
-      for (int step = 0; step < 2; ++step) {
-        const int board = step == 0 ? intrinsics_board : depth_board;
-        const Board& b = scene.boards[static_cast<size_t>(board)];
-        const int poses = static_cast<int>(b.poses.size());
-        if (step == 0)
-          w.add(makeIntrinsicsStep(which, specOf(b), poses - 2));
-        else
-          w.add(makeDepthColorStep(which, specOf(b), poses - 4));
-        m.plans.push_back({[&d] {
-                             d.hideBoards();
-                             d.moveTo({0.0, 0.0});
-                           },
-                           [r, board, poses](int k) { r->setBoardPose(board, k % poses); }, front,
-                           !front, poses});
-      }
+      w.add(makeIntrinsicsStep(which, specOf(b), poses - 2));
+      // The range bias is a time-of-flight camera's (its wiggling period, which the device model
+      // gives, not the scene's truth); a structured-light camera has none.
+      DepthColorOptions depth_options;
+      const SensorConfig& sensor = front ? scene.front_sensor : scene.rear_sensor;
+      if (sensor.model != DepthModel::KinectV2) depth_options.correction_period_m = 0.0;
+      w.add(makeDepthColorStep(which, specOf(b), poses - 4 + std::max(0, far_poses - 2), {},
+                               depth_options));
+      m.plans.push_back({[&d] {
+                           d.hideBoards();
+                           d.moveTo({0.0, 0.0});
+                         },
+                         [r, board, poses](int k) { r->setBoardPose(board, k % poses); }, front,
+                         !front, poses});
+      m.plans.push_back({[&d] {
+                           d.hideBoards();
+                           d.moveTo({0.0, 0.0});
+                         },
+                         [r, board, poses, far, far_poses](int k) {
+                           const int all = poses + far_poses;
+                           const int i = k % all;
+                           if (i < poses) {
+                             if (far >= 0) r->setBoardPose(far, -1);
+                             r->setBoardPose(board, i);
+                           } else {
+                             r->setBoardPose(board, -1);
+                             r->setBoardPose(far, i - poses);
+                           }
+                         },
+                         front, !front, poses + far_poses});
     }
   }
   w.add(makeMotorAxesStep(specOf(scene.boards[static_cast<size_t>(axis)]), o.sweep));

@@ -181,8 +181,9 @@ class IntrinsicsStep final : public WizardStep {
 
 class DepthColorStep final : public WizardStep {
  public:
-  DepthColorStep(WhichCamera cam, const BoardSpec& board, int needed, const CaptureQuality& q)
-      : cam_(cam), board_(board), needed_(needed), q_(q) {}
+  DepthColorStep(WhichCamera cam, const BoardSpec& board, int needed, const CaptureQuality& q,
+                 const DepthColorOptions& options)
+      : cam_(cam), board_(board), needed_(needed), q_(q), options_(options) {}
 
   std::string id() const override {
     return cam_ == WhichCamera::FrontColor ? "front_depth" : "rear_depth";
@@ -240,7 +241,7 @@ class DepthColorStep final : public WizardStep {
   }
   StepReport solve(RigCalibration* rig) override {
     RgbdIntrinsics& camera = cam_ == WhichCamera::FrontColor ? rig->front : rig->rear;
-    const DepthColorResult r = calibrateDepthToColor(views_, camera.color, camera);
+    const DepthColorResult r = calibrateDepthToColor(views_, camera.color, camera, options_);
     const RgbdIntrinsics before = camera;
     camera.depth = r.depth;
     camera.color_from_depth = r.color_from_depth;
@@ -296,6 +297,7 @@ class DepthColorStep final : public WizardStep {
   BoardSpec board_;
   int needed_;
   CaptureQuality q_;
+  DepthColorOptions options_;
   std::vector<DepthBoardView> views_;
   int rejected_ = 0;
 };
@@ -1018,11 +1020,14 @@ std::unique_ptr<WizardStep> makeIntrinsicsStep(WhichCamera camera, const BoardSp
 }
 
 std::unique_ptr<WizardStep> makeDepthColorStep(WhichCamera camera, const BoardSpec& board,
-                                               int views_needed, const CaptureQuality& quality) {
-  if (views_needed < DepthColorOptions().min_views)
+                                               int views_needed, const CaptureQuality& quality,
+                                               const DepthColorOptions& options) {
+  if (const std::string why = options.invalidReason(); !why.empty())
+    throw InvalidInput("depth-to-colour step: options: " + why);
+  if (views_needed < options.min_views)
     throw InvalidInput(fmt("depth-to-colour step: %d views planned, at least %d needed",
-                           views_needed, DepthColorOptions().min_views));
-  return std::make_unique<DepthColorStep>(camera, board, views_needed, quality);
+                           views_needed, options.min_views));
+  return std::make_unique<DepthColorStep>(camera, board, views_needed, quality, options);
 }
 
 std::string SweepPlan::invalidReason(const MotorCalibrationOptions& o) const {

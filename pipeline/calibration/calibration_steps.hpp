@@ -47,10 +47,13 @@ std::unique_ptr<WizardStep> makeIntrinsicsStep(WhichCamera camera, const BoardSp
 
 /// Depth intrinsics and color_from_depth of an RGB-D camera, jointly, from a board seen by its
 /// colour and depth cameras at several tilts (calibrateDepthToColor; the colour intrinsics from
-/// the step before). Ids "front_depth" and "rear_depth".
+/// the step before), with the depth camera's range bias where `options` give it a period (a
+/// time-of-flight camera's; set correction_period_m to 0 for a structured-light one). Ids
+/// "front_depth" and "rear_depth".
 std::unique_ptr<WizardStep> makeDepthColorStep(WhichCamera camera, const BoardSpec& board,
                                                int views_needed = 12,
-                                               const CaptureQuality& quality = {});
+                                               const CaptureQuality& quality = {},
+                                               const DepthColorOptions& options = {});
 
 struct SweepPlan {
   double pan_span_deg = 60.0;  ///< symmetric about 0

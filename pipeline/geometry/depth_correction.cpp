@@ -21,11 +21,13 @@ void DepthCorrection::basis(double z, double period_m, int terms, double* out) {
 
 double DepthCorrection::biasAt(double z) const {
   if (harmonics_mm.empty() || !std::isfinite(z)) return 0.0;
-  // Beyond the covered range the bias fades to zero over a quarter period.
+  // The series holds for one period beyond the covered range, then fades to zero over a
+  // quarter period.
+  const double hold = period_m;
   const double reach = 0.25 * period_m;
   double fade = 1.0;
-  if (z < z_min) fade = std::max(0.0, 1.0 - (z_min - z) / reach);
-  if (z > z_max) fade = std::max(0.0, 1.0 - (z - z_max) / reach);
+  if (z < z_min - hold) fade = std::max(0.0, 1.0 - (z_min - hold - z) / reach);
+  if (z > z_max + hold) fade = std::max(0.0, 1.0 - (z - z_max - hold) / reach);
   if (fade <= 0.0) return 0.0;
   const int terms = static_cast<int>(harmonics_mm.size());
   std::vector<double> b(static_cast<std::size_t>(terms));
@@ -61,8 +63,8 @@ void DepthCorrection::apply(const cv::Mat& depth, cv::Mat& out) const {
   if (empty()) return;
   // A table of the bias at 1 mm steps over the range and its fades, interpolated linearly: the
   // bias changes by a few micrometres within a millimetre of depth.
-  const double reach = 0.25 * period_m;
-  const double lo = z_min - reach;
+  const double reach = 1.25 * period_m;  // the hold and the fade
+  const double lo = std::max(0.0, z_min - reach);
   const double step = 0.001;
   const int n = static_cast<int>(std::ceil((z_max + reach - lo) / step)) + 2;
   std::vector<float> table(static_cast<std::size_t>(n));

@@ -8,9 +8,9 @@
 #                    0.41 mm turned; see the README's calibration section);
 #   intrinsics_board 9x6, 50 mm squares, 22 poses 0.8-1.3 m ahead tilted up to 35 deg (intrinsics);
 #                    hidden at start (active_pose -1), select a pose with setBoardPose;
-#   depth_board      9x6, 60 mm squares, 16 poses 0.9-2.3 m ahead tilted 15-35 deg (front depth
-#                    camera and depth-to-colour: the depth correction needs distances over the
-#                    working range); hidden at start;
+#   depth_board      the intrinsics board again, 12 poses 1.4-2.3 m ahead tilted 15-35 deg: with
+#                    the intrinsics board's poses, the front depth camera and depth-to-colour step's
+#                    (its depth correction needs distances over the working range); hidden at start;
 #   rear_board       9x6, 40 mm squares, 8 poses 1.3-2.0 m BEHIND the rig facing it: seen by the rear
 #                    camera and by the front camera with the platform turned ~180 deg (rear extrinsics);
 #   rear_intrinsics_board 9x6, 50 mm squares, 18 poses 0.8-1.3 m BEHIND the rig tilted up to 35 deg,
@@ -79,32 +79,28 @@ boards:
       - {center: [0.0, 0.32, 1.3], rotation_deg: [-30, 0, 15]}
       - {center: [-0.3, 0.15, 0.85], rotation_deg: [-25, -30, 20]}
       - {center: [0.3, -0.15, 0.85], rotation_deg: [25, 30, -20]}
-  - name: depth_board
+  - name: depth_board         # the intrinsics board again (the same print), held farther
     cols: 9
     rows: 6
-    square: 0.06
+    square: 0.05
     margin: 0.03
-    bow_mm: 0.7               # out of flat at the centre (board_warp; printed boards: ~1 mm)
+    bow_mm: 0.6               # the intrinsics board's
     active_pose: -1
     poses:
-      # 0.9-2.3 m ahead, near and far in turn (so that any first dozen span the range), tilted
-      # 15-35 deg a different way each time
-      - {center: [0.0, 0.0, 0.9], rotation_deg: [25, 0, 5]}
+      # 1.4-2.3 m ahead (the intrinsics board's 22 poses are 0.8-1.3 m), near and far in turn,
+      # tilted 15-35 deg a different way each time
       - {center: [0.3, -0.1, 2.3], rotation_deg: [15, 20, -5]}
       - {center: [0.0, -0.2, 1.5], rotation_deg: [35, 0, 0]}
-      - {center: [0.25, 0.1, 1.1], rotation_deg: [-15, 30, 0]}
       - {center: [0.4, 0.15, 2.0], rotation_deg: [-20, 25, 0]}
-      - {center: [-0.3, 0.0, 1.3], rotation_deg: [0, -35, 5]}
+      - {center: [-0.3, 0.0, 1.45], rotation_deg: [0, -35, 5]}
       - {center: [0.0, 0.2, 1.8], rotation_deg: [-30, 0, 0]}
-      - {center: [-0.25, -0.1, 1.0], rotation_deg: [15, -30, 0]}
       - {center: [-0.3, 0.1, 2.2], rotation_deg: [0, -25, 0]}
-      - {center: [0.3, -0.1, 1.4], rotation_deg: [20, 25, 0]}
       - {center: [0.35, 0.0, 1.7], rotation_deg: [0, 30, -5]}
       - {center: [0.0, -0.25, 2.1], rotation_deg: [30, 0, 10]}
-      - {center: [0.0, 0.15, 1.2], rotation_deg: [-30, 0, -10]}
       - {center: [-0.35, 0.15, 1.6], rotation_deg: [-10, -30, 10]}
       - {center: [-0.4, -0.15, 1.9], rotation_deg: [20, -25, 0]}
       - {center: [0.0, 0.0, 2.3], rotation_deg: [-20, 0, 0]}
+      - {center: [0.45, 0.0, 1.4], rotation_deg: [0, 30, -10]}
   - name: rear_board
     cols: 9
     rows: 6

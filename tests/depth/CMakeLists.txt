@@ -8,6 +8,7 @@ air_add_test(air_test_depth LABEL unit
     ${CMAKE_CURRENT_SOURCE_DIR}/test_hole_filler.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/test_depth_mesher.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/test_surface_errors.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_surface_correction.cpp
   LIBS air::depth opencv_imgproc)
 
 # On the real Kinect frames in AIR_SHARED_DATA_DIR/kinect-real (PCL reads them and finds the

@@ -147,6 +147,44 @@ TEST_F(RigFileTest, TruncatedMidTokenNeverCrashes) {
   }
 }
 
+// The front depth camera's range bias survives the file; a file written before it has none.
+TEST_F(RigFileTest, TheDepthCorrectionRoundTripsAndABrokenOneIsNamed) {
+  RigCalibration rig = sampleRig();
+  rig.front.depth_correction.period_m = 0.4684;
+  rig.front.depth_correction.harmonics_mm = {0.65, 2.43, -0.02, 0.11};
+  rig.front.depth_correction.z_min = 0.69;
+  rig.front.depth_correction.z_max = 2.39;
+  rig.save(path("rig.yaml"));
+  const RigCalibration back = RigCalibration::load(path("rig.yaml"));
+  EXPECT_EQ(back.front.depth_correction.harmonics_mm, rig.front.depth_correction.harmonics_mm);
+  EXPECT_DOUBLE_EQ(back.front.depth_correction.period_m, 0.4684);
+  EXPECT_DOUBLE_EQ(back.front.depth_correction.z_min, 0.69);
+  EXPECT_DOUBLE_EQ(back.front.depth_correction.z_max, 2.39);
+  EXPECT_DOUBLE_EQ(back.front.depth_correction.biasAt(1.3), rig.front.depth_correction.biasAt(1.3));
+  EXPECT_TRUE(back.rear.depth_correction.empty());
+  sampleRig().save(path("plain.yaml"));
+  EXPECT_EQ(read(path("plain.yaml")).find("depth_correction"), std::string::npos);
+
+  // An odd count of coefficients (a sine without its cosine) is named, and nothing crashes.
+  std::string text = read(path("rig.yaml"));
+  const size_t at = text.find("harmonics_mm");
+  ASSERT_NE(at, std::string::npos);
+  const size_t cols = text.find("cols: 4", at);
+  ASSERT_NE(cols, std::string::npos);
+  text.replace(cols, 7, "cols: 3");
+  const size_t data = text.find("data: [", at);
+  const size_t last = text.find(',', text.find(',', text.find(',', data) + 1) + 1);
+  text.replace(last, text.find(']', last) - last, "");
+  write(path("broken.yaml"), text);
+  expectFieldError(path("broken.yaml"), "front.depth_correction");
+  // A period of zero is named too.
+  text = read(path("rig.yaml"));
+  const size_t period = text.find("period_m:");
+  text.replace(period, text.find('\n', period) - period, "period_m: 0.");
+  write(path("zero.yaml"), text);
+  expectFieldError(path("zero.yaml"), "front.depth_correction");
+}
+
 TEST_F(RigFileTest, HandBrokenMatrixIsNamed) {
   sampleRig().save(path("rig.yaml"));
   std::string text = read(path("rig.yaml"));

@@ -21,9 +21,9 @@ void DepthCorrection::basis(double z, double period_m, int terms, double* out) {
 
 double DepthCorrection::biasAt(double z) const {
   if (harmonics_mm.empty() || !std::isfinite(z)) return 0.0;
-  // The series holds for one period beyond the covered range, then fades to zero over a
+  // The series holds for two periods beyond the covered range, then fades to zero over a
   // quarter period.
-  const double hold = period_m;
+  const double hold = 2.0 * period_m;
   const double reach = 0.25 * period_m;
   double fade = 1.0;
   if (z < z_min - hold) fade = std::max(0.0, 1.0 - (z_min - hold - z) / reach);
@@ -63,7 +63,7 @@ void DepthCorrection::apply(const cv::Mat& depth, cv::Mat& out) const {
   if (empty()) return;
   // A table of the bias at 1 mm steps over the range and its fades, interpolated linearly: the
   // bias changes by a few micrometres within a millimetre of depth.
-  const double reach = 1.25 * period_m;  // the hold and the fade
+  const double reach = 2.25 * period_m;  // the hold and the fade
   const double lo = std::max(0.0, z_min - reach);
   const double step = 0.001;
   const int n = static_cast<int>(std::ceil((z_max + reach - lo) / step)) + 2;

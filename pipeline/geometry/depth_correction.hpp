@@ -8,11 +8,12 @@
 // over that known period: bias(z) = sum_k a_k sin(k theta) + b_k cos(k theta), theta = 2 pi z /
 // period. The depth-colour calibration estimates it from the boards' depth
 // (calibration/depth_color_calibration.hpp) and every stage that reads a depth frame takes it out
-// (apply). [z_min, z_max] are the depths the calibration's boards covered: the series holds for
-// one period beyond them (the wiggling's amplitude changes slowly with range, and a wall the
-// Kimura projector step sees is a little beyond the boards one can hold), then fades to zero over
-// a quarter period, so a depth far from any the calibration saw is left as measured rather than
-// corrected by an extrapolation.
+// (apply). [z_min, z_max] are the depths the calibration's boards covered. The wiggling comes from
+// the modulation's harmonics, so it repeats with the phase, that is with distance: the series
+// holds for two periods beyond the boards (0.94 m for a Kinect v2: boards are held to about
+// 2.4 m, the calibration room's wall is seen by the Kimura projector step at 2.6-3.2 m), then
+// fades to zero over a quarter period, so a depth far from any the calibration saw is left as
+// measured rather than corrected by an extrapolation.
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -23,7 +24,7 @@ struct DepthCorrection {
   double period_m = 0.0;  ///< the series' fundamental period (metres)
   /// a_1, b_1, a_2, b_2, ... (mm): the sine and cosine of each harmonic. Empty: no correction.
   std::vector<double> harmonics_mm;
-  double z_min = 0.0;  ///< the depths the correction was estimated over (metres; see above)
+  double z_min = 0.0;  ///< the depths the boards covered (metres; see above)
   double z_max = 0.0;
 
   bool empty() const { return harmonics_mm.empty(); }

@@ -24,15 +24,16 @@ double series(double z) {
   return 1e-3 * (2.0 * std::sin(t) + std::cos(t) + 0.5 * std::sin(2.0 * t));
 }
 
-TEST(DepthCorrection, IsTheSeriesOverTheCoveredRangeAndAPeriodBeyond) {
+TEST(DepthCorrection, IsTheSeriesOverTheCoveredRangeAndTwoPeriodsBeyond) {
   const DepthCorrection c = wiggle();
-  for (double z : {1.0, 1.13, 1.5, 1.99, 2.0, 0.6, 2.45})
+  for (double z : {1.0, 1.13, 1.5, 1.99, 2.0, 0.6, 2.45, 2.95, 0.05})
     EXPECT_NEAR(c.biasAt(z), series(z), 1e-12) << z;
-  // Past the period's hold it fades linearly to zero over a quarter period (0.125 m).
-  const double edge = 2.5;
+  // Past the two periods' hold it fades linearly to zero over a quarter period (0.125 m).
+  const double edge = 3.0;
   EXPECT_NEAR(c.biasAt(edge + 0.0625), 0.5 * series(edge + 0.0625), 1e-12);
   EXPECT_EQ(c.biasAt(edge + 0.13), 0.0);
-  EXPECT_EQ(c.biasAt(0.3), 0.0);
+  EXPECT_NEAR(c.biasAt(-0.0625), 0.5 * series(-0.0625), 1e-12);
+  EXPECT_EQ(c.biasAt(3.2), 0.0);
   EXPECT_EQ(DepthCorrection().biasAt(1.5), 0.0);
   // Peak to peak over the covered range: the series' (about 4.5 mm).
   double lo = 1e9, hi = -1e9;

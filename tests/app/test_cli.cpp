@@ -262,12 +262,16 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   // (calibration/depth_color_calibration.hpp), so they stay in those: front depth fy 0.32 %
   // (0.3), color_from_depth 1.9 mm (1), and through it the pan point 2.3 mm (2). Guarded at what
   // they are with a margin for the seed's noise, a regression guard, not the target. The dark
-  // squares' 4 mm, which put them at 0.74 %, 3.75 mm and 4.2 mm, the step now estimates.
+  // squares' 4 mm, which put them at 0.74 %, 3.75 mm and 4.2 mm, the step now estimates, and the
+  // time-of-flight wiggling (2.5 mm, on since session 12) the depth correction takes out.
   const std::pair<const char*, double> missed[] = {{"front_depth_fy_pct", 0.45},
                                                    {"front_color_from_depth_translation_mm", 2.5},
                                                    {"pan_point_mm", 3.5}};
   for (const auto& [key, limit] : missed) EXPECT_LE(e.at(key).get<double>(), limit) << key;
-  const std::pair<const char*, double> limits[] = {{"front_depth_fx_pct", 0.3},
+  // The depth correction against the true wiggling (2.5 mm, RMS 1.77 mm less its line over the
+  // boards' 0.9-2.3 m): within 0.3 mm, a sixth of it (0.1 mm at seed 1; uncorrected 1.77).
+  const std::pair<const char*, double> limits[] = {{"front_depth_correction_mm", 0.3},
+                                                   {"front_depth_fx_pct", 0.3},
                                                    {"front_color_from_depth_rotation_deg", 0.1},
                                                    {"pan_gain_pct", 0.2},
                                                    {"tilt_gain_pct", 0.2},

@@ -108,6 +108,26 @@ TEST(DepthErrors, KinectV2WigglingIsASineOfDepthOfTheDocumentedAmplitudeAndPerio
   EXPECT_NEAR(on.z(), 0.0, 1.5e-4);  // a sine about the truth, nothing else
   const Eigen::Vector3d off = fit(onlyDepthError(&Imperfections::depth_wiggling, false));
   EXPECT_LT(std::hypot(off.x(), off.y()), 1.5e-4);
+
+  // The unit's truth (what a perfect calibration finds) is the same sine: the renderer's own.
+  const DepthCorrection truth =
+      DepthRenderer(modelWith(DepthModel::KinectV2, onlyDepthError(&Imperfections::depth_wiggling)),
+                    cam, 1.0, kUnit)
+          .trueRangeBias();
+  ASSERT_FALSE(truth.empty());
+  EXPECT_DOUBLE_EQ(truth.period_m, period);
+  for (int k = 0; k < 8; ++k) {
+    const double z = 1.5 + period * k / 8.0;
+    EXPECT_NEAR(truth.biasAt(z),
+                on.x() * std::sin(2 * kPi * z / period) + on.y() * std::cos(2 * kPi * z / period),
+                1.5e-4)
+        << z;
+  }
+  EXPECT_TRUE(DepthRenderer(modelWith(DepthModel::KinectV2,
+                                      onlyDepthError(&Imperfections::depth_wiggling, false)),
+                            cam, 1.0, kUnit)
+                  .trueRangeBias()
+                  .empty());
 }
 
 TEST(DepthErrors, KinectV2PixelOffsetsAreAFixedPatternOfTheDocumentedSigma) {
@@ -408,9 +428,10 @@ TEST(DepthErrors, WarmUpDriftDecaysWithTheRigsTime) {
 
 // ------------------------------------------------------------------ keys
 
-// On by default: the pixel offsets, the albedo bias, multipath and the warm-up drift. Off by
-// default until AIR estimates or withstands them (resources/scenes/README.md, Imperfections):
-// wiggling, the structured light's correlated noise and its edge fattening.
+// On by default: the wiggling (AIR's depth correction takes it out), the pixel offsets, the albedo
+// bias, multipath and the warm-up drift. Off by default until AIR withstands them
+// (resources/scenes/README.md, Imperfections): the structured light's correlated noise and its
+// edge fattening.
 TEST(DepthErrors, AreAsDocumentedInEveryShippedSceneAtTheDocumentedSizes) {
   setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0);
   const std::vector<std::string> scenes = shippedScenes();
@@ -419,8 +440,7 @@ TEST(DepthErrors, AreAsDocumentedInEveryShippedSceneAtTheDocumentedSizes) {
   for (const std::string& name : scenes) {
     const SceneDescription s = loadScene(name);
     for (Flag f : kDepthFlags) {
-      const bool pending = f == &Imperfections::depth_wiggling ||
-                           f == &Imperfections::depth_correlated_noise ||
+      const bool pending = f == &Imperfections::depth_correlated_noise ||
                            f == &Imperfections::depth_edge_fattening;
       EXPECT_EQ(s.imperfections.*f, !pending) << name;
     }

@@ -54,9 +54,9 @@ cv::Mat xyChart(const std::string& title, const std::string& x_label, const std:
   y0 -= pad;
   y1 += pad;
   const auto px = [&](double xv, double yv) {
-    return cv::Point(plot.x + static_cast<int>(std::lround((xv - x0) / (x1 - x0) * plot.width)),
-                     plot.y + plot.height -
-                         static_cast<int>(std::lround((yv - y0) / (y1 - y0) * plot.height)));
+    return cv::Point(
+        plot.x + static_cast<int>(std::lround((xv - x0) / (x1 - x0) * plot.width)),
+        plot.y + plot.height - static_cast<int>(std::lround((yv - y0) / (y1 - y0) * plot.height)));
   };
   for (int i = 0; i <= 5; ++i) {
     const double yv = y0 + (y1 - y0) * i / 5.0;

@@ -316,7 +316,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
       correction.period_m = o.correction_period_m;
       correction.z_min = lo;
       correction.z_max = hi;
-      correction.harmonics_mm.assign(static_cast<std::size_t>(2 * o.correction_harmonics), 0.0);
+      correction.harmonics_mm.assign(2 * static_cast<std::size_t>(o.correction_harmonics), 0.0);
     } else if (o.correction_period_m <= 0.0) {
       out.correction_note =
           "no depth correction asked for (a structured-light camera has no wiggling)";
@@ -373,7 +373,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
         problem.SetParameterBlockConstant(&control[j]);
     if (!o.estimate_distortion) problem.SetParameterBlockConstant(d.data());
     for (std::size_t p = 0; p < offsets.size(); ++p)
-      if (problem.HasParameterBlock(&offsets[p]) && (!o.estimate_print_offsets || (p != free_parity && !getenv("FREECONST"))))
+      if (problem.HasParameterBlock(&offsets[p]) && (!o.estimate_print_offsets || p != free_parity))
         problem.SetParameterBlockConstant(&offsets[p]);
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_SCHUR;

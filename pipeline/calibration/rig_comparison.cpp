@@ -99,9 +99,8 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
   e.front_cfd_translation_mm = 1000.0 * (est.front.color_from_depth.translation() -
                                          truth.front.color_from_depth.translation())
                                             .norm();
-  e.front_depth_correction_mm =
-      depthCorrectionDifferenceMm(est.front.depth_correction, truth.front.depth_correction, 0.9,
-                                  2.3);
+  e.front_depth_correction_mm = depthCorrectionDifferenceMm(est.front.depth_correction,
+                                                            truth.front.depth_correction, 0.9, 2.3);
   e.rear_color_fx_pct = pct(est.rear.color.fx, truth.rear.color.fx);
   e.rear_color_fy_pct = pct(est.rear.color.fy, truth.rear.color.fy);
   e.rear_depth_fx_pct = pct(est.rear.depth.fx, truth.rear.depth.fx);

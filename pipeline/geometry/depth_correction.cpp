@@ -14,7 +14,8 @@ constexpr double kTwoPi = 6.283185307179586476925;
 void DepthCorrection::basis(double z, double period_m, int terms, double* out) {
   const double theta = kTwoPi * z / period_m;
   for (int t = 0; t < terms; ++t) {
-    const double k = static_cast<double>(t / 2 + 1);
+    const int harmonic = t / 2 + 1;  // terms are sin, cos of the 1st, then the 2nd, ...
+    const auto k = static_cast<double>(harmonic);
     out[t] = (t % 2 == 0) ? std::sin(k * theta) : std::cos(k * theta);
   }
 }
@@ -52,7 +53,8 @@ double DepthCorrection::peakToPeakMm() const {
 
 float DepthCorrection::corrected(float z) const {
   if (!(z > 0.0f) || !std::isfinite(z)) return z;
-  return static_cast<float>(static_cast<double>(z) - biasAt(z));
+  const auto zd = static_cast<double>(z);
+  return static_cast<float>(zd - biasAt(zd));
 }
 
 void DepthCorrection::apply(const cv::Mat& depth, cv::Mat& out) const {

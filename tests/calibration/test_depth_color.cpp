@@ -230,7 +230,6 @@ TEST(DepthColorCalibration, TheRangeBiasIsEstimatedAsADepthCorrection) {
   bias.dark = 0.00405;
   bias.wiggle = 0.0025;
   bias.phase = 1.3;  // chosen once; any unit's phase
-  if (getenv("OFFSET")) bias.offset = atof(getenv("OFFSET"));
   // The intrinsics-board poses (0.8-1.3 m) and the calibration scene's depth-board poses
   // beyond, to 2.4 m.
   const double poses[][6] = {{0.0, 0.0, 1.0, 0, 0, 0},       {-0.25, -0.15, 1.1, 20, -25, 5},
@@ -246,7 +245,6 @@ TEST(DepthColorCalibration, TheRangeBiasIsEstimatedAsADepthCorrection) {
                              {0.0, 0.3, 2.25, -30, 0, 0},    {0.2, 0.2, 2.4, -20, 20, 0}};
   const std::vector<DepthBoardView> v = viewsAt(poses, truth, 0.1, 0.0015, bias);
   const DepthColorResult r = calibrateDepthToColor(v, truth.color, factory);
-  std::printf("fx %.4f fy %.4f cfd %.3f  %.2f %.2f %.2f\n", 100*(r.depth.fx / truth.depth.fx - 1.0), 100*(r.depth.fy / truth.depth.fy - 1.0), 1000.0 * (r.color_from_depth.translation() - truth.color_from_depth.translation()).norm(), 1000.0 * (r.color_from_depth.translation() - truth.color_from_depth.translation())(0), 1000.0 * (r.color_from_depth.translation() - truth.color_from_depth.translation())(1), 1000.0 * (r.color_from_depth.translation() - truth.color_from_depth.translation())(2));
   ASSERT_EQ(r.used.size(), 22u);
   ASSERT_FALSE(r.depth_correction.empty()) << r.correction_note;
   EXPECT_NEAR(r.depth_correction.period_m, 0.4684, 1e-9);

@@ -440,8 +440,8 @@ TEST(DepthErrors, AreAsDocumentedInEveryShippedSceneAtTheDocumentedSizes) {
   for (const std::string& name : scenes) {
     const SceneDescription s = loadScene(name);
     for (Flag f : kDepthFlags) {
-      const bool pending = f == &Imperfections::depth_correlated_noise ||
-                           f == &Imperfections::depth_edge_fattening;
+      const bool pending =
+          f == &Imperfections::depth_correlated_noise || f == &Imperfections::depth_edge_fattening;
       EXPECT_EQ(s.imperfections.*f, !pending) << name;
     }
     EXPECT_EQ(s.imperfections.depth.wiggling_mm, documented.wiggling_mm) << name;

@@ -1,6 +1,7 @@
 #include "geometry/depth_correction.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "geometry/errors.hpp"
@@ -30,8 +31,8 @@ double DepthCorrection::biasAt(double z) const {
   if (z < z_min - hold) fade = std::max(0.0, 1.0 - (z_min - hold - z) / reach);
   if (z > z_max + hold) fade = std::max(0.0, 1.0 - (z - z_max - hold) / reach);
   if (fade <= 0.0) return 0.0;
-  const int terms = static_cast<int>(harmonics_mm.size());
-  std::vector<double> b(static_cast<std::size_t>(terms));
+  const int terms = static_cast<int>(std::min(harmonics_mm.size(), kMaxTerms));
+  std::array<double, kMaxTerms> b{};
   basis(z, period_m, terms, b.data());
   double sum = 0.0;
   for (int t = 0; t < terms; ++t)
@@ -92,6 +93,9 @@ void DepthCorrection::apply(const cv::Mat& depth, cv::Mat& out) const {
 
 std::string DepthCorrection::invalidReason() const {
   if (harmonics_mm.empty()) return {};
+  if (harmonics_mm.size() > kMaxTerms)
+    return "harmonics_mm: at most " + std::to_string(kMaxTerms / 2) + " harmonics (has " +
+           std::to_string(harmonics_mm.size()) + " coefficients)";
   if (harmonics_mm.size() % 2 != 0)
     return "harmonics_mm: a sine and a cosine per harmonic (an even count, has " +
            std::to_string(harmonics_mm.size()) + ")";

@@ -14,6 +14,7 @@
 // 2.4 m, the calibration room's wall is seen by the Kimura projector step at 2.6-3.2 m), then
 // fades to zero over a quarter period, so a depth far from any the calibration saw is left as
 // measured rather than corrected by an extrapolation.
+#include <cstddef>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -21,6 +22,8 @@
 namespace air {
 
 struct DepthCorrection {
+  /// At most this many coefficients (8 harmonics).
+  static constexpr std::size_t kMaxTerms = 16;
   double period_m = 0.0;  ///< the series' fundamental period (metres)
   /// a_1, b_1, a_2, b_2, ... (mm): the sine and cosine of each harmonic. Empty: no correction.
   std::vector<double> harmonics_mm;

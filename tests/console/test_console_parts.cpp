@@ -9,6 +9,7 @@
 #include <random>
 
 #include "console/console_engine.hpp"
+#include "console/console_frame.hpp"
 #include "console/console_script.hpp"
 #include "console/console_settings.hpp"
 #include "console/pipe_placement.hpp"
@@ -188,6 +189,28 @@ TEST(PipePlacement, NoPlaneSaysWhy) {
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("too few points"), std::string::npos) << e.what();
   }
+}
+
+// The console's cloud is the depth the pipeline uses: with the depth correction taken out.
+TEST(ConsoleCloud, TakesTheDepthCorrectionOut) {
+  RgbdIntrinsics camera;
+  camera.depth = PinholeCamera::fromFov(64, 48, 70.0);
+  const cv::Mat depth(48, 64, CV_32FC1, cv::Scalar(1.5f));
+  const WorldCloud plain =
+      worldCloud(depth, cv::Mat(), camera, Eigen::Isometry3d::Identity(), {0, -1, 0});
+  camera.depth_correction.period_m = 0.4684;
+  camera.depth_correction.harmonics_mm = {0.0, 2.5};  // 2.5 mm cos(2 pi z / period)
+  camera.depth_correction.z_min = 1.0;
+  camera.depth_correction.z_max = 2.0;
+  const double bias = camera.depth_correction.biasAt(1.5);
+  ASSERT_GT(std::abs(bias), 5e-4);
+  const WorldCloud corrected =
+      worldCloud(depth, cv::Mat(), camera, Eigen::Isometry3d::Identity(), {0, -1, 0});
+  ASSERT_EQ(corrected.points.size(), plain.points.size());
+  ASSERT_FALSE(plain.points.empty());
+  // The correction's table at 1 mm steps and float points: well within 2 um.
+  for (std::size_t i = 0; i < plain.points.size(); i += 97)
+    EXPECT_NEAR(static_cast<double>(plain.points[i].z() - corrected.points[i].z()), bias, 2e-6);
 }
 
 TEST(ConsoleScript, ParsesAndNamesTheLineOfAnError) {

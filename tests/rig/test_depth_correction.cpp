@@ -88,6 +88,9 @@ TEST(DepthCorrection, InvalidFieldsAreNamed) {
   DepthCorrection range = wiggle();
   range.z_max = 0.5;
   EXPECT_NE(range.invalidReason().find("z_min_m"), std::string::npos);
+  DepthCorrection many = wiggle();
+  many.harmonics_mm.assign(18, 0.1);
+  EXPECT_NE(many.invalidReason().find("at most 8 harmonics"), std::string::npos);
   DepthCorrection huge = wiggle();
   huge.harmonics_mm[2] = 1e6;
   EXPECT_NE(huge.invalidReason().find("harmonics_mm[2]"), std::string::npos);

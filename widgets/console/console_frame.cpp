@@ -114,6 +114,10 @@ WorldCloud worldCloud(const cv::Mat& depth, const cv::Mat& color, const RgbdIntr
       depth.rows != camera.depth.height)
     return c;
   stride = std::max(1, stride);
+  // The depth camera's range bias out, as the surface stage takes it (rig.yaml depth_correction).
+  cv::Mat corrected;
+  if (!camera.depth_correction.empty()) camera.depth_correction.apply(depth, corrected);
+  const cv::Mat& measured = camera.depth_correction.empty() ? depth : corrected;
   const std::vector<Eigen::Vector3f>& rays = rayTable(camera.depth);
   const Eigen::Matrix3f r = world_from_front.linear().cast<float>();
   const Eigen::Vector3f t = world_from_front.translation().cast<float>();
@@ -123,8 +127,8 @@ WorldCloud worldCloud(const cv::Mat& depth, const cv::Mat& color, const RgbdIntr
   const Eigen::Vector3f upf = up.cast<float>();
   c.points.reserve(static_cast<size_t>(depth.total()) / static_cast<size_t>(stride * stride));
   c.rgb.reserve(c.points.capacity());
-  for (int v = 0; v < depth.rows; v += stride) {
-    const float* row = depth.ptr<float>(v);
+  for (int v = 0; v < measured.rows; v += stride) {
+    const float* row = measured.ptr<float>(v);
     for (int u = 0; u < depth.cols; u += stride) {
       const float z = row[u];
       if (!(z > 0.0F)) continue;

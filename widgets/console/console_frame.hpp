@@ -93,8 +93,9 @@ LineSet rigLines(const RigCalibration& rig, const PanTilt& angles, double range 
 void addUserFrustum(LineSet* lines, const Eigen::Vector3d& eye, const Eigen::Vector3d& lower_left,
                     const Eigen::Vector3d& lower_right, const Eigen::Vector3d& upper_left);
 
-/// The front depth frame in world. Colours come from `color` (BGR, the front colour camera)
-/// where given, else from height (a blue-to-yellow ramp). `stride` keeps every n-th pixel.
+/// The front depth frame in world, the camera's depth correction taken out. Colours come from
+/// `color` (BGR, the front colour camera) where given, else from height (a blue-to-yellow ramp).
+/// `stride` keeps every n-th pixel.
 WorldCloud worldCloud(const cv::Mat& depth, const cv::Mat& color, const RgbdIntrinsics& camera,
                       const Eigen::Isometry3d& world_from_front, const Eigen::Vector3d& world_up,
                       int stride = 1);

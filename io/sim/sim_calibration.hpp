@@ -30,8 +30,10 @@ struct SimCalibrationOptions {
   std::string axis_board = "axis_board";
   std::string rear_board = "rear_board";
   std::string rear_intrinsics_board = "rear_intrinsics_board";
-  /// The front depth-colour step's board, held at distances over the working range (its depth
-  /// correction needs them); a scene without one uses the intrinsics board.
+  /// Farther poses of the intrinsics board's print (1.4-2.3 m in the calibration scene): the
+  /// front depth-colour step takes them after the intrinsics board's own (its depth correction
+  /// needs distances over the working range); a scene without one uses the intrinsics board's
+  /// poses alone.
   std::string depth_board = "depth_board";
   /// Called after every capture: step id, progress, verdict.
   std::function<void(const WizardStep&, const CaptureVerdict&)> on_capture;

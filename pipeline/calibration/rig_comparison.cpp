@@ -211,15 +211,7 @@ std::vector<ModelRow> compareModels(const RigCalibration& factory, const RigCali
                       1000.0 * t.color_from_depth.translation()(i)});
     // The range bias over the calibration's distances: its size, and how far each model's is
     // from the truth's (less a line, see RigErrors).
-    auto p2p = [](const DepthCorrection& c) {
-      double lo = 0.0;
-      double hi = 0.0;
-      for (double z = 0.9; z <= 2.3; z += 0.005) {
-        lo = std::min(lo, 1000.0 * c.biasAt(z));
-        hi = std::max(hi, 1000.0 * c.biasAt(z));
-      }
-      return hi - lo;
-    };
+    auto p2p = [](const DepthCorrection& c) { return c.peakToPeakMm(0.9, 2.3); };
     rows.push_back({cam + "depth range bias, peak to peak over 0.9-2.3 m (mm)",
                     p2p(f.depth_correction), p2p(e.depth_correction), p2p(t.depth_correction)});
     rows.push_back({cam + "depth range bias, RMS from the truth less a line (mm)",

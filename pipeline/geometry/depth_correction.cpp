@@ -40,11 +40,11 @@ double DepthCorrection::biasAt(double z) const {
   return 1e-3 * sum * fade;
 }
 
-double DepthCorrection::peakToPeakMm() const {
-  if (empty()) return 0.0;
+double DepthCorrection::peakToPeakMm(double z0, double z1) const {
+  if (empty() || !(z1 >= z0)) return 0.0;
   double lo = 1e9;
   double hi = -1e9;
-  for (double z = z_min; z <= z_max; z += 0.002) {
+  for (double z = z0; z <= z1; z += 0.002) {
     const double b = 1000.0 * biasAt(z);
     lo = std::min(lo, b);
     hi = std::max(hi, b);

@@ -37,7 +37,9 @@ struct DepthCorrection {
   /// The bias (metres) a measured depth z (metres) carries; 0 when empty.
   double biasAt(double z) const;
   /// Peak-to-peak of the bias over [z_min, z_max] (mm).
-  double peakToPeakMm() const;
+  double peakToPeakMm() const { return peakToPeakMm(z_min, z_max); }
+  /// Peak-to-peak of the bias over [z0, z1] (mm; 0 when empty).
+  double peakToPeakMm(double z0, double z1) const;
   /// The measured depth with the bias taken out (0 and non-finite stay as they are).
   float corrected(float z) const;
   /// `depth` (CV_32FC1 metres) with the bias taken out of every measured pixel, into `out`

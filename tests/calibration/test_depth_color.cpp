@@ -5,6 +5,7 @@
 // color_from_depth within 0.1 deg and 1 mm.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -123,9 +124,21 @@ DepthBoardView render(const Board& board, const Eigen::Isometry3d& color_from_bo
   return v;
 }
 
-/// Poses (centre, rotation in degrees, in the colour camera's frame) rendered into views.
-template <std::size_t N>
-std::vector<DepthBoardView> viewsAt(const double (&poses)[N][6], const RgbdIntrinsics& t,
+/// A board pose: the corner grid's centre (m) and its rotation (deg), in the colour camera's frame.
+using Pose = std::array<double, 6>;
+
+/// The calibration scene's intrinsics-board poses.
+const std::vector<Pose> kIntrinsicsPoses = {
+    {0.0, 0.0, 1.0, 0, 0, 0},       {-0.25, -0.15, 1.1, 20, -25, 5},
+    {0.25, -0.15, 1.1, 20, 25, -5}, {-0.25, 0.15, 1.0, -20, -25, 0},
+    {0.25, 0.15, 1.0, -20, 25, 0},  {0.0, 0.0, 0.8, 30, 0, 10},
+    {0.0, 0.0, 1.3, -30, 0, -10},   {-0.3, 0.0, 1.2, 0, -35, 0},
+    {0.3, 0.0, 1.2, 0, 35, 0},      {0.0, -0.2, 1.2, 35, 0, 0},
+    {0.0, 0.2, 1.2, -35, 0, 0},     {0.1, 0.05, 0.9, 15, 15, 30},
+    {-0.5, -0.25, 1.2, 15, -20, 0}, {0.5, 0.25, 1.2, -15, 20, 0}};
+
+/// Poses rendered into views.
+std::vector<DepthBoardView> viewsAt(const std::vector<Pose>& poses, const RgbdIntrinsics& t,
                                     double corner_noise_px, double depth_noise_m,
                                     const DepthBias& bias) {
   Board board;
@@ -148,16 +161,7 @@ std::vector<DepthBoardView> viewsAt(const double (&poses)[N][6], const RgbdIntri
 
 std::vector<DepthBoardView> views(const RgbdIntrinsics& t, double corner_noise_px,
                                   double depth_noise_m, const DepthBias& bias = {}) {
-  // The calibration scene's intrinsics-board poses (centre, rotation in degrees), in the colour
-  // camera's frame.
-  const double poses[][6] = {{0.0, 0.0, 1.0, 0, 0, 0},       {-0.25, -0.15, 1.1, 20, -25, 5},
-                             {0.25, -0.15, 1.1, 20, 25, -5}, {-0.25, 0.15, 1.0, -20, -25, 0},
-                             {0.25, 0.15, 1.0, -20, 25, 0},  {0.0, 0.0, 0.8, 30, 0, 10},
-                             {0.0, 0.0, 1.3, -30, 0, -10},   {-0.3, 0.0, 1.2, 0, -35, 0},
-                             {0.3, 0.0, 1.2, 0, 35, 0},      {0.0, -0.2, 1.2, 35, 0, 0},
-                             {0.0, 0.2, 1.2, -35, 0, 0},     {0.1, 0.05, 0.9, 15, 15, 30},
-                             {-0.5, -0.25, 1.2, 15, -20, 0}, {0.5, 0.25, 1.2, -15, 20, 0}};
-  return viewsAt(poses, t, corner_noise_px, depth_noise_m, bias);
+  return viewsAt(kIntrinsicsPoses, t, corner_noise_px, depth_noise_m, bias);
 }
 
 TEST(DepthColorCalibration, RecoversTheDepthCameraAndColorFromDepthFromTheFactoryModel) {
@@ -230,19 +234,14 @@ TEST(DepthColorCalibration, TheRangeBiasIsEstimatedAsADepthCorrection) {
   bias.dark = 0.00405;
   bias.wiggle = 0.0025;
   bias.phase = 1.3;  // chosen once; any unit's phase
-  // The intrinsics-board poses (0.8-1.3 m) and the calibration scene's depth-board poses
-  // beyond, to 2.4 m.
-  const double poses[][6] = {{0.0, 0.0, 1.0, 0, 0, 0},       {-0.25, -0.15, 1.1, 20, -25, 5},
-                             {0.25, -0.15, 1.1, 20, 25, -5}, {-0.25, 0.15, 1.0, -20, -25, 0},
-                             {0.25, 0.15, 1.0, -20, 25, 0},  {0.0, 0.0, 0.8, 30, 0, 10},
-                             {0.0, 0.0, 1.3, -30, 0, -10},   {-0.3, 0.0, 1.2, 0, -35, 0},
-                             {0.3, 0.0, 1.2, 0, 35, 0},      {0.0, -0.2, 1.2, 35, 0, 0},
-                             {0.0, 0.2, 1.2, -35, 0, 0},     {0.1, 0.05, 0.9, 15, 15, 30},
-                             {-0.5, -0.25, 1.2, 15, -20, 0}, {0.5, 0.25, 1.2, -15, 20, 0},
-                             {-0.3, 0.1, 1.5, 10, -30, 0},   {0.3, -0.1, 1.6, -10, 30, 0},
-                             {0.0, 0.0, 1.75, 30, 0, 10},    {-0.4, 0.0, 1.9, 0, -30, 0},
-                             {0.4, 0.0, 2.0, 0, 30, 0},      {0.0, -0.3, 2.1, 30, 0, 0},
-                             {0.0, 0.3, 2.25, -30, 0, 0},    {0.2, 0.2, 2.4, -20, 20, 0}};
+  // The intrinsics-board poses (0.8-1.3 m) and eight farther ones to 2.4 m, as the calibration
+  // scene's depth board holds the same print farther.
+  std::vector<Pose> poses = kIntrinsicsPoses;
+  const std::vector<Pose> far = {{-0.3, 0.1, 1.5, 10, -30, 0}, {0.3, -0.1, 1.6, -10, 30, 0},
+                                 {0.0, 0.0, 1.75, 30, 0, 10},  {-0.4, 0.0, 1.9, 0, -30, 0},
+                                 {0.4, 0.0, 2.0, 0, 30, 0},    {0.0, -0.3, 2.1, 30, 0, 0},
+                                 {0.0, 0.3, 2.25, -30, 0, 0},  {0.2, 0.2, 2.4, -20, 20, 0}};
+  poses.insert(poses.end(), far.begin(), far.end());
   const std::vector<DepthBoardView> v = viewsAt(poses, truth, 0.1, 0.0015, bias);
   const DepthColorResult r = calibrateDepthToColor(v, truth.color, factory);
   ASSERT_EQ(r.used.size(), 22u);
@@ -314,10 +313,10 @@ TEST(DepthColorCalibration, TheRangeBiasIsEstimatedAsADepthCorrection) {
 // the result says why.
 TEST(DepthColorCalibration, NoCorrectionFromBoardsAtOneDistance) {
   const RgbdIntrinsics truth = truthModel();
-  const double poses[][6] = {{0.0, 0.0, 1.0, 0, 0, 0},      {-0.25, -0.1, 1.0, 10, -15, 5},
-                             {0.25, -0.1, 1.0, 10, 15, -5}, {-0.25, 0.1, 1.0, -10, -15, 0},
-                             {0.25, 0.1, 1.0, -10, 15, 0},  {0.0, 0.0, 1.0, 15, 0, 10},
-                             {0.0, 0.1, 1.0, -15, 0, -10}};
+  const std::vector<Pose> poses = {{0.0, 0.0, 1.0, 0, 0, 0},      {-0.25, -0.1, 1.0, 10, -15, 5},
+                                   {0.25, -0.1, 1.0, 10, 15, -5}, {-0.25, 0.1, 1.0, -10, -15, 0},
+                                   {0.25, 0.1, 1.0, -10, 15, 0},  {0.0, 0.0, 1.0, 15, 0, 10},
+                                   {0.0, 0.1, 1.0, -15, 0, -10}};
   const DepthColorResult r =
       calibrateDepthToColor(viewsAt(poses, truth, 0.1, 0.0015, {}), truth.color, factoryOf(truth));
   EXPECT_TRUE(r.depth_correction.empty());

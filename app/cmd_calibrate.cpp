@@ -138,7 +138,8 @@ struct IntrinsicsCliOptions {
   std::string board = "9x6";
   double square = 0.025;
   bool fix_aspect = false;
-  std::string charuco;  ///< dictionary name; empty: a chessboard
+  std::string lens_model = "thin-prism";  ///< brown5, rational8, thin-prism or full12
+  std::string charuco;                    ///< dictionary name; empty: a chessboard
   double marker = 0.0;  ///< ChArUco marker side; 0: 0.75 of the square
   std::string out;
   std::string json;
@@ -204,6 +205,8 @@ int runIntrinsics(const IntrinsicsCliOptions& o) {
                        (o.charuco.empty() ? "" : ", --charuco") + " and the images)");
   IntrinsicsOptions io;
   io.fix_aspect_ratio = o.fix_aspect;
+  io.thin_prism = o.lens_model == "thin-prism" || o.lens_model == "full12";
+  io.rational_model = o.lens_model == "rational8" || o.lens_model == "full12";
   const IntrinsicsResult r = calibrateIntrinsics(views, size, io, rejected);
   saveOpenCvIntrinsics(o.out, r, spec, io);
   nlohmann::json j = {{"image_width", r.camera.width},
@@ -498,6 +501,11 @@ void attach(CLI::App& sub, Action& chosen) {
         ->capture_default_str();
     in->add_option("--square", o->square, "Square size in metres")->capture_default_str();
     in->add_flag("--fix-aspect-ratio", o->fix_aspect, "Keep fx/fy fixed (square pixels)");
+    in->add_option("--lens-model", o->lens_model,
+                   "Distortion model: brown5 (k1 k2 p1 p2 k3), rational8 (+ k4 k5 k6), "
+                   "thin-prism (brown5 + s1..s4, 12 coefficients) or full12 (all of OpenCV's)")
+        ->check(CLI::IsMember({"brown5", "rational8", "thin-prism", "full12"}))
+        ->capture_default_str();
     in->add_option("--charuco", o->charuco,
                    "The board is a ChArUco board of this OpenCV dictionary (e.g. DICT_4X4_50); "
                    "--board then counts squares, not inner corners")

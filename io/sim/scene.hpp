@@ -268,10 +268,10 @@ struct Imperfections {
   bool color_imaging = true;
   /// Model mismatch on purpose: every true lens (both RGB-D cameras' depth and colour, the
   /// projector) has thin-prism distortion s1..s4 of up to `thin_prism` (weights per lens), which
-  /// AIR's 5-coefficient estimators cannot represent (loadScene adds it to the truth).
-  /// Off by default for now: AIR's projector calibration misses its targets with it (the Gray-code
-  /// extrinsic 0.19 deg against 0.1; 0.036 deg without); see resources/scenes/README.md.
-  bool lens_mismatch = false;
+  /// the factory models (5 coefficients) lack (loadScene adds it to the truth). AIR's colour
+  /// intrinsics fit the terms (under a prior); its projector models hold them at zero (from a
+  /// projector's lens-shifted image they are not observable): resources/scenes/README.md.
+  bool lens_mismatch = true;
   /// The true motor axes wobble with angle (ServoConfig::wobble, MotorAxis::wobble): not lines,
   /// which is all AIR's motor-axis estimator fits.
   bool axis_wobble = true;

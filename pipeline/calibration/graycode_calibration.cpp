@@ -243,6 +243,7 @@ GrayCodeCalibration GrayCodeCalibrator::calibrate() const {
   int flags = 0;
   if (options_.projector_fix_k3) flags |= cv::CALIB_FIX_K3;
   if (options_.projector_zero_tangent) flags |= cv::CALIB_ZERO_TANGENT_DIST;
+  if (options_.projector_thin_prism) flags |= cv::CALIB_THIN_PRISM_MODEL;
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-12);
   cv::Mat kp = cv::Mat::eye(3, 3, CV_64F);
   cv::Mat dp;

@@ -34,6 +34,9 @@ struct GrayCodeCalibrationOptions {
   /// synthetic captures). Both are fixed at 0 unless asked for.
   bool projector_fix_k3 = true;
   bool projector_zero_tangent = true;
+  /// The projector's thin-prism terms s1..s4 (OpenCV's CALIB_THIN_PRISM_MODEL): like the
+  /// tangential terms, a lens's decentring and tilt.
+  bool projector_thin_prism = false;
   /// Refine both lenses in the stereo fit (CALIB_USE_INTRINSIC_GUESS) instead of keeping them
   /// (CALIB_FIX_INTRINSIC). Ignored when the camera is given.
   bool refine_intrinsics_in_stereo = false;

@@ -63,7 +63,8 @@ Solve solve(const std::vector<const BoardView*>& views, cv::Size size, const Int
 }
 
 // One corner of a board whose face is z(xi, eta) = a xi^2 + b eta^2 + c xi eta + d xi^2 eta^2
-// in its own frame, seen by a 5-coefficient OpenCV camera.
+// in its own frame, seen by an OpenCV camera (the distortion's 12 coefficients, those the model
+// leaves out held at zero).
 struct ShapedCornerCost {
   ShapedCornerCost(const cv::Point2f& uv, const cv::Point3f& p, double xi_, double eta_)
       : u(static_cast<double>(uv.x)),
@@ -100,10 +101,11 @@ struct BoardShape {
   }
 };
 
-// Refines a flat solve (5 coefficients) with the board's shape: intrinsics, distortion, every
+// Refines a flat solve with the board's shape: intrinsics, distortion, every
 // view's pose and the four shape terms in one problem. The RMS and per-view RMS are OpenCV's
 // (sqrt of the mean squared corner distance).
-void refineWithBoardShape(const std::vector<const BoardView*>& views, Solve& s, BoardShape& shape) {
+void refineWithBoardShape(const std::vector<const BoardView*>& views, Solve& s, BoardShape& shape,
+                          const IntrinsicsOptions& o) {
   double x0 = 1e30, x1 = -1e30, y0 = 1e30, y1 = -1e30;
   for (const BoardView* v : views)
     for (const cv::Point3f& p : v->object_points) {
@@ -119,8 +121,9 @@ void refineWithBoardShape(const std::vector<const BoardView*>& views, Solve& s, 
   shape.y1 = y1;
   std::array<double, 4> k = {s.k.at<double>(0, 0), s.k.at<double>(1, 1), s.k.at<double>(0, 2),
                              s.k.at<double>(1, 2)};
-  std::array<double, 5> d{};
-  for (int i = 0; i < 5; ++i) d[static_cast<std::size_t>(i)] = s.d.at<double>(i);
+  const std::size_t terms = s.d.total();
+  std::array<double, kDistortionTerms> d{};
+  for (std::size_t i = 0; i < terms && i < d.size(); ++i) d[i] = s.d.at<double>(static_cast<int>(i));
   std::vector<std::array<double, 6>> poses(views.size());
   ceres::Problem problem;
   for (std::size_t i = 0; i < views.size(); ++i) {
@@ -132,12 +135,22 @@ void refineWithBoardShape(const std::vector<const BoardView*>& views, Solve& s, 
     for (std::size_t c = 0; c < v.image_points.size(); ++c) {
       const cv::Point3f& p = v.object_points[c];
       problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<ShapedCornerCost, 2, 4, 5, 6, 4>(
+          new ceres::AutoDiffCostFunction<ShapedCornerCost, 2, 4, kDistortionTerms, 6, 4>(
               new ShapedCornerCost(v.image_points[c], p, shape.xi(static_cast<double>(p.x)),
                                    shape.eta(static_cast<double>(p.y)))),
           nullptr, k.data(), d.data(), poses[i].data(), shape.terms.data());
     }
   }
+  const std::vector<int> unused =
+      unusedDistortionTerms(o.thin_prism ? 12 : terms, o.rational_model);
+  if (!unused.empty())
+    problem.SetManifold(d.data(), new ceres::SubsetManifold(kDistortionTerms, unused));
+  if (!o.estimate_board_shape) problem.SetParameterBlockConstant(shape.terms.data());
+  if (o.thin_prism && o.thin_prism_sigma > 0.0)
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<ThinPrismPrior, 4, kDistortionTerms>(
+            new ThinPrismPrior{std::max(s.rms, 0.01) / o.thin_prism_sigma}),
+        nullptr, d.data());
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_SCHUR;
   so.max_num_iterations = 100;
@@ -169,7 +182,13 @@ void refineWithBoardShape(const std::vector<const BoardView*>& views, Solve& s, 
   s.k.at<double>(1, 1) = k[1];
   s.k.at<double>(0, 2) = k[2];
   s.k.at<double>(1, 2) = k[3];
-  for (int i = 0; i < 5; ++i) s.d.at<double>(i) = d[static_cast<std::size_t>(i)];
+  if (o.thin_prism && terms < 12) {
+    const cv::Mat grown = cv::Mat::zeros(1, 12, CV_64F);
+    s.d.reshape(1, 1).copyTo(grown.colRange(0, static_cast<int>(terms)));
+    s.d = grown;
+  }
+  for (std::size_t i = 0; i < s.d.total() && i < d.size(); ++i)
+    s.d.at<double>(static_cast<int>(i)) = d[i];
   for (std::size_t i = 0; i < views.size(); ++i)
     for (std::size_t j = 0; j < 3; ++j) {
       s.rvecs[i].at<double>(static_cast<int>(j)) = poses[i][j];
@@ -247,12 +266,14 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Si
     refuseParallelBoards(s, options);
   }
 
-  if (options.estimate_board_shape && !options.rational_model && s.d.total() == 5) {
-    BoardShape shape;
+  BoardShape shape;
+  if (options.estimate_board_shape || options.thin_prism) {
     for (cv::Mat& m : s.rvecs) m = m.clone();  // refined in place
     for (cv::Mat& m : s.tvecs) m = m.clone();
     s.d = s.d.reshape(1, 1).clone();
-    refineWithBoardShape(active, s, shape);
+    refineWithBoardShape(active, s, shape, options);
+  }
+  if (options.estimate_board_shape) {
     result.board_shape.assign(shape.terms.begin(), shape.terms.end());
     result.board_extent[0] = shape.x0;
     result.board_extent[1] = shape.x1;
@@ -331,6 +352,7 @@ void saveOpenCvIntrinsics(const std::string& path, const IntrinsicsResult& r,
     int flags = 0;
     if (options.fix_aspect_ratio) flags |= cv::CALIB_FIX_ASPECT_RATIO;
     if (options.rational_model) flags |= cv::CALIB_RATIONAL_MODEL;
+    if (options.thin_prism) flags |= cv::CALIB_THIN_PRISM_MODEL;
     if (options.fix_aspect_ratio) fs << "fix_aspect_ratio" << 1.0;
     fs << "flags" << flags;
     fs << "camera_matrix" << cv::Mat(r.camera.cameraMatrix());

@@ -19,6 +19,16 @@ struct BoardView {
 struct IntrinsicsOptions {
   bool fix_aspect_ratio = false;
   bool rational_model = false;  ///< 8 coefficients instead of 5
+  /// OpenCV's thin-prism terms s1..s4 as well (12 coefficients; k4..k6 zero unless
+  /// rational_model). Real lenses are decentred and their sensors not quite parallel to them
+  /// (Weng, Cohen & Herniou, PAMI 1992): s_i of 1e-4 to 1e-3, up to about a pixel at a 1080p
+  /// image's corner. From board views alone the terms trade against the principal point and the
+  /// tangential terms (a 0.05 px fit on 20 views put the centre 4 px off with them free), so they
+  /// are fitted with Ceres (after OpenCV's 5- or 8-coefficient solve) under a Gaussian prior of
+  /// thin_prism_sigma each, weighted by the flat solve's RMS as the corners' noise: the data
+  /// moves them where it can tell them apart, the prior where it cannot.
+  bool thin_prism = true;
+  double thin_prism_sigma = 1e-3;  ///< the prior's sigma per term; 0: no prior (OpenCV's fit)
   int min_views = 4;            ///< fewer usable views are refused
   /// A view whose RMS exceeds max(outlier_factor * median, outlier_floor_px) is dropped as an
   /// outlier and the calibration is repeated without it.
@@ -33,7 +43,7 @@ struct IntrinsicsOptions {
   /// (z = a xi^2 + b eta^2 + c xi eta + d xi^2 eta^2, xi and eta running -1 to 1 over the corner
   /// grid: bows along and across, a twist, a dome), after Strobl & Hirzinger (ICCV Workshops 2011,
   /// who release every point; four terms keep the principal point as well determined as with a
-  /// flat board). 5-coefficient lens models only (rational_model: the flat board).
+  /// flat board). Any of the lens models above.
   bool estimate_board_shape = true;
 };
 

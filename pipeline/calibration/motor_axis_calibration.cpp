@@ -113,7 +113,8 @@ struct AxisPointGauge {
 };
 
 struct Params {
-  double intr[4], dist[5];
+  double intr[4], dist[kDistortionTerms];
+  std::size_t dist_terms = 5;  // the camera model's (5, 8 or 12): the rest held as they are
   double pan_dir[3], pan_pt[3], pan_gain[1];
   double tilt_dir[3], tilt_pt[3], tilt_gain[1];
   double board[6];
@@ -125,8 +126,9 @@ struct Params {
     intr[1] = cam.fy;
     intr[2] = cam.cx;
     intr[3] = cam.cy;
-    for (int i = 0; i < 5; ++i)
-      dist[i] = i < static_cast<int>(cam.dist.size()) ? cam.dist[static_cast<size_t>(i)] : 0.0;
+    const auto full = fullDistortion(cam.dist);
+    std::copy(full.begin(), full.end(), dist);
+    dist_terms = std::max<std::size_t>(5, cam.dist.size());
     for (int i = 0; i < 3; ++i) {
       pan_dir[i] = k.pan.direction(i);
       pan_pt[i] = k.pan.point(i);
@@ -201,7 +203,7 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   for (size_t i = 0; i < samples.size(); ++i) {
     const AxisSample* s = samples[i];
     for (size_t j = 0; j < s->image_points.size(); ++j) {
-      auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6, 4, 5, 2, 2>(
+      auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6, 4, kDistortionTerms, 2, 2>(
           new CornerCost(s->image_points[j], s->object_points[j], *s, &in.camera,
                          &in.color_from_front, in.order));
       problem.AddResidualBlock(cost, new ceres::HuberLoss(2.0), p.pan_dir, p.pan_pt, p.pan_gain,
@@ -224,6 +226,9 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
     // Focal lengths and distortion only: the principal point trades off against the axes'
     // directions and the board pose over sweeps, so it stays where the intrinsics step put it.
     problem.SetManifold(p.intr, new ceres::SubsetManifold(4, {2, 3}));
+    const std::vector<int> unused = unusedDistortionTerms(p.dist_terms, p.dist_terms == 8);
+    if (!unused.empty())
+      problem.SetManifold(p.dist, new ceres::SubsetManifold(kDistortionTerms, unused));
   }
   problem.SetManifold(p.pan_dir, new ceres::SphereManifold<3>());
   problem.SetManifold(p.tilt_dir, new ceres::SphereManifold<3>());
@@ -263,7 +268,7 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   out.camera.fy = p.intr[1];
   out.camera.cx = p.intr[2];
   out.camera.cy = p.intr[3];
-  out.camera.dist.assign(p.dist, p.dist + 5);
+  out.camera.dist = truncatedDistortion(p.dist, p.dist_terms);
   out.world_from_board = p.worldFromBoard();
   double sum = 0.0;
   size_t n = 0;

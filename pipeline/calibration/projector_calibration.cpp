@@ -4,10 +4,12 @@
 #include <ceres/rotation.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <Eigen/SVD>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 
+#include "calibration/camera_projection.hpp"
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
 
@@ -26,10 +28,9 @@ struct ProjectorCornerCost {
     for (int i = 0; i < 3; ++i) xp[i] += pose[3 + i];
     const T a = xp[0] / xp[2];
     const T b = xp[1] / xp[2];
-    const T r2 = a * a + b * b;
-    const T radial = T(1.0) + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
-    const T ad = a * radial + T(2.0) * d[2] * a * b + d[3] * (r2 + T(2.0) * a * a);
-    const T bd = b * radial + d[2] * (r2 + T(2.0) * b * b) + T(2.0) * d[3] * a * b;
+    T ad;
+    T bd;
+    distortNormalized(d, static_cast<std::size_t>(kDistortionTerms), a, b, &ad, &bd);
     res[0] = k[0] * ad + k[2] - u;
     res[1] = k[1] * bd + k[3] - v;
     return true;
@@ -164,26 +165,52 @@ ProjectorCalibrationResult calibrateProjector(const std::vector<ProjectorView>& 
     throw InvalidInput("projector: the correspondences do not determine a projector (DLT failed)");
 
   double k[4] = {k0(0, 0), k0(1, 1), k0(0, 2), k0(1, 2)};
-  double d[5] = {0, 0, 0, 0, 0};
+  double d[kDistortionTerms] = {};
   double pose[6];
   const Eigen::Vector3d rv = rotationVectorOf(projector_from_front.linear());
   for (int i = 0; i < 3; ++i) {
     pose[i] = rv(i);
     pose[3 + i] = projector_from_front.translation()(i);
   }
-  ceres::Problem problem;
-  for (size_t i = 0; i < uv.size(); ++i)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ProjectorCornerCost, 2, 4, 5, 6>(
-                                 new ProjectorCornerCost(uv[i], xyz[i])),
-                             new ceres::HuberLoss(1.5), k, d, pose);
-  if (!options.estimate_k3) problem.SetManifold(d, new ceres::SubsetManifold(5, {4}));
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = 300;
-  so.function_tolerance = 1e-13;
-  so.parameter_tolerance = 1e-13;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
+  // First with the 5-term model (k3 as asked); then, with the thin-prism terms asked for, again
+  // with them free under their prior, weighted by the first solve's RMS as the corners' noise.
+  const std::size_t terms = options.estimate_thin_prism ? 12 : 5;
+  bool usable_solution = false;
+  std::string solver_report;
+  auto solve = [&](bool prism, double noise_px) {
+    ceres::Problem problem;
+    for (size_t i = 0; i < uv.size(); ++i)
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<ProjectorCornerCost, 2, 4, kDistortionTerms, 6>(
+              new ProjectorCornerCost(uv[i], xyz[i])),
+          new ceres::HuberLoss(1.5), k, d, pose);
+    std::vector<int> held = unusedDistortionTerms(prism ? 12 : 5, false);
+    if (!options.estimate_k3) held.insert(held.begin(), 4);
+    problem.SetManifold(d, new ceres::SubsetManifold(kDistortionTerms, held));
+    if (prism && options.thin_prism_sigma > 0.0)
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ThinPrismPrior, 4, kDistortionTerms>(
+                                   new ThinPrismPrior{noise_px / options.thin_prism_sigma}),
+                               nullptr, d);
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = 300;
+    so.function_tolerance = 1e-13;
+    so.parameter_tolerance = 1e-13;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    usable_solution = summary.IsSolutionUsable();
+    solver_report = summary.BriefReport();
+    // The corners' RMS (the Huber loss's cost is not it).
+    double ss = 0.0;
+    for (size_t i = 0; i < uv.size(); ++i) {
+      double r[2];
+      ProjectorCornerCost(uv[i], xyz[i])(k, d, pose, r);
+      ss += r[0] * r[0] + r[1] * r[1];
+    }
+    return std::sqrt(ss / static_cast<double>(std::max<size_t>(uv.size(), 1)));
+  };
+  const double first_rms = solve(false, 0.0);
+  if (options.estimate_thin_prism) solve(true, std::max(first_rms, 0.01));
 
   ProjectorCalibrationResult out;
   out.projector.width = projector_size.width;
@@ -192,7 +219,7 @@ ProjectorCalibrationResult calibrateProjector(const std::vector<ProjectorView>& 
   out.projector.fy = k[1];
   out.projector.cx = k[2];
   out.projector.cy = k[3];
-  out.projector.dist.assign(d, d + 5);
+  out.projector.dist = truncatedDistortion(d, terms);
   out.front_from_projector =
       poseFromRotationVector({pose[0], pose[1], pose[2]}, {pose[3], pose[4], pose[5]}).inverse();
   const Eigen::Isometry3d p_from_f = out.front_from_projector.inverse();
@@ -214,9 +241,9 @@ ProjectorCalibrationResult calibrateProjector(const std::vector<ProjectorView>& 
   }
   out.rms_px = std::sqrt(ss / static_cast<double>(n));
   const std::string why = out.projector.invalidReason();
-  if (!why.empty() || !summary.IsSolutionUsable())
+  if (!why.empty() || !usable_solution)
     throw InvalidInput("projector: the calibration did not converge (" +
-                       (why.empty() ? summary.BriefReport() : why) + ")");
+                       (why.empty() ? solver_report : why) + ")");
   return out;
 }
 

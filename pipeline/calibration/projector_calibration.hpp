@@ -25,6 +25,15 @@ struct ProjectorView {
 
 struct ProjectorCalibrationOptions {
   bool estimate_k3 = false;
+  /// The thin-prism terms s1..s4 too (OpenCV's 12-coefficient model, k4..k6 zero), under a
+  /// Gaussian prior of thin_prism_sigma each (camera_projection.hpp's ThinPrismPrior). A
+  /// projection lens is decentred and tilted like a camera's (Weng et al., PAMI 1992), but from a
+  /// lens-shifted projector's image (all on one side of its axis) the terms are first order a
+  /// change of focal length, principal point and pose: freed, they put the rotation 0.4 deg off
+  /// on views that fit it to 0.1 deg without them, and under the prior they gain nothing
+  /// (tests/calibration/test_projector_rear.cpp). Off by default: held at zero.
+  bool estimate_thin_prism = false;
+  double thin_prism_sigma = 1e-3;
   /// Views whose plane normals all lie within this angle of each other are coplanar: refused.
   double min_normal_spread_deg = 5.0;
   int min_views = 3;

@@ -10,6 +10,24 @@ namespace air {
 
 namespace {
 
+// A projector's rays (its lens and its rotation into a frame together) against the truth's: RMS
+// angle over a 20 x 20 grid of its image, in pixels at the true focal length.
+double projectorRaysPx(const PinholeCamera& est, const Eigen::Matrix3d& frame_from_est,
+                       const PinholeCamera& truth, const Eigen::Matrix3d& frame_from_truth) {
+  double sum = 0.0;
+  int n = 0;
+  for (double v = 0.025; v < 1.0; v += 0.05)
+    for (double u = 0.025; u < 1.0; u += 0.05) {
+      const Eigen::Vector2d pix(u * (truth.width - 1), v * (truth.height - 1));
+      const Eigen::Vector3d a = (frame_from_est * est.rayThrough(pix)).normalized();
+      const Eigen::Vector3d b = (frame_from_truth * truth.rayThrough(pix)).normalized();
+      const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
+      sum += angle * angle;
+      ++n;
+    }
+  return truth.fx * std::sqrt(sum / static_cast<double>(n));
+}
+
 double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return radToDeg(std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)));
 }
@@ -85,6 +103,8 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
   e.projector_translation_mm =
       1000.0 *
       (est.front_from_projector.translation() - truth.front_from_projector.translation()).norm();
+  e.projector_rays_px = projectorRaysPx(est.projector, est.front_from_projector.linear(),
+                                        truth.projector, truth.front_from_projector.linear());
   e.front_fx_pct = 100.0 * std::abs(est.front.color.fx / truth.front.color.fx - 1.0);
   e.front_fy_pct = 100.0 * std::abs(est.front.color.fy / truth.front.color.fy - 1.0);
   e.front_cx_px = std::abs(est.front.color.cx - truth.front.color.cx);
@@ -161,6 +181,7 @@ std::vector<std::pair<std::string, double>> RigErrors::table() const {
           {"projector_cy_px", projector_cy_px},
           {"projector_rotation_deg", projector_rotation_deg},
           {"projector_translation_mm", projector_translation_mm},
+          {"projector_rays_px", projector_rays_px},
           {"front_color_fx_pct", front_fx_pct},
           {"front_color_fy_pct", front_fy_pct},
           {"front_color_cx_px", front_cx_px},
@@ -240,6 +261,8 @@ CameraProjectorErrors compareCameraProjector(const CameraProjectorPair& est,
   e.projector_translation_mm =
       1000.0 *
       (est.camera_from_projector.translation() - truth.camera_from_projector.translation()).norm();
+  e.projector_rays_px = projectorRaysPx(est.projector, est.camera_from_projector.linear(),
+                                        truth.projector, truth.camera_from_projector.linear());
   e.camera_fx_pct = pct(est.camera.fx, truth.camera.fx);
   e.camera_fy_pct = pct(est.camera.fy, truth.camera.fy);
   e.camera_cx_px = std::abs(est.camera.cx - truth.camera.cx);
@@ -254,6 +277,7 @@ std::vector<std::pair<std::string, double>> CameraProjectorErrors::table() const
           {"projector_cy_px", projector_cy_px},
           {"projector_rotation_deg", projector_rotation_deg},
           {"projector_translation_mm", projector_translation_mm},
+          {"projector_rays_px", projector_rays_px},
           {"camera_fx_pct", camera_fx_pct},
           {"camera_fy_pct", camera_fy_pct},
           {"camera_cx_px", camera_cx_px},

@@ -27,6 +27,11 @@ struct RigErrors {
   double projector_fx_pct = 0, projector_fy_pct = 0;
   double projector_cx_px = 0, projector_cy_px = 0;
   double projector_rotation_deg = 0, projector_translation_mm = 0;
+  /// The projector's rays in the front frame (its lens and its rotation together), RMS angle over
+  /// its image in pixels at its focal length. With the projector's lens shift a principal-point
+  /// error and a rotation make up for each other (cy 4 px off with a 0.13 deg turn are one ray
+  /// bundle to first order): this is the figure of the two together.
+  double projector_rays_px = 0;
   // front color camera
   double front_fx_pct = 0, front_fy_pct = 0, front_cx_px = 0, front_cy_px = 0;
   // front depth camera and its depth-to-colour transform
@@ -92,6 +97,7 @@ struct CameraProjectorPair {
 struct CameraProjectorErrors {
   double projector_fx_pct = 0, projector_fy_pct = 0, projector_cx_px = 0, projector_cy_px = 0;
   double projector_rotation_deg = 0, projector_translation_mm = 0;  ///< camera_from_projector
+  double projector_rays_px = 0;  ///< as RigErrors's, in the camera's frame
   double camera_fx_pct = 0, camera_fy_pct = 0, camera_cx_px = 0, camera_cy_px = 0;
 
   /// Name (with unit) -> value, in a fixed order; projector keys as RigErrors::table() names

@@ -1,11 +1,16 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core/persistence.hpp>
 #include <random>
 
+#include "calibration/camera_projection.hpp"
 #include "calibration/intrinsics_calibration.hpp"
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
@@ -13,6 +18,11 @@
 
 namespace air {
 namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
 
 std::vector<BoardView> views(const PinholeCamera& cam, const BoardSpec& board, int n, double noise,
                              unsigned seed) {
@@ -29,6 +39,67 @@ std::vector<BoardView> views(const PinholeCamera& cam, const BoardSpec& board, i
       out.push_back(v);
   }
   return out;
+}
+
+// Views as a calibration guide asks for them: the board over the whole image (its centre aimed
+// at a 6 x 4 grid from 12 % to 88 % of the width and height) at 0.8-1.2 m, tilted up to ~35 deg.
+// Where a pose does not fit in the image the aim moves a tenth of the way to the centre.
+std::vector<BoardView> coveringViews(const PinholeCamera& cam, const BoardSpec& board,
+                                     double noise, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Eigen::Vector3d centre(0.5 * (board.cols - 1) * board.square,
+                               0.5 * (board.rows - 1) * board.square, 0.0);
+  std::vector<BoardView> out;
+  for (int gy = 0; gy < 4; ++gy)
+    for (int gx = 0; gx < 6; ++gx) {
+      const Eigen::Vector3d rv(0.6 * u(rng), 0.6 * u(rng), 0.3 * u(rng));
+      const double depth = 1.0 + 0.2 * u(rng);
+      for (double pull = 0.0; pull < 1.0; pull += 0.1) {
+        const double fx = 0.12 + 0.76 * gx / 5.0, fy = 0.12 + 0.76 * gy / 3.0;
+        const Eigen::Vector2d aim((0.5 + (fx - 0.5) * (1.0 - pull)) * cam.width,
+                                  (0.5 + (fy - 0.5) * (1.0 - pull)) * cam.height);
+        const Eigen::Vector3d ray((aim.x() - cam.cx) / cam.fx, (aim.y() - cam.cy) / cam.fy, 1.0);
+        Eigen::Isometry3d pose = poseFromRotationVector(rv, Eigen::Vector3d::Zero());
+        pose.translation() = depth * ray - pose.linear() * centre;
+        BoardView v;
+        v.name = "view" + std::to_string(out.size()) + ".png";
+        if (testing::synthesizeCorners(cam, pose, board, noise, rng, &v.image_points,
+                                       &v.object_points)) {
+          out.push_back(v);
+          break;
+        }
+      }
+    }
+  return out;
+}
+
+// How far an estimated camera's rays are from the truth's over the image (every 40 px), after
+// the rotation that best aligns them (a calibration's extrinsics take up a common rotation of the
+// camera): RMS, in pixels at the truth's focal length.
+double rayErrorPx(const PinholeCamera& estimate, const PinholeCamera& truth) {
+  std::vector<Eigen::Vector3d> a;
+  std::vector<Eigen::Vector3d> b;
+  for (int y = 20; y < truth.height; y += 40)
+    for (int x = 20; x < truth.width; x += 40) {
+      a.push_back(estimate.rayThrough({x, y}).normalized());
+      b.push_back(truth.rayThrough({x, y}).normalized());
+    }
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) h += a[i] * b[i].transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d r = svd.matrixV() * svd.matrixU().transpose();
+  if (r.determinant() < 0) {
+    Eigen::Matrix3d v = svd.matrixV();
+    v.col(2) *= -1.0;
+    r = v * svd.matrixU().transpose();
+  }
+  double sum = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double angle = std::acos(std::min(1.0, (r * a[i]).dot(b[i])));
+    sum += angle * angle;
+  }
+  return truth.fx * std::sqrt(sum / static_cast<double>(a.size()));
 }
 
 TEST(Intrinsics, RecoversTheCameraAndNamesTheOutlier) {
@@ -163,6 +234,83 @@ TEST(Intrinsics, ABowedBoardIsEstimatedNotAbsorbed) {
   EXPECT_NEAR(released.camera.cy, truth.cy, 1.0);
 }
 
+// A lens with thin-prism terms (decentring and a tilted sensor: Weng et al. 1992), of the virtual
+// rig's lens_mismatch size, up to ~1 px at the image's corner, seen in boards over the whole image.
+// What matters is where the camera's rays go (a common rotation apart, which the extrinsics take
+// up): the default model (12 coefficients, the thin-prism terms under their prior) puts them
+// nearer the truth's than the 5-coefficient model, which bends its principal point and tangential
+// terms to meet the prism. The principal point itself is not the measure: with either model it
+// trades against the tangential and prism terms by about a pixel at this noise.
+TEST(Intrinsics, AThinPrismLensIsFittedNotAbsorbed) {
+  PinholeCamera truth = testing::kinectV2Color();
+  truth.dist.resize(12, 0.0);
+  truth.dist[8] = 1e-3;
+  truth.dist[9] = -4e-4;
+  truth.dist[10] = -7e-4;
+  truth.dist[11] = 3e-4;
+  BoardSpec board;
+  board.square = 0.05;
+  std::vector<double> rays5;
+  std::vector<double> rays12;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    const std::vector<BoardView> v = coveringViews(truth, board, 0.05, seed);
+    ASSERT_EQ(v.size(), 24u);
+    IntrinsicsOptions brown;
+    brown.thin_prism = false;
+    const IntrinsicsResult five = calibrateIntrinsics(v, truth.size(), brown);
+    const IntrinsicsResult twelve = calibrateIntrinsics(v, truth.size(), {});
+    ASSERT_EQ(five.camera.dist.size(), 5u);
+    ASSERT_EQ(twelve.camera.dist.size(), 12u);
+    EXPECT_LT(twelve.rms, 0.08);  // the corners' noise: 0.05 px per axis, 0.07 px RMS
+    rays5.push_back(rayErrorPx(five.camera, truth));
+    rays12.push_back(rayErrorPx(twelve.camera, truth));
+    std::printf("[ figures  ] thin-prism lens, seed %u: rays %.3f px RMS off the truth's with 5 "
+                "coefficients, %.3f px with 12; RMS %.3f / %.3f px\n",
+                seed, rays5.back(), rays12.back(), five.rms, twelve.rms);
+  }
+  // Over five draws of the views (medians: one unlucky draw is not the model's fault). The
+  // 5-coefficient fit keeps a systematic 0.1-0.2 px; with the prism terms the rays are nearer
+  // the noise's own reach, and no worse than 0.15 px.
+  EXPECT_LT(median(rays12), 0.8 * median(rays5));
+  EXPECT_LT(median(rays12), 0.15);
+}
+
+// The Ceres cost functors' projection (camera_projection.hpp) against OpenCV's projectPoints, for
+// every length of OpenCV's model (a second implementation): to 1e-9 px.
+TEST(CameraProjection, AgreesWithOpenCvForEveryModelLength) {
+  const std::vector<double> full = {-0.05, 0.03, 1e-3, -5e-4, -0.01, 0.02, -0.01, 0.005,
+                                    1e-3,  -4e-4, -7e-4, 3e-4};
+  const double k[4] = {1050.0, 1052.0, 962.0, 541.0};
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const std::size_t n : {0u, 4u, 5u, 8u, 12u}) {
+    SCOPED_TRACE(n);
+    const std::vector<double> dist(full.begin(), full.begin() + static_cast<long>(n));
+    cv::Mat kc = (cv::Mat_<double>(3, 3) << k[0], 0, k[2], 0, k[1], k[3], 0, 0, 1);
+    const std::array<double, kDistortionTerms> block = fullDistortion(dist);
+    for (int i = 0; i < 50; ++i) {
+      const double p[3] = {0.6 * u(rng), 0.4 * u(rng), 1.0 + 0.2 * u(rng)};
+      std::vector<cv::Point2d> cv_uv;
+      cv::projectPoints(std::vector<cv::Point3d>{{p[0], p[1], p[2]}}, cv::Vec3d(0, 0, 0),
+                        cv::Vec3d(0, 0, 0), kc, dist, cv_uv);
+      double uv[2];
+      projectWithDistortion(k, dist, p, uv);
+      EXPECT_NEAR(uv[0], cv_uv[0].x, 1e-9);
+      EXPECT_NEAR(uv[1], cv_uv[0].y, 1e-9);
+      double uv_block[2];
+      projectWithDistortionParams(k, block.data(), p, uv_block);
+      EXPECT_NEAR(uv_block[0], cv_uv[0].x, 1e-9);
+      EXPECT_NEAR(uv_block[1], cv_uv[0].y, 1e-9);
+    }
+  }
+  // Which terms a fit leaves out: a 5-term model all but k1 k2 p1 p2 k3; a thin-prism model
+  // without the rational terms k4 k5 k6.
+  EXPECT_EQ(unusedDistortionTerms(5, false), (std::vector<int>{5, 6, 7, 8, 9, 10, 11}));
+  EXPECT_EQ(unusedDistortionTerms(12, false), (std::vector<int>{5, 6, 7}));
+  EXPECT_TRUE(unusedDistortionTerms(12, true).empty());
+  EXPECT_EQ(unusedDistortionTerms(8, true), (std::vector<int>{8, 9, 10, 11}));
+}
+
 TEST(Intrinsics, WritesOpenCvSampleLayout) {
   const PinholeCamera truth = testing::kinectV2Color();
   BoardSpec board;
@@ -177,7 +325,8 @@ TEST(Intrinsics, WritesOpenCvSampleLayout) {
   fs["camera_matrix"] >> k;
   fs["distortion_coefficients"] >> d;
   EXPECT_NEAR(k.at<double>(0, 0), r.camera.fx, 1e-9);
-  EXPECT_EQ(d.total(), 5u);
+  EXPECT_EQ(d.total(), 12u);  // thin-prism terms by default: OpenCV's 12-coefficient model
+  EXPECT_NE(static_cast<int>(fs["flags"]) & cv::CALIB_THIN_PRISM_MODEL, 0);
   EXPECT_EQ(static_cast<int>(fs["image_width"]), 1920);
   EXPECT_EQ(static_cast<int>(fs["image_height"]), 1080);
   EXPECT_NEAR(static_cast<double>(fs["avg_reprojection_error"]), r.rms, 1e-12);

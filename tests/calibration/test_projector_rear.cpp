@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "calibration/projector_calibration.hpp"
@@ -82,6 +83,44 @@ TEST(ProjectorCalibration, KimuraMethodOnOneWallWithTheMotors) {
       0.1);
   EXPECT_LT((r.front_from_projector.translation() - front_from_proj.translation()).norm(), 0.002);
   EXPECT_LT(r.rms_px, 0.3);
+}
+
+// A projection lens with thin-prism terms (the virtual rig's lens_mismatch size, 1e-3: a fraction
+// of a pixel over this lens-shifted image) on the same views. The image lies on one side of the
+// lens's axis, so the terms are first order a focal length, principal point and pose change: the
+// default (terms held at zero) keeps the rotation and translation targets with the principal
+// point taking up the prism (within 3 px, not the clean lens's 2: reported), and freeing the terms
+// without a prior is worse, which is why they are held.
+TEST(ProjectorCalibration, KimuraMethodWithAThinPrismLens) {
+  PinholeCamera truth = trueProjector();
+  truth.dist.resize(12, 0.0);
+  truth.dist[8] = -6e-4;
+  truth.dist[9] = 1e-3;
+  truth.dist[10] = 8e-4;
+  truth.dist[11] = -3e-4;
+  const Eigen::Isometry3d front_from_proj =
+      poseFromRotationVector({0.02, -0.03, 0.01}, {0.09, -0.06, 0.02});
+  const auto views = wallViews(truth, front_from_proj,
+                               {{0, 0}, {-25, 0}, {25, 0}, {0, 15}, {0, -15}, {15, 10}}, 0.0005, 4);
+  const ProjectorCalibrationResult r = calibrateProjector(views, truth.size());
+  ProjectorCalibrationOptions free_prism;
+  free_prism.estimate_thin_prism = true;
+  free_prism.thin_prism_sigma = 0.0;
+  const ProjectorCalibrationResult freed = calibrateProjector(views, truth.size(), free_prism);
+  ASSERT_EQ(r.projector.dist.size(), 5u);
+  ASSERT_EQ(freed.projector.dist.size(), 12u);
+  const auto rotation = [&](const ProjectorCalibrationResult& x) {
+    return radToDeg(rotationAngleBetween(x.front_from_projector.linear(), front_from_proj.linear()));
+  };
+  std::printf("[ figures  ] thin-prism projector: rotation %.3f deg held, %.3f freed; cy %.2f / "
+              "%.2f px off; RMS %.3f / %.3f px\n",
+              rotation(r), rotation(freed), r.projector.cy - truth.cy,
+              freed.projector.cy - truth.cy, r.rms_px, freed.rms_px);
+  EXPECT_LT(rotation(r), 0.1);
+  EXPECT_LT(std::abs(r.projector.cy - truth.cy), 3.0);
+  EXPECT_LT((r.front_from_projector.translation() - front_from_proj.translation()).norm(), 0.002);
+  EXPECT_LT(r.rms_px, 0.3);
+  EXPECT_GT(rotation(freed), 2.0 * rotation(r));
 }
 
 TEST(ProjectorCalibration, RefusesCoplanarViews) {

@@ -120,17 +120,14 @@ TEST(FactoryModels, SceneKeysTurnThemOffAndSizeThem) {
 
 // ------------------------------------------------------------------ lens model mismatch
 
-// lens_mismatch is off by default for now (scene.hpp): the calibration misses its projector
-// targets with it. With the key on, every shipped scene's true lenses get the terms.
-TEST(LensMismatch, WithItsKeyEveryTrueLensHasThinPrismTermsTheFactoryModelLacks) {
+// lens_mismatch is on by default (scene.hpp, since session 13): every shipped scene's true lenses
+// have the terms, and the key turns them off.
+TEST(LensMismatch, EveryTrueLensHasThinPrismTermsTheFactoryModelLacks) {
   setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0);
   for (const std::string& name : shippedScenes()) {
     SCOPED_TRACE(name);
-    EXPECT_FALSE(loadScene(name).imperfections.lens_mismatch);  // the documented default
-    // The shipped scene with the key on (test::loadWithImperfections).
-    const SceneDescription scene = test::loadWithImperfections(
-        resourceDir() + "/scenes/" + name + ".yaml", "lens_mismatch: true");
-    ASSERT_TRUE(scene.imperfections.lens_mismatch);
+    const SceneDescription scene = loadScene(name);
+    ASSERT_TRUE(scene.imperfections.lens_mismatch);  // the documented default
     const double size = scene.imperfections.thin_prism;
     EXPECT_DOUBLE_EQ(size, 1e-3);  // the documented size
     const RigCalibration& t = scene.truth;
@@ -151,8 +148,10 @@ TEST(LensMismatch, WithItsKeyEveryTrueLensHasThinPrismTermsTheFactoryModelLacks)
       EXPECT_EQ(f.depth.dist.size(), 5u);
     }
   }
-  // Off (the default): the scene's own distortion, as written.
-  const SceneDescription off = calibrationScene();
+  // Off: the scene's own distortion, as written.
+  const SceneDescription off = test::loadWithImperfections(
+      resourceDir() + "/scenes/calibration.yaml", "lens_mismatch: false");
+  EXPECT_FALSE(off.imperfections.lens_mismatch);
   EXPECT_LE(off.truth.front.color.dist.size(), 8u);
   EXPECT_LE(off.truth.projector.dist.size(), 8u);
 }

@@ -217,15 +217,21 @@ int runIntrinsics(const IntrinsicsCliOptions& o) {
                       {"cy", r.camera.cy},
                       {"dist", r.camera.dist},
                       {"rms", r.rms},
-                      {"views_used", r.used.size()}};
+                      {"views_used", r.used.size()},
+                      {"thin_prism", r.thin_prism}};
   j["views_rejected"] = nlohmann::json::array();
   for (const RejectedView& v : r.rejected) j["views_rejected"].push_back(v.name);
   for (const RejectedView& v : r.rejected) j["views_rejected_reasons"][v.name] = v.reason;
   writeJson(o.json, j);
+  const std::string prism_note =
+      io.thin_prism && !r.thin_prism
+          ? " (the thin-prism terms need " + std::to_string(io.thin_prism_min_views) + " views)"
+          : "";
   std::printf(
-      "wrote %s: fx %.2f fy %.2f cx %.2f cy %.2f, RMS %.3f px over %zu views (%zu refused)\n",
+      "wrote %s: fx %.2f fy %.2f cx %.2f cy %.2f, RMS %.3f px over %zu views (%zu refused); "
+      "%zu distortion coefficients%s\n",
       o.out.c_str(), r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy, r.rms, r.used.size(),
-      r.rejected.size());
+      r.rejected.size(), r.camera.dist.size(), prism_note.c_str());
   return 0;
 }
 

@@ -14,6 +14,7 @@
 
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
+#include "sim/noise_hash.hpp"
 
 namespace air::sim {
 
@@ -65,6 +66,28 @@ Eigen::Vector3d Board::surfacePoint(double x, double y) const {
   const double xi = (2.0 * x - x0 - x1) / (x1 - x0);
   const double eta = (2.0 * y - y0 - y1) / (y1 - y0);
   return {x, y, -bow * (1.0 - xi * xi) * (1.0 - eta * eta)};
+}
+
+Eigen::Vector2d Board::printOffset(double x, double y) const {
+  const auto nc = static_cast<std::size_t>(cols + 2);
+  if (print_offsets.size() != nc * static_cast<std::size_t>(rows + 2) || !(square > 0.0))
+    return Eigen::Vector2d::Zero();
+  // Vertex (c, r) at (c square, r square), c = -1..cols, r = -1..rows.
+  const double gx = x / square + 1.0, gy = y / square + 1.0;
+  if (!(gx >= 0.0 && gy >= 0.0 && gx <= cols + 1.0 && gy <= rows + 1.0))
+    return Eigen::Vector2d::Zero();
+  const auto c0 = static_cast<std::size_t>(std::min(std::floor(gx), cols + 0.0));
+  const auto r0 = static_cast<std::size_t>(std::min(std::floor(gy), rows + 0.0));
+  const double fx = gx - static_cast<double>(c0), fy = gy - static_cast<double>(r0);
+  const auto at = [&](std::size_t c, std::size_t r) { return print_offsets[r * nc + c]; };
+  return (1.0 - fx) * (1.0 - fy) * at(c0, r0) + fx * (1.0 - fy) * at(c0 + 1, r0) +
+         (1.0 - fx) * fy * at(c0, r0 + 1) + fx * fy * at(c0 + 1, r0 + 1);
+}
+
+std::vector<Eigen::Vector3d> Board::printedCornerPoints() const {
+  std::vector<Eigen::Vector3d> pts = cornerPoints();
+  for (Eigen::Vector3d& p : pts) p.head<2>() += printOffset(p.x(), p.y());
+  return pts;
 }
 
 Eigen::Vector3d personFloorPosition(const Person& person, double t) {
@@ -559,7 +582,9 @@ Imperfections readImperfections(const Field& f) {
                "projector_falloff",
                "projector_defocus",
                "person_bodies",
-               "board_warp"});
+               "board_warp",
+               "board_print",
+               "print_error_mm"});
   const auto flag = [&f](const char* key, bool& value) {
     if (f.has(key)) value = f.need(key).boolean();
   };
@@ -582,6 +607,8 @@ Imperfections readImperfections(const Field& f) {
   flag("projector_defocus", m.projector_defocus);
   flag("person_bodies", m.person_bodies);
   flag("board_warp", m.board_warp);
+  flag("board_print", m.board_print);
+  m.print_error_mm = f.nonNegative("print_error_mm", m.print_error_mm);
   m.thin_prism = f.nonNegative("thin_prism", m.thin_prism);
   if (f.has("depth_errors")) {
     const Field e = f.need("depth_errors");
@@ -635,10 +662,33 @@ Imperfections readImperfections(const Field& f) {
   return m;
 }
 
+/// Imperfections::board_print: each board's square vertices off their places by Gaussian offsets
+/// of sigma metres per axis, drawn from the board's name (FNV-1a), so one board is one print.
+void drawPrintErrors(std::vector<Board>* boards, double sigma) {
+  for (Board& b : *boards) {
+    std::uint64_t h = 1469598103934665603ULL;
+    for (const char ch : b.name) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ULL;
+    // Uniforms in (0, 1) from the mixer (noise_hash.hpp), two Gaussians by Box-Muller.
+    const auto uniform = [h](std::uint64_t k) {
+      return (static_cast<double>(sim::mix64(h + k * 0x9e3779b97f4a7c15ULL) >> 11) + 0.5) /
+             9007199254740992.0;
+    };
+    const auto n = static_cast<std::size_t>(b.cols + 2) * static_cast<std::size_t>(b.rows + 2);
+    b.print_offsets.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double radius = std::sqrt(-2.0 * std::log(uniform(2 * i + 1)));
+      const double angle = 2.0 * kPi * uniform(2 * i + 2);
+      b.print_offsets[i] = sigma * radius * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+    }
+  }
+}
+
 /// Model mismatch on purpose (Imperfections::lens_mismatch): every true lens gets thin-prism terms
 /// s1..s4 of `size` (a pattern of signs and weights per lens, so no two lenses are alike) unless
-/// the scene gives its own 12 coefficients. AIR's estimators fit k1 k2 p1 p2 k3 only.
-void addThinPrism(RigCalibration* truth, double size) {
+/// the scene gives its own 12 coefficients; the projector's only with `projector` (its lens model
+/// is projector_distortion's, off for now). The factory models have 5 coefficients; AIR's colour
+/// intrinsics fit the terms, its projector and depth models hold them at zero.
+void addThinPrism(RigCalibration* truth, double size, bool projector) {
   struct Lens {
     PinholeCamera* camera;
     std::array<double, 4> weights;
@@ -649,6 +699,7 @@ void addThinPrism(RigCalibration* truth, double size) {
                                        {&truth->rear.depth, {-0.9, -0.3, -0.4, 0.2}},
                                        {&truth->projector, {0.5, -0.2, 1.0, 0.4}}}};
   for (const Lens& lens : lenses) {
+    if (lens.camera == &truth->projector && !projector) continue;
     std::vector<double>& d = lens.camera->dist;
     if (d.size() >= 12) continue;
     d.resize(12, 0.0);
@@ -1009,6 +1060,7 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
   for (Person& p : s.people) p.shaped = s.imperfections.person_bodies;
   if (!s.imperfections.board_warp)
     for (Board& b : s.boards) b.bow = 0.0;
+  if (s.imperfections.board_print) drawPrintErrors(&s.boards, 1e-3 * s.imperfections.print_error_mm);
   if (top.has("observer")) {
     const Field p = top.need("observer");
     p.allowOnly({"eye", "target", "width", "height", "fov_deg"});
@@ -1024,7 +1076,9 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
     if (fov >= 179.0) p["fov_deg"].fail("must be below 179");
     s.observer.camera = PinholeCamera::fromFov(w, h, fov);
   }
-  if (s.imperfections.lens_mismatch) addThinPrism(&s.truth, s.imperfections.thin_prism);
+  // The projector's thin prism belongs to its lens model, which projector_distortion turns on.
+  if (s.imperfections.lens_mismatch)
+    addThinPrism(&s.truth, s.imperfections.thin_prism, s.imperfections.projector_distortion);
   // The true rig's servo model: what a perfect calibration would find for the servos
   // (sim/virtual_servo.hpp): the hysteresis of a platform at rest, backlash plus twice the mean
   // of where in its dead band a servo stops (0.8 of half the band), and the lag.

@@ -106,11 +106,22 @@ struct Board {
   /// millimetre (Imperfections::board_warp); calibration assumes it flat.
   double bow = 0.0;
 
+  /// Where the printer put the squares' vertices off their nominal places, in the board's plane
+  /// (metres; Imperfections::board_print): (cols + 2) x (rows + 2) offsets, vertex (c, r) for
+  /// c = -1..cols and r = -1..rows, row by row (c fastest). Empty: a perfect print.
+  std::vector<Eigen::Vector2d> print_offsets;
+
   /// Board points of the inner corners, row by row (x fastest), as OpenCV lists them: the plane
   /// a calibration assumes (z = 0).
   std::vector<Eigen::Vector3d> cornerPoints() const;
   /// Where the print's point (x, y) really is, the bow included (board frame).
   Eigen::Vector3d surfacePoint(double x, double y) const;
+  /// The print's offset at (x, y) of the board's plane: bilinear between its squares' vertices'
+  /// print_offsets (each square's edges stay straight), zero outside the squares. The printed
+  /// pattern's nominal point at (x, y) is, to first order, (x, y) less this.
+  Eigen::Vector2d printOffset(double x, double y) const;
+  /// The inner corners where the print put them (cornerPoints() plus their offsets).
+  std::vector<Eigen::Vector3d> printedCornerPoints() const;
 };
 
 enum class DepthModel { KinectV2, Kinect360, Ideal };
@@ -305,6 +316,11 @@ struct Imperfections {
   bool projector_defocus = true;
   /// Boards are not flat: each board's printed face bows by its `bow_mm` (Board::bow); off: flat.
   bool board_warp = true;
+  /// Boards are not printed exactly: each vertex of the squares sits off its nominal place by a
+  /// Gaussian offset of `print_error_mm` per axis in the board's plane (Board::print_offsets),
+  /// drawn from the board's name (one print per board, the same for every seed).
+  bool board_print = true;
+  double print_error_mm = 0.1;
   /// People have bodies with shoulders, arms, a neck and a head with a nose, turned to face the
   /// rear camera (Person::shaped); off: a cylinder with a sphere on top (the first wave's).
   bool person_bodies = true;

@@ -4,6 +4,7 @@
 #include <xmmintrin.h>
 
 #include <algorithm>
+#include <memory>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -33,6 +34,8 @@ struct Surface {
   Eigen::Vector3f b{0.05f, 0.05f, 0.05f};  ///< Checker odd cells; Board black
   double square = 0.1;
   double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  ///< Board: the squares' region (board coordinates)
+  /// Board: its print's errors (Board::print_offsets; none: a perfect print).
+  std::shared_ptr<const Board> print;
   // Image: summed-area table, (h + 1) x (w + 1) x 3, of the linear image.
   int w = 0, h = 0;
   double size_u = 1.0, size_v = 1.0;
@@ -151,6 +154,13 @@ Eigen::Vector3f filteredAlbedo(const Surface& s, double u, double v, double wu, 
       return (s.a.cast<double>() * even + s.b.cast<double>() * (1.0 - even)).cast<float>();
     }
     case Surface::Kind::Board: {
+      // The printed pattern's nominal point here: the print's offset taken out (to first order,
+      // the offsets being a fraction of a millimetre over squares of centimetres).
+      if (s.print) {
+        const Eigen::Vector2d o = s.print->printOffset(u, v);
+        u -= o.x();
+        v -= o.y();
+      }
       // black = inside * (1 + sq_x sq_y) / 2, separable in x and y, so its filter is exact.
       double ix, qx, iy, qy;
       filteredClipped(u, wu, s.square, s.x0, s.x1, ix, qx);
@@ -439,6 +449,7 @@ struct World::Impl {
       print.x1 = b.cols * b.square;
       print.y0 = -b.square;
       print.y1 = b.rows * b.square;
+      if (!b.print_offsets.empty()) print.print = std::make_shared<const Board>(b);
       surfaces.push_back(print);
       const int print_surface = static_cast<int>(surfaces.size() - 1);
       Surface plate;

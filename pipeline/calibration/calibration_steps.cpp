@@ -149,7 +149,10 @@ class IntrinsicsStep final : public WizardStep {
         (r.board_shape.empty() ? std::string()
                                : fmt("; the board is %.2f mm out of flat (estimated with the lens)",
                                      r.board_flatness_max * 1e3)) +
-        (r.rejected.empty() ? "" : fmt(", %zu rejected", r.rejected.size()));
+        (r.rejected.empty() ? "" : fmt(", %zu rejected", r.rejected.size())) +
+        (r.thin_prism ? "; lens: 12 coefficients (thin prism)"
+                      : fmt("; lens: 5 coefficients (the thin-prism terms need %d views)",
+                            IntrinsicsOptions{}.thin_prism_min_views));
     rep.figures = {{"fx (px)", r.camera.fx},
                    {"fy (px)", r.camera.fy},
                    {"cx (px)", r.camera.cx},

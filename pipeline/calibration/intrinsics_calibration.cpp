@@ -267,11 +267,17 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Si
   }
 
   BoardShape shape;
-  if (options.estimate_board_shape || options.thin_prism) {
+  // The thin-prism terms only from views enough to tell them from the principal point and the
+  // board's shape (IntrinsicsOptions::thin_prism_min_views).
+  IntrinsicsOptions fit = options;
+  fit.thin_prism =
+      options.thin_prism && static_cast<int>(active.size()) >= options.thin_prism_min_views;
+  result.thin_prism = fit.thin_prism;
+  if (fit.estimate_board_shape || fit.thin_prism) {
     for (cv::Mat& m : s.rvecs) m = m.clone();  // refined in place
     for (cv::Mat& m : s.tvecs) m = m.clone();
     s.d = s.d.reshape(1, 1).clone();
-    refineWithBoardShape(active, s, shape, options);
+    refineWithBoardShape(active, s, shape, fit);
   }
   if (options.estimate_board_shape) {
     result.board_shape.assign(shape.terms.begin(), shape.terms.end());

@@ -29,6 +29,12 @@ struct IntrinsicsOptions {
   /// moves them where it can tell them apart, the prior where it cannot.
   bool thin_prism = true;
   double thin_prism_sigma = 1e-3;  ///< the prior's sigma per term; 0: no prior (OpenCV's fit)
+  /// Fewer usable views than this fit the 5 coefficients only: on the virtual rig 5 Gray-code
+  /// poses with the terms put the board's estimated shape, and with it the projector, off
+  /// (camera_from_projector 0.54 deg against 0.02), 11 views the principal point 2 px off; the
+  /// calibration scene's 20 views gain by them (colour cx 0.9 -> 0.3 px, color_from_depth
+  /// 0.107 -> 0.051 deg at seed 1).
+  int thin_prism_min_views = 15;
   int min_views = 4;            ///< fewer usable views are refused
   /// A view whose RMS exceeds max(outlier_factor * median, outlier_floor_px) is dropped as an
   /// outlier and the calibration is repeated without it.
@@ -67,6 +73,8 @@ struct IntrinsicsResult {
   double board_extent[4] = {0.0, 1.0, 0.0, 1.0};  ///< x0 x1 y0 y1 of the corner grid (xi, eta)
   double board_flatness_max = 0.0;
   double board_flatness_rms = 0.0;
+  /// Whether the thin-prism terms were fitted (asked for, and views enough: thin_prism_min_views).
+  bool thin_prism = false;
 
   /// A board point (z = 0 in the board's plane) where the estimated shape puts it (as is
   /// without a shape estimate).

@@ -419,7 +419,10 @@ TEST_F(Cli, CalibrateIntrinsicsFromVirtualRigImages) {
   EXPECT_EQ(j["views_used"], 11);
   ASSERT_EQ(j["views_rejected"].size(), 1u);
   EXPECT_EQ(j["views_rejected"][0], "no_board.png");
+  // --lens-model thin-prism, the default, but 11 views are too few for its terms: 5 coefficients.
   EXPECT_EQ(j["dist"].size(), 5u);
+  EXPECT_FALSE(j["thin_prism"].get<bool>());
+  EXPECT_NE(r.out.find("the thin-prism terms need 15 views"), std::string::npos) << r.out;
   const PinholeCamera truth = sim::loadScene("calibration").truth.front.color;
   // 11 views of 54 corners at ~0.03 px: the focal length to a few hundredths of a per cent and
   // the principal point to a few tenths of a pixel (calibrate all, with 20 views, reaches 0.01 %
@@ -446,6 +449,22 @@ TEST_F(Cli, CalibrateIntrinsicsFromVirtualRigImages) {
   EXPECT_DOUBLE_EQ(static_cast<double>(fs["avg_reprojection_error"]), j["rms"].get<double>());
   EXPECT_EQ(per_view.total(), 11u);
   fs.release();
+  // The rational model on request (on a few views: the model, not the figures, is checked), and
+  // a model AIR does not know refused by name.
+  const fs::path some = dir.path() / "some";
+  fs::create_directories(some);
+  for (const char* name : {"view_00.png", "view_02.png", "view_04.png", "view_06.png", "view_08.png"})
+    fs::copy_file(images / name, some / name);
+  const Result brown = air("calibrate intrinsics --images " + q((some / "*.png").string()) +
+                           " --board 9x6 --square 0.05 --lens-model rational8 --out " +
+                           q(dir / "brown.yaml") + " --json " + q(dir / "brown.json"));
+  ASSERT_EQ(brown.rc, 0) << brown.err;
+  EXPECT_EQ(readJson(dir / "brown.json")["dist"].size(), 8u);
+  const Result unknown = air("calibrate intrinsics --images " + q((some / "*.png").string()) +
+                             " --board 9x6 --lens-model fisheye --out " + q(dir / "fish.yaml"));
+  EXPECT_NE(unknown.rc, 0);
+  EXPECT_NE(unknown.err.find("--lens-model"), std::string::npos) << unknown.err;
+  EXPECT_FALSE(fs::exists(dir / "fish.yaml"));
 
   // Too few views: three boards, four needed. Nothing is written.
   const fs::path few = dir.path() / "few";

@@ -206,8 +206,12 @@ TEST(Charuco, RecoversTheKnownIntrinsics) {
               100 * (c.camera.fx / truth.fx - 1), 100 * (c.camera.fy / truth.fy - 1),
               c.camera.cx - truth.cx, c.camera.cy - truth.cy, c.camera.dist[0] - truth.dist[0],
               c.rms);
-  // ~280 corners at ~0.05 px over 12 views tilted up to 35 degrees. Measured: fx +0.007 %,
-  // fy +0.009 %, cx +0.29 px, cy -0.02 px, k1 +0.002, RMS 0.056 px; the limits leave 3-7x.
+  // ~280 corners at ~0.05 px over 12 views tilted up to 35 degrees. Measured with the
+  // 5-coefficient model: fx +0.007 %, fy +0.009 %, cx +0.29 px, cy -0.02 px, k1 +0.002, RMS
+  // 0.056 px; with the thin-prism terms (the default since session 13; this lens has none) cx
+  // +0.97 px, the prism terms taking some of the principal point's place on these partial views
+  // (Intrinsics.AThinPrismLensIsFittedNotAbsorbed: the principal point is not the measure of a
+  // 12-coefficient fit), within the limit of 1 px; the other limits leave 3-7x.
   EXPECT_NEAR(c.camera.fx, truth.fx, 0.0005 * truth.fx);
   EXPECT_NEAR(c.camera.fy, truth.fy, 0.0005 * truth.fy);
   EXPECT_NEAR(c.camera.cx, truth.cx, 1.0);
@@ -219,9 +223,11 @@ TEST(Charuco, RecoversTheKnownIntrinsics) {
 TEST(Charuco, AgreesWithOpenCvsCalibrateCameraCharuco) {
   const Rendered& r = rendered();
   const PinholeCamera truth = trueCamera();
-  // OpenCV's is the flat-board model: compared with the board's shape left out.
+  // OpenCV's is the flat-board 5-coefficient model: compared with the board's shape and the
+  // thin-prism terms left out.
   IntrinsicsOptions flat;
   flat.estimate_board_shape = false;
+  flat.thin_prism = false;
   const IntrinsicsResult c = calibrateIntrinsics(r.views, truth.size(), flat);
   const BoardSpec b = charuco();
   const auto board = cv::aruco::CharucoBoard::create(

@@ -126,7 +126,8 @@ TEST(ProjectorImperfections, EveryShippedSceneHasProjectorLensDistortion) {
     ++scenes;
     SCOPED_TRACE(entry.path().filename().string());
     const SceneDescription plain = loadScene(entry.path().string());
-    // The documented defaults: distortion off (its lens cleared at load), the others on.
+    // The documented defaults: distortion off (its lens cleared at load, lens_mismatch's thin
+    // prism with it), the others on.
     EXPECT_FALSE(plain.imperfections.projector_distortion);
     EXPECT_TRUE(plain.truth.projector.dist.empty());
     EXPECT_TRUE(plain.imperfections.projector_black_level);

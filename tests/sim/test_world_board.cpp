@@ -273,3 +273,68 @@ TEST(WorldBoard, ABowedBoardsPrintLiesOnItsBow) {
       resourceDir() + "/scenes/calibration.yaml", "board_warp: false");
   for (const Board& board : flat.boards) EXPECT_EQ(board.bow, 0.0) << board.name;
 }
+
+// Imperfections::board_print (resources/scenes/README.md): each vertex of a board's squares is
+// printed off its nominal place; the rendered print carries the offsets (the corners are detected
+// where the camera projects the printed corners, not the nominal ones), and the shipped boards
+// carry offsets of the documented size, one print per board, unless the key is off.
+TEST(WorldBoard, APrintsCornersAreWherePrinted) {
+  SceneDescription s = boardScene({0.0, 0.0, 0.5}, {10, -15, 5});
+  Board& board = s.boards[0];
+  // Offsets of 0.5 mm (5x the default), so that at 0.5 m (0.6 px per mm) they stand out of the
+  // detector's own 0.1 px: a fixed pattern of vertex offsets.
+  board.print_offsets.resize(static_cast<std::size_t>((board.cols + 2) * (board.rows + 2)));
+  for (std::size_t i = 0; i < board.print_offsets.size(); ++i)
+    board.print_offsets[i] = 0.0005 * Eigen::Vector2d(std::cos(2.3 * static_cast<double>(i)),
+                                                      std::sin(1.7 * static_cast<double>(i)));
+  const Board& b = s.boards[0];
+  // The offset is the vertex's at a vertex, and bilinear between (an edge's midpoint: the mean).
+  EXPECT_TRUE(b.printOffset(2 * b.square, 3 * b.square)
+                  .isApprox(b.print_offsets[static_cast<std::size_t>(4 * (b.cols + 2) + 3)]));
+  const Eigen::Vector2d mid = b.printOffset(2.5 * b.square, 3 * b.square);
+  EXPECT_TRUE(mid.isApprox(0.5 * (b.print_offsets[static_cast<std::size_t>(4 * (b.cols + 2) + 3)] +
+                                  b.print_offsets[static_cast<std::size_t>(4 * (b.cols + 2) + 4)])));
+  EXPECT_EQ(b.printOffset(-3 * b.square, 0.0), Eigen::Vector2d::Zero());  // off the squares
+  const World w(s);
+  const air::PinholeCamera cam = idealCamera();
+  const cv::Mat img = render(w, cam, true);
+  std::vector<cv::Point2f> corners;
+  ASSERT_TRUE(
+      cv::findChessboardCorners(img, cv::Size(b.cols, b.rows), corners,
+                                cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE));
+  cv::cornerSubPix(img, corners, cv::Size(5, 5), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+  const std::vector<Eigen::Vector3d> printed = b.printedCornerPoints();
+  const std::vector<Eigen::Vector3d> nominal = b.cornerPoints();
+  double worst_printed = 0.0, worst_shift = 0.0;
+  for (std::size_t i = 0; i < printed.size(); ++i) {
+    const Eigen::Vector2d p = cam.project(b.poses[0] * printed[i]);
+    double nearest = 1e9;
+    for (const cv::Point2f& d : corners)
+      nearest = std::min(nearest, (Eigen::Vector2d(d.x, d.y) - p).norm());
+    worst_printed = std::max(worst_printed, nearest);
+    worst_shift = std::max(worst_shift, (p - cam.project(b.poses[0] * nominal[i])).norm());
+  }
+  EXPECT_LT(worst_printed, 0.1);  // the flat board's detector error (RenderedCorners...)
+  EXPECT_GT(worst_shift, 0.4);    // the offsets as seen: ~0.6 px per mm here
+  // The shipped boards: offsets of the documented 0.1 mm per axis (the sample's spread over all
+  // boards' ~450 vertices x 2 axes, within 10 %: its standard error is ~2.4 %), each board its own.
+  const SceneDescription shipped = loadScene("calibration");
+  EXPECT_TRUE(shipped.imperfections.board_print);
+  double sum2 = 0.0;
+  std::size_t n = 0;
+  for (const Board& board_i : shipped.boards) {
+    ASSERT_EQ(board_i.print_offsets.size(),
+              static_cast<std::size_t>((board_i.cols + 2) * (board_i.rows + 2)))
+        << board_i.name;
+    for (const Eigen::Vector2d& o : board_i.print_offsets) {
+      sum2 += o.squaredNorm();
+      n += 2;
+    }
+  }
+  EXPECT_NEAR(std::sqrt(sum2 / static_cast<double>(n)), 1e-4, 1e-5);
+  EXPECT_NE(shipped.boards[0].print_offsets[0], shipped.boards[1].print_offsets[0]);
+  const SceneDescription perfect = air::sim::test::loadWithImperfections(
+      resourceDir() + "/scenes/calibration.yaml", "board_print: false");
+  for (const Board& board_i : perfect.boards) EXPECT_TRUE(board_i.print_offsets.empty());
+}

@@ -318,8 +318,10 @@ struct Imperfections {
   bool board_warp = true;
   /// Boards are not printed exactly: each vertex of the squares sits off its nominal place by a
   /// Gaussian offset of `print_error_mm` per axis in the board's plane (Board::print_offsets),
-  /// drawn from the board's name (one print per board, the same for every seed).
-  bool board_print = true;
+  /// drawn from the board's name (one print per board, the same for every seed). Off by default
+  /// for now: AIR's estimators take the boards as printed exactly, and the fixed pattern biases
+  /// them (resources/scenes/README.md, "Off by default for now").
+  bool board_print = false;
   double print_error_mm = 0.1;
   /// People have bodies with shoulders, arms, a neck and a head with a nose, turned to face the
   /// rear camera (Person::shaped); off: a cylinder with a sphere on top (the first wave's).

@@ -277,7 +277,7 @@ TEST(WorldBoard, ABowedBoardsPrintLiesOnItsBow) {
 // Imperfections::board_print (resources/scenes/README.md): each vertex of a board's squares is
 // printed off its nominal place; the rendered print carries the offsets (the corners are detected
 // where the camera projects the printed corners, not the nominal ones), and the shipped boards
-// carry offsets of the documented size, one print per board, unless the key is off.
+// carry offsets of the documented size, one print per board, with the key on (off by default).
 TEST(WorldBoard, APrintsCornersAreWherePrinted) {
   SceneDescription s = boardScene({0.0, 0.0, 0.5}, {10, -15, 5});
   Board& board = s.boards[0];
@@ -317,9 +317,14 @@ TEST(WorldBoard, APrintsCornersAreWherePrinted) {
   }
   EXPECT_LT(worst_printed, 0.1);  // the flat board's detector error (RenderedCorners...)
   EXPECT_GT(worst_shift, 0.4);    // the offsets as seen: ~0.6 px per mm here
-  // The shipped boards: offsets of the documented 0.1 mm per axis (the sample's spread over all
-  // boards' ~450 vertices x 2 axes, within 10 %: its standard error is ~2.4 %), each board its own.
-  const SceneDescription shipped = loadScene("calibration");
+  // The shipped boards with the key on (off by default for now): offsets of the documented 0.1 mm
+  // per axis (the sample's spread over all boards' ~450 vertices x 2 axes, within 10 %: its
+  // standard error is ~2.4 %), each board its own.
+  EXPECT_FALSE(loadScene("calibration").imperfections.board_print);
+  for (const Board& board_i : loadScene("calibration").boards)
+    EXPECT_TRUE(board_i.print_offsets.empty());
+  const SceneDescription shipped = air::sim::test::loadWithImperfections(
+      resourceDir() + "/scenes/calibration.yaml", "board_print: true");
   EXPECT_TRUE(shipped.imperfections.board_print);
   double sum2 = 0.0;
   std::size_t n = 0;
@@ -334,7 +339,4 @@ TEST(WorldBoard, APrintsCornersAreWherePrinted) {
   }
   EXPECT_NEAR(std::sqrt(sum2 / static_cast<double>(n)), 1e-4, 1e-5);
   EXPECT_NE(shipped.boards[0].print_offsets[0], shipped.boards[1].print_offsets[0]);
-  const SceneDescription perfect = air::sim::test::loadWithImperfections(
-      resourceDir() + "/scenes/calibration.yaml", "board_print: false");
-  for (const Board& board_i : perfect.boards) EXPECT_TRUE(board_i.print_offsets.empty());
 }

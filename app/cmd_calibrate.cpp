@@ -140,7 +140,7 @@ struct IntrinsicsCliOptions {
   bool fix_aspect = false;
   std::string lens_model = "thin-prism";  ///< brown5, rational8, thin-prism or full12
   std::string charuco;                    ///< dictionary name; empty: a chessboard
-  double marker = 0.0;  ///< ChArUco marker side; 0: 0.75 of the square
+  double marker = 0.0;                    ///< ChArUco marker side; 0: 0.75 of the square
   std::string out;
   std::string json;
 };

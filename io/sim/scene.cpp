@@ -1060,7 +1060,8 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
   for (Person& p : s.people) p.shaped = s.imperfections.person_bodies;
   if (!s.imperfections.board_warp)
     for (Board& b : s.boards) b.bow = 0.0;
-  if (s.imperfections.board_print) drawPrintErrors(&s.boards, 1e-3 * s.imperfections.print_error_mm);
+  if (s.imperfections.board_print)
+    drawPrintErrors(&s.boards, 1e-3 * s.imperfections.print_error_mm);
   if (top.has("observer")) {
     const Field p = top.need("observer");
     p.allowOnly({"eye", "target", "width", "height", "fov_deg"});

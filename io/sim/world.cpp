@@ -4,9 +4,9 @@
 #include <xmmintrin.h>
 
 #include <algorithm>
-#include <memory>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>

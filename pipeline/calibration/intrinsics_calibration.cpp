@@ -123,7 +123,8 @@ void refineWithBoardShape(const std::vector<const BoardView*>& views, Solve& s, 
                              s.k.at<double>(1, 2)};
   const std::size_t terms = s.d.total();
   std::array<double, kDistortionTerms> d{};
-  for (std::size_t i = 0; i < terms && i < d.size(); ++i) d[i] = s.d.at<double>(static_cast<int>(i));
+  for (std::size_t i = 0; i < terms && i < d.size(); ++i)
+    d[i] = s.d.at<double>(static_cast<int>(i));
   std::vector<std::array<double, 6>> poses(views.size());
   ceres::Problem problem;
   for (std::size_t i = 0; i < views.size(); ++i) {
@@ -147,10 +148,9 @@ void refineWithBoardShape(const std::vector<const BoardView*>& views, Solve& s, 
     problem.SetManifold(d.data(), new ceres::SubsetManifold(kDistortionTerms, unused));
   if (!o.estimate_board_shape) problem.SetParameterBlockConstant(shape.terms.data());
   if (o.thin_prism && o.thin_prism_sigma > 0.0)
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<ThinPrismPrior, 4, kDistortionTerms>(
-            new ThinPrismPrior{std::max(s.rms, 0.01) / o.thin_prism_sigma}),
-        nullptr, d.data());
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ThinPrismPrior, 4, kDistortionTerms>(
+                                 new ThinPrismPrior{std::max(s.rms, 0.01) / o.thin_prism_sigma}),
+                             nullptr, d.data());
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_SCHUR;
   so.max_num_iterations = 100;
@@ -290,8 +290,8 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Si
     std::vector<Eigen::Vector3d> pts;
     for (const BoardView* v : active)
       for (const cv::Point3f& p : v->object_points) {
-        const Eigen::Vector3d q(p.x, p.y,
-                                shape.z(static_cast<double>(p.x), static_cast<double>(p.y)));
+        const double x = static_cast<double>(p.x), y = static_cast<double>(p.y);
+        const Eigen::Vector3d q(x, y, shape.z(x, y));
         if (std::none_of(pts.begin(), pts.end(), [&](const Eigen::Vector3d& o) { return o == q; }))
           pts.push_back(q);
       }
@@ -358,7 +358,7 @@ void saveOpenCvIntrinsics(const std::string& path, const IntrinsicsResult& r,
     int flags = 0;
     if (options.fix_aspect_ratio) flags |= cv::CALIB_FIX_ASPECT_RATIO;
     if (options.rational_model) flags |= cv::CALIB_RATIONAL_MODEL;
-    if (options.thin_prism) flags |= cv::CALIB_THIN_PRISM_MODEL;
+    if (r.thin_prism) flags |= cv::CALIB_THIN_PRISM_MODEL;  // fitted (views enough), not asked
     if (options.fix_aspect_ratio) fs << "fix_aspect_ratio" << 1.0;
     fs << "flags" << flags;
     fs << "camera_matrix" << cv::Mat(r.camera.cameraMatrix());

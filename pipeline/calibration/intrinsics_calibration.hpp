@@ -35,7 +35,7 @@ struct IntrinsicsOptions {
   /// calibration scene's 20 views gain by them (colour cx 0.9 -> 0.3 px, color_from_depth
   /// 0.107 -> 0.051 deg at seed 1).
   int thin_prism_min_views = 15;
-  int min_views = 4;            ///< fewer usable views are refused
+  int min_views = 4;  ///< fewer usable views are refused
   /// A view whose RMS exceeds max(outlier_factor * median, outlier_floor_px) is dropped as an
   /// outlier and the calibration is repeated without it.
   double outlier_factor = 3.0;

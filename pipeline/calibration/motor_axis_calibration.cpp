@@ -203,9 +203,9 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   for (size_t i = 0; i < samples.size(); ++i) {
     const AxisSample* s = samples[i];
     for (size_t j = 0; j < s->image_points.size(); ++j) {
-      auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6, 4, kDistortionTerms, 2, 2>(
-          new CornerCost(s->image_points[j], s->object_points[j], *s, &in.camera,
-                         &in.color_from_front, in.order));
+      auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6, 4,
+                                                   kDistortionTerms, 2, 2>(new CornerCost(
+          s->image_points[j], s->object_points[j], *s, &in.camera, &in.color_from_front, in.order));
       problem.AddResidualBlock(cost, new ceres::HuberLoss(2.0), p.pan_dir, p.pan_pt, p.pan_gain,
                                p.tilt_dir, p.tilt_pt, p.tilt_gain, p.board, p.intr, p.dist,
                                p.hysteresis, deviations[i].data());

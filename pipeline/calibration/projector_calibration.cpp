@@ -4,8 +4,8 @@
 #include <ceres/rotation.h>
 
 #include <Eigen/Eigenvalues>
-#include <algorithm>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 

@@ -44,8 +44,8 @@ std::vector<BoardView> views(const PinholeCamera& cam, const BoardSpec& board, i
 // Views as a calibration guide asks for them: the board over the whole image (its centre aimed
 // at a 6 x 4 grid from 12 % to 88 % of the width and height) at 0.8-1.2 m, tilted up to ~35 deg.
 // Where a pose does not fit in the image the aim moves a tenth of the way to the centre.
-std::vector<BoardView> coveringViews(const PinholeCamera& cam, const BoardSpec& board,
-                                     double noise, unsigned seed) {
+std::vector<BoardView> coveringViews(const PinholeCamera& cam, const BoardSpec& board, double noise,
+                                     unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const Eigen::Vector3d centre(0.5 * (board.cols - 1) * board.square,
@@ -264,9 +264,10 @@ TEST(Intrinsics, AThinPrismLensIsFittedNotAbsorbed) {
     EXPECT_LT(twelve.rms, 0.08);  // the corners' noise: 0.05 px per axis, 0.07 px RMS
     rays5.push_back(rayErrorPx(five.camera, truth));
     rays12.push_back(rayErrorPx(twelve.camera, truth));
-    std::printf("[ figures  ] thin-prism lens, seed %u: rays %.3f px RMS off the truth's with 5 "
-                "coefficients, %.3f px with 12; RMS %.3f / %.3f px\n",
-                seed, rays5.back(), rays12.back(), five.rms, twelve.rms);
+    std::printf(
+        "[ figures  ] thin-prism lens, seed %u: rays %.3f px RMS off the truth's with 5 "
+        "coefficients, %.3f px with 12; RMS %.3f / %.3f px\n",
+        seed, rays5.back(), rays12.back(), five.rms, twelve.rms);
   }
   // Over five draws of the views (medians: one unlucky draw is not the model's fault). The
   // 5-coefficient fit keeps a systematic 0.1-0.2 px; with the prism terms the rays are nearer
@@ -278,8 +279,8 @@ TEST(Intrinsics, AThinPrismLensIsFittedNotAbsorbed) {
 // The Ceres cost functors' projection (camera_projection.hpp) against OpenCV's projectPoints, for
 // every length of OpenCV's model (a second implementation): to 1e-9 px.
 TEST(CameraProjection, AgreesWithOpenCvForEveryModelLength) {
-  const std::vector<double> full = {-0.05, 0.03, 1e-3, -5e-4, -0.01, 0.02, -0.01, 0.005,
-                                    1e-3,  -4e-4, -7e-4, 3e-4};
+  const std::vector<double> full = {-0.05, 0.03,  1e-3, -5e-4, -0.01, 0.02,
+                                    -0.01, 0.005, 1e-3, -4e-4, -7e-4, 3e-4};
   const double k[4] = {1050.0, 1052.0, 962.0, 541.0};
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -314,7 +315,10 @@ TEST(CameraProjection, AgreesWithOpenCvForEveryModelLength) {
 TEST(Intrinsics, WritesOpenCvSampleLayout) {
   const PinholeCamera truth = testing::kinectV2Color();
   BoardSpec board;
-  const IntrinsicsResult r = calibrateIntrinsics(views(truth, board, 8, 0.1, 2), truth.size(), {});
+  // 16 views: enough for the thin-prism terms (thin_prism_min_views), which the file then has.
+  const IntrinsicsResult r =
+      calibrateIntrinsics(views(truth, board, 16, 0.1, 2), truth.size(), {});
+  ASSERT_TRUE(r.thin_prism);
   const std::string path =
       (std::filesystem::temp_directory_path() / "air_test_intrinsics.yaml").string();
   saveOpenCvIntrinsics(path, r, board, {});
@@ -332,7 +336,7 @@ TEST(Intrinsics, WritesOpenCvSampleLayout) {
   EXPECT_NEAR(static_cast<double>(fs["avg_reprojection_error"]), r.rms, 1e-12);
   cv::Mat per_view;
   fs["per_view_reprojection_errors"] >> per_view;
-  EXPECT_EQ(per_view.total(), 8u);
+  EXPECT_EQ(per_view.total(), 16u);
   std::filesystem::remove(path);
 }
 

@@ -110,12 +110,14 @@ TEST(ProjectorCalibration, KimuraMethodWithAThinPrismLens) {
   ASSERT_EQ(r.projector.dist.size(), 5u);
   ASSERT_EQ(freed.projector.dist.size(), 12u);
   const auto rotation = [&](const ProjectorCalibrationResult& x) {
-    return radToDeg(rotationAngleBetween(x.front_from_projector.linear(), front_from_proj.linear()));
+    return radToDeg(
+        rotationAngleBetween(x.front_from_projector.linear(), front_from_proj.linear()));
   };
-  std::printf("[ figures  ] thin-prism projector: rotation %.3f deg held, %.3f freed; cy %.2f / "
-              "%.2f px off; RMS %.3f / %.3f px\n",
-              rotation(r), rotation(freed), r.projector.cy - truth.cy,
-              freed.projector.cy - truth.cy, r.rms_px, freed.rms_px);
+  std::printf(
+      "[ figures  ] thin-prism projector: rotation %.3f deg held, %.3f freed; cy %.2f / "
+      "%.2f px off; RMS %.3f / %.3f px\n",
+      rotation(r), rotation(freed), r.projector.cy - truth.cy, freed.projector.cy - truth.cy,
+      r.rms_px, freed.rms_px);
   EXPECT_LT(rotation(r), 0.1);
   EXPECT_LT(std::abs(r.projector.cy - truth.cy), 3.0);
   EXPECT_LT((r.front_from_projector.translation() - front_from_proj.translation()).norm(), 0.002);

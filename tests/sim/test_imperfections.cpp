@@ -130,7 +130,7 @@ TEST(LensMismatch, EveryTrueLensHasThinPrismTermsTheFactoryModelLacks) {
     const SceneDescription scene = loadScene(name);
     ASSERT_TRUE(scene.imperfections.lens_mismatch);  // the documented default
     const double size = scene.imperfections.thin_prism;
-    EXPECT_DOUBLE_EQ(size, 1e-3);  // the documented size
+    EXPECT_DOUBLE_EQ(size, 1e-3);                     // the documented size
     EXPECT_TRUE(scene.truth.projector.dist.empty());  // projector_distortion off: no lens model
     const SceneDescription with_projector_lens = test::loadWithImperfections(
         resourceDir() + "/scenes/" + name + ".yaml", "projector_distortion: true");

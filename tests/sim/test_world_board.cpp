@@ -292,8 +292,9 @@ TEST(WorldBoard, APrintsCornersAreWherePrinted) {
   EXPECT_TRUE(b.printOffset(2 * b.square, 3 * b.square)
                   .isApprox(b.print_offsets[static_cast<std::size_t>(4 * (b.cols + 2) + 3)]));
   const Eigen::Vector2d mid = b.printOffset(2.5 * b.square, 3 * b.square);
-  EXPECT_TRUE(mid.isApprox(0.5 * (b.print_offsets[static_cast<std::size_t>(4 * (b.cols + 2) + 3)] +
-                                  b.print_offsets[static_cast<std::size_t>(4 * (b.cols + 2) + 4)])));
+  EXPECT_TRUE(
+      mid.isApprox(0.5 * (b.print_offsets[static_cast<std::size_t>(4 * (b.cols + 2) + 3)] +
+                          b.print_offsets[static_cast<std::size_t>(4 * (b.cols + 2) + 4)])));
   EXPECT_EQ(b.printOffset(-3 * b.square, 0.0), Eigen::Vector2d::Zero());  // off the squares
   const World w(s);
   const air::PinholeCamera cam = idealCamera();

@@ -59,6 +59,14 @@ Solve solve(const std::vector<const BoardView*>& views, cv::Size size, const Int
                        std::to_string(views.size()) + " views: " + e.err);
   }
   s.per_view.assign(per_view.begin<double>(), per_view.end<double>());
+  // OpenCV's output length follows its flags loosely (the rational model can come back with the
+  // thin-prism and tilt slots too): the model's own length, the rest zero.
+  const int terms = o.rational_model ? 8 : 5;
+  cv::Mat d = cv::Mat::zeros(1, terms, CV_64F);
+  const cv::Mat flat = s.d.reshape(1, 1);
+  for (int i = 0; i < terms && i < static_cast<int>(flat.total()); ++i)
+    d.at<double>(i) = flat.at<double>(i);
+  s.d = d;
   return s;
 }
 

@@ -2,6 +2,8 @@
 // field, and the files and JSON that sim render, record and play write.
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -433,8 +435,44 @@ TEST_F(Cli, CalibrateIntrinsicsFromVirtualRigImages) {
   // 0.014 % and 0.3-0.4 px with the lens's thin prism fitted); the limits leave a factor ~3.
   EXPECT_NEAR(j["fx"].get<double>(), truth.fx, 0.001 * truth.fx);
   EXPECT_NEAR(j["fy"].get<double>(), truth.fy, 0.001 * truth.fy);
-  EXPECT_NEAR(j["cx"].get<double>(), truth.cx, 1.0);
-  EXPECT_NEAR(j["cy"].get<double>(), truth.cy, 1.0);
+  // The principal point to 2 px: with the lens's thin-prism terms fitted it trades against them
+  // by about a pixel (Intrinsics.AThinPrismLensIsFittedNotAbsorbed; 1.29 px here in session 13,
+  // 0.3-0.4 px over calibrate all's 20 views). What the model is for, the camera's rays, within
+  // 0.5 px of the truth's (a common rotation apart, which extrinsics take up): a guard against a
+  // broken model, the 5-coefficient fit of such a lens leaving 0.1-0.2 px.
+  EXPECT_NEAR(j["cx"].get<double>(), truth.cx, 2.0);
+  EXPECT_NEAR(j["cy"].get<double>(), truth.cy, 2.0);
+  {
+    PinholeCamera est = truth;
+    est.fx = j["fx"].get<double>();
+    est.fy = j["fy"].get<double>();
+    est.cx = j["cx"].get<double>();
+    est.cy = j["cy"].get<double>();
+    est.dist = j["dist"].get<std::vector<double>>();
+    std::vector<Eigen::Vector3d> a, b;
+    for (int y = 20; y < truth.height; y += 40)
+      for (int x = 20; x < truth.width; x += 40) {
+        a.push_back(est.rayThrough({x, y}).normalized());
+        b.push_back(truth.rayThrough({x, y}).normalized());
+      }
+    Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < a.size(); ++i) h += a[i] * b[i].transpose();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d rot = svd.matrixV() * svd.matrixU().transpose();
+    if (rot.determinant() < 0) {
+      Eigen::Matrix3d v = svd.matrixV();
+      v.col(2) *= -1.0;
+      rot = v * svd.matrixU().transpose();
+    }
+    double sum = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const double angle = std::acos(std::min(1.0, (rot * a[i]).dot(b[i])));
+      sum += angle * angle;
+    }
+    const double rays_px = truth.fx * std::sqrt(sum / static_cast<double>(a.size()));
+    std::printf("[ figures  ] intrinsics CLI: rays %.3f px RMS off the truth's\n", rays_px);
+    EXPECT_LT(rays_px, 0.5);
+  }
   EXPECT_NEAR(j["dist"][0].get<double>(), truth.dist[0], 0.01);
   EXPECT_LT(j["rms"].get<double>(), 0.1);  // corners found to a few hundredths of a pixel
   // OpenCV's calibration sample layout, read back with OpenCV itself.

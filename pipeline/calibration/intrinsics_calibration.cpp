@@ -287,6 +287,7 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Si
     s.d = s.d.reshape(1, 1).clone();
     refineWithBoardShape(active, s, shape, fit);
   }
+  result.thin_prism = fit.thin_prism && s.d.total() >= 12;  // not when the refinement failed
   if (options.estimate_board_shape) {
     result.board_shape.assign(shape.terms.begin(), shape.terms.end());
     result.board_extent[0] = shape.x0;

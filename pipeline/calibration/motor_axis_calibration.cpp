@@ -226,7 +226,11 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
     // Focal lengths and distortion only: the principal point trades off against the axes'
     // directions and the board pose over sweeps, so it stays where the intrinsics step put it.
     problem.SetManifold(p.intr, new ceres::SubsetManifold(4, {2, 3}));
-    const std::vector<int> unused = unusedDistortionTerms(p.dist_terms, p.dist_terms == 8);
+    // k1 k2 p1 p2 k3 (and a rational model's k4 k5 k6); a 12-term camera's thin-prism terms stay
+    // as its intrinsics step fitted them under their prior (free here, with none, they would
+    // trade against the principal point held above).
+    const bool rational = p.dist_terms == 8;
+    const std::vector<int> unused = unusedDistortionTerms(rational ? 8 : 5, rational);
     if (!unused.empty())
       problem.SetManifold(p.dist, new ceres::SubsetManifold(kDistortionTerms, unused));
   }

@@ -316,8 +316,7 @@ TEST(Intrinsics, WritesOpenCvSampleLayout) {
   const PinholeCamera truth = testing::kinectV2Color();
   BoardSpec board;
   // 16 views: enough for the thin-prism terms (thin_prism_min_views), which the file then has.
-  const IntrinsicsResult r =
-      calibrateIntrinsics(views(truth, board, 16, 0.1, 2), truth.size(), {});
+  const IntrinsicsResult r = calibrateIntrinsics(views(truth, board, 16, 0.1, 2), truth.size(), {});
   ASSERT_TRUE(r.thin_prism);
   const std::string path =
       (std::filesystem::temp_directory_path() / "air_test_intrinsics.yaml").string();

@@ -1,5 +1,7 @@
 #include "calibration/rig_comparison.hpp"
 
+#include <Eigen/SVD>
+
 #include <algorithm>
 #include <cmath>
 
@@ -246,6 +248,30 @@ std::vector<ModelRow> compareModels(const RigCalibration& factory, const RigCali
          0.0});
   }
   return rows;
+}
+
+double cameraRaysPx(const PinholeCamera& estimate, const PinholeCamera& truth) {
+  std::vector<Eigen::Vector3d> a;
+  std::vector<Eigen::Vector3d> b;
+  for (int y = 20; y < truth.height; y += 40)
+    for (int x = 20; x < truth.width; x += 40) {
+      a.push_back(estimate.rayThrough({x, y}).normalized());
+      b.push_back(truth.rayThrough({x, y}).normalized());
+    }
+  if (a.empty()) return 0.0;
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) h += a[i] * b[i].transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d v = svd.matrixV();
+  if ((v * svd.matrixU().transpose()).determinant() < 0) v.col(2) *= -1.0;
+  const Eigen::Matrix3d r = v * svd.matrixU().transpose();
+  double sum = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Eigen::Vector3d ra = r * a[i];
+    const double angle = std::atan2(ra.cross(b[i]).norm(), ra.dot(b[i]));
+    sum += angle * angle;
+  }
+  return truth.fx * std::sqrt(sum / static_cast<double>(a.size()));
 }
 
 CameraProjectorErrors compareCameraProjector(const CameraProjectorPair& est,

@@ -86,6 +86,12 @@ struct ModelRow {
 std::vector<ModelRow> compareModels(const RigCalibration& factory, const RigCalibration& estimate,
                                     const RigCalibration& truth);
 
+/// How far a camera model's rays are from the truth's over its image (every 40 px), after the
+/// rotation that best aligns them (extrinsics take up a common rotation of a camera): RMS angle in
+/// pixels at the truth's focal length. The measure of a lens model whose principal point trades
+/// against its other terms.
+double cameraRaysPx(const PinholeCamera& estimate, const PinholeCamera& truth);
+
 /// A camera, a projector and the transform between them: what a Gray-code calibration finds.
 struct CameraProjectorPair {
   PinholeCamera camera;

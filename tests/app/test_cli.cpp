@@ -2,8 +2,6 @@
 // field, and the files and JSON that sim render, record and play write.
 #include <gtest/gtest.h>
 
-#include <Eigen/SVD>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "calibration/rig_comparison.hpp"
 #include "recording_test_util.hpp"
 #include "rig/rig_calibration.hpp"
 #include "sim/scene.hpp"
@@ -449,27 +448,7 @@ TEST_F(Cli, CalibrateIntrinsicsFromVirtualRigImages) {
     est.cx = j["cx"].get<double>();
     est.cy = j["cy"].get<double>();
     est.dist = j["dist"].get<std::vector<double>>();
-    std::vector<Eigen::Vector3d> a, b;
-    for (int y = 20; y < truth.height; y += 40)
-      for (int x = 20; x < truth.width; x += 40) {
-        a.push_back(est.rayThrough({x, y}).normalized());
-        b.push_back(truth.rayThrough({x, y}).normalized());
-      }
-    Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-    for (std::size_t i = 0; i < a.size(); ++i) h += a[i] * b[i].transpose();
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d rot = svd.matrixV() * svd.matrixU().transpose();
-    if (rot.determinant() < 0) {
-      Eigen::Matrix3d v = svd.matrixV();
-      v.col(2) *= -1.0;
-      rot = v * svd.matrixU().transpose();
-    }
-    double sum = 0.0;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      const double angle = std::acos(std::min(1.0, (rot * a[i]).dot(b[i])));
-      sum += angle * angle;
-    }
-    const double rays_px = truth.fx * std::sqrt(sum / static_cast<double>(a.size()));
+    const double rays_px = cameraRaysPx(est, truth);
     std::printf("[ figures  ] intrinsics CLI: rays %.3f px RMS off the truth's\n", rays_px);
     EXPECT_LT(rays_px, 0.5);
   }

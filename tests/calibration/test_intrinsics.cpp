@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +11,7 @@
 
 #include "calibration/camera_projection.hpp"
 #include "calibration/intrinsics_calibration.hpp"
+#include "calibration/rig_comparison.hpp"
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
 #include "synthetic_views.hpp"
@@ -72,34 +72,6 @@ std::vector<BoardView> coveringViews(const PinholeCamera& cam, const BoardSpec& 
       }
     }
   return out;
-}
-
-// How far an estimated camera's rays are from the truth's over the image (every 40 px), after
-// the rotation that best aligns them (a calibration's extrinsics take up a common rotation of the
-// camera): RMS, in pixels at the truth's focal length.
-double rayErrorPx(const PinholeCamera& estimate, const PinholeCamera& truth) {
-  std::vector<Eigen::Vector3d> a;
-  std::vector<Eigen::Vector3d> b;
-  for (int y = 20; y < truth.height; y += 40)
-    for (int x = 20; x < truth.width; x += 40) {
-      a.push_back(estimate.rayThrough({x, y}).normalized());
-      b.push_back(truth.rayThrough({x, y}).normalized());
-    }
-  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < a.size(); ++i) h += a[i] * b[i].transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d r = svd.matrixV() * svd.matrixU().transpose();
-  if (r.determinant() < 0) {
-    Eigen::Matrix3d v = svd.matrixV();
-    v.col(2) *= -1.0;
-    r = v * svd.matrixU().transpose();
-  }
-  double sum = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const double angle = std::acos(std::min(1.0, (r * a[i]).dot(b[i])));
-    sum += angle * angle;
-  }
-  return truth.fx * std::sqrt(sum / static_cast<double>(a.size()));
 }
 
 TEST(Intrinsics, RecoversTheCameraAndNamesTheOutlier) {
@@ -262,8 +234,8 @@ TEST(Intrinsics, AThinPrismLensIsFittedNotAbsorbed) {
     ASSERT_EQ(five.camera.dist.size(), 5u);
     ASSERT_EQ(twelve.camera.dist.size(), 12u);
     EXPECT_LT(twelve.rms, 0.08);  // the corners' noise: 0.05 px per axis, 0.07 px RMS
-    rays5.push_back(rayErrorPx(five.camera, truth));
-    rays12.push_back(rayErrorPx(twelve.camera, truth));
+    rays5.push_back(cameraRaysPx(five.camera, truth));
+    rays12.push_back(cameraRaysPx(twelve.camera, truth));
     std::printf(
         "[ figures  ] thin-prism lens, seed %u: rays %.3f px RMS off the truth's with 5 "
         "coefficients, %.3f px with 12; RMS %.3f / %.3f px\n",

@@ -104,6 +104,17 @@ CornerError cornerError(const SceneDescription& scene, const air::PinholeCamera&
   return e;
 }
 
+/// OpenCV's classic detector with cornerSubPix on a render; empty when the board is not found.
+std::vector<cv::Point2f> detectedCorners(const cv::Mat& img, const Board& b) {
+  std::vector<cv::Point2f> corners;
+  if (!cv::findChessboardCorners(img, cv::Size(b.cols, b.rows), corners,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
+    return {};
+  cv::cornerSubPix(img, corners, cv::Size(5, 5), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+  return corners;
+}
+
 air::PinholeCamera idealCamera() {
   air::PinholeCamera cam;
   cam.width = 800;
@@ -243,12 +254,8 @@ TEST(WorldBoard, ABowedBoardsPrintLiesOnItsBow) {
   // and against the plane's: this pose shows the bow as up to ~0.3 px.
   const air::PinholeCamera cam = idealCamera();
   const cv::Mat img = render(w, cam, true);
-  std::vector<cv::Point2f> corners;
-  ASSERT_TRUE(
-      cv::findChessboardCorners(img, cv::Size(b.cols, b.rows), corners,
-                                cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE));
-  cv::cornerSubPix(img, corners, cv::Size(5, 5), cv::Size(-1, -1),
-                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+  const std::vector<cv::Point2f> corners = detectedCorners(img, b);
+  ASSERT_FALSE(corners.empty()) << "board not found";
   double worst_bowed = 0.0, worst_flat_shift = 0.0;
   for (const Eigen::Vector3d& c : b.cornerPoints()) {
     const Eigen::Vector2d bowed = cam.project(b.poses[0] * b.surfacePoint(c.x(), c.y()));
@@ -299,12 +306,8 @@ TEST(WorldBoard, APrintsCornersAreWherePrinted) {
   const World w(s);
   const air::PinholeCamera cam = idealCamera();
   const cv::Mat img = render(w, cam, true);
-  std::vector<cv::Point2f> corners;
-  ASSERT_TRUE(
-      cv::findChessboardCorners(img, cv::Size(b.cols, b.rows), corners,
-                                cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE));
-  cv::cornerSubPix(img, corners, cv::Size(5, 5), cv::Size(-1, -1),
-                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+  const std::vector<cv::Point2f> corners = detectedCorners(img, b);
+  ASSERT_FALSE(corners.empty()) << "board not found";
   const std::vector<Eigen::Vector3d> printed = b.printedCornerPoints();
   const std::vector<Eigen::Vector3d> nominal = b.cornerPoints();
   double worst_printed = 0.0, worst_shift = 0.0;

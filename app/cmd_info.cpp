@@ -6,6 +6,7 @@
 #include <memory>
 #include <sstream>
 
+#include "calibration/rig_comparison.hpp"
 #include "command.hpp"
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
@@ -21,6 +22,7 @@ namespace fs = std::filesystem;
 
 struct InfoOptions {
   std::string path;
+  std::string against;
   std::string json;
 };
 
@@ -147,7 +149,22 @@ int run(const InfoOptions& o) {
   }
   const RigCalibration rig = RigCalibration::load(o.path);
   printRig(rig, o.path);
-  writeJson(o.json, rigJson(rig, o.path));
+  nlohmann::json j = rigJson(rig, o.path);
+  if (!o.against.empty()) {
+    // The figures `air calibrate all --sim` reports against the truth, here against any rig.
+    const RigCalibration other = RigCalibration::load(o.against);
+    const RigErrors e = compareRigs(rig, other);
+    std::cout << "against " << o.against << " (both in the commanded-zero gauge):\n";
+    nlohmann::json err;
+    for (const auto& [name, value] : e.table()) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "  %-40s %10.4f\n", name.c_str(), value);
+      std::cout << buf;
+      err[name] = value;
+    }
+    j["against"] = {{"file", o.against}, {"errors", err}};
+  }
+  writeJson(o.json, j);
   return 0;
 }
 
@@ -156,6 +173,11 @@ void attach(CLI::App& sub, Action& chosen) {
   sub.add_option("path", o->path, "A rig.yaml, or a recording folder (or its manifest.yaml)")
       ->required()
       ->type_name("FILE|DIR");
+  sub.add_option("--against", o->against,
+                 "A second rig.yaml to compare the first with, in the figures `air calibrate all "
+                 "--sim` reports against the truth (e.g. the virtual rig's truth that `air sim "
+                 "render` writes, or an earlier calibration of the same rig)")
+      ->type_name("FILE");
   addJsonOption(sub, o->json);
   sub.callback([o, &chosen] { chosen = [o] { return run(*o); }; });
 }

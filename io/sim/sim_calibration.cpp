@@ -232,7 +232,7 @@ SimCalibrationSession::SimCalibrationSession(VirtualRig& rig, const SimCalibrati
                      true, static_cast<int>(o.rear_poses.size()) + 4});
   w.add(makeProjectorStep(projector_size, o.projector_poses));
   m.plans.push_back({[&d] { d.hideBoards(); }, [](int) {}, true, false,
-                     static_cast<int>(2 * o.projector_poses.size()) + 4});
+                     static_cast<int>(4 * o.projector_poses.size()) + 4});
   m.plans.front().setup();
 }
 

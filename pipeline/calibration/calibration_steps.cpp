@@ -863,19 +863,29 @@ class ProjectorStep final : public WizardStep {
  public:
   ProjectorStep(cv::Size projector, const std::vector<PanTilt>& poses, const CaptureQuality& q)
       : size_(projector), q_(q) {
-    // Two pattern sizes at every pose, as Kimura et al. project boards of several sizes.
-    for (const PanTilt& p : poses)
-      for (const cv::Size inner : {cv::Size(9, 6), cv::Size(13, 8)}) plan_.push_back({p, inner});
+    // At every pose an all-white and an all-black projection first (the surface's shading,
+    // divided out of the patterns: normalisedProjection), then two pattern sizes, as Kimura et
+    // al. project boards of several sizes.
+    for (const PanTilt& p : poses) {
+      plan_.push_back({p, {}, Shown::White});
+      plan_.push_back({p, {}, Shown::Black});
+      for (const cv::Size inner : {cv::Size(9, 6), cv::Size(13, 8)})
+        plan_.push_back({p, inner, Shown::Pattern});
+    }
   }
   std::string id() const override { return "projector"; }
   std::string title() const override { return "Projector (projected chessboards with depth)"; }
   std::string instructions() const override {
     if (next_ >= plan_.size()) return "All captures taken: solve";
+    const Planned& p = plan_[next_];
+    const std::string what =
+        p.shown == Shown::White ? std::string("an all-white image")
+        : p.shown == Shown::Black
+            ? std::string("an all-black image")
+            : std::to_string(p.inner.width) + "x" + std::to_string(p.inner.height) + " chessboard";
     return "Keep a flat surface in front of the rig and nothing else in the projection; the "
-           "projector shows a " +
-           std::to_string(plan_[next_].inner.width) + "x" +
-           std::to_string(plan_[next_].inner.height) + " chessboard at " +
-           angles(plan_[next_].pose) + " (" + std::to_string(next_ + 1) + " of " +
+           "projector shows " +
+           what + " at " + angles(p.pose) + " (" + std::to_string(next_ + 1) + " of " +
            std::to_string(plan_.size()) + ")";
   }
   std::optional<PanTilt> requestedPose() const override {
@@ -884,9 +894,11 @@ class ProjectorStep final : public WizardStep {
   }
   cv::Mat patternToShow() const override {
     if (next_ >= plan_.size()) return {};
+    const Planned& p = plan_[next_];
+    if (p.shown != Shown::Pattern)
+      return cv::Mat(size_, CV_8UC3, cv::Scalar::all(p.shown == Shown::White ? 255 : 0));
     std::vector<cv::Point2f> corners;
-    return projectorChessboard(size_, plan_[next_].inner.width, plan_[next_].inner.height,
-                               &corners);
+    return projectorChessboard(size_, p.inner.width, p.inner.height, &corners);
   }
   CaptureVerdict capture(const CaptureInput& in) override {
     CaptureVerdict v;
@@ -895,7 +907,7 @@ class ProjectorStep final : public WizardStep {
       return v;
     }
     const Planned& p = plan_[next_];
-    if (!in.front || in.front->depth.empty() || !in.rig) {
+    if (!in.front || in.front->depth.empty() || in.front->color.empty() || !in.rig) {
       v.reason = "needs a front color and depth frame and the rig so far";
       ++rejected_;
       return v;
@@ -904,11 +916,46 @@ class ProjectorStep final : public WizardStep {
       ++rejected_;
       return v;
     }
+    if (p.shown == Shown::White) {
+      white_ = in.front->color.clone();
+      ++next_;
+      v.accepted = true;
+      v.reason = "white reference taken (the surface's shading under the projector's light)";
+      return v;
+    }
+    if (p.shown == Shown::Black) {
+      double lit = 0.0;
+      if (white_.size() != in.front->color.size() || white_.type() != in.front->color.type()) {
+        v.reason = "the white reference is missing or of another size: taking it again";
+        next_ -= 1;  // back to this pose's white
+        ++rejected_;
+        return v;
+      }
+      normalisedProjection(white_, white_, in.front->color, kCameraGamma, kMinContrast, &lit);
+      if (lit < 0.02) {
+        v.reason =
+            fmt("the projector's white and black differ in only %.1f%% of the image: is "
+                "the projector on and its light on a surface the camera sees? (taking the "
+                "white again)",
+                100.0 * lit);
+        next_ -= 1;
+        ++rejected_;
+        return v;
+      }
+      black_ = in.front->color.clone();
+      ++next_;
+      v.accepted = true;
+      v.reason =
+          fmt("black reference taken: the projector lights %.0f%% of the image", 100.0 * lit);
+      return v;
+    }
     BoardSpec spec;
     spec.cols = p.inner.width;
     spec.rows = p.inner.height;
     BoardDetection d;
-    if (!detectChecked(in.front->color, spec, q_, "front", &d, &v)) {
+    const cv::Mat seen =
+        normalisedProjection(in.front->color, white_, black_, kCameraGamma, kMinContrast);
+    if (!detectChecked(seen, spec, q_, "front", &d, &v)) {
       v.reason = "projected pattern: " + v.reason;
       ++rejected_;
       return v;
@@ -968,15 +1015,25 @@ class ProjectorStep final : public WizardStep {
   }
   void reset() override {
     views_.clear();
+    white_.release();
+    black_.release();
     next_ = 0;
     rejected_ = 0;
   }
 
  private:
+  // The front colour camera's encoding (sRGB-like) and the share of the brightest range below
+  // which a pixel counts as unlit (normalisedProjection).
+  static constexpr double kCameraGamma = 2.2;
+  static constexpr double kMinContrast = 0.05;
+  enum class Shown { White, Black, Pattern };
   struct Planned {
     PanTilt pose;
     cv::Size inner;
+    Shown shown = Shown::Pattern;
   };
+  cv::Mat white_;
+  cv::Mat black_;
   cv::Size size_;
   CaptureQuality q_;
   std::vector<Planned> plan_;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "calibration/camera_projection.hpp"
 #include "geometry/errors.hpp"
@@ -244,6 +245,60 @@ ProjectorCalibrationResult calibrateProjector(const std::vector<ProjectorView>& 
   if (!why.empty() || !usable_solution)
     throw InvalidInput("projector: the calibration did not converge (" +
                        (why.empty() ? solver_report : why) + ")");
+  return out;
+}
+
+// A linear range below this is noise of the 8-bit encoding near black (~20 grey levels encoded).
+constexpr float kMinLinearRange = 0.004f;
+
+cv::Mat normalisedProjection(const cv::Mat& image, const cv::Mat& white, const cv::Mat& black,
+                             double camera_gamma, double min_contrast, double* lit_fraction) {
+  if (image.empty() || image.size() != white.size() || image.size() != black.size() ||
+      image.type() != white.type() || image.type() != black.type() ||
+      (image.type() != CV_8UC3 && image.type() != CV_8UC1))
+    throw InvalidInput(
+        "projected pattern: the pattern's, the white and the black image must be 8-bit images of "
+        "one size");
+  // 8-bit encoded -> linear, by a table.
+  cv::Mat lut(1, 256, CV_32F);
+  for (int i = 0; i < 256; ++i)
+    lut.at<float>(i) = static_cast<float>(std::pow(i / 255.0, std::max(camera_gamma, 0.1)));
+  auto linear = [&](const cv::Mat& m) {
+    cv::Mat g = m;
+    if (m.channels() == 3) cv::cvtColor(m, g, cv::COLOR_BGR2GRAY);
+    cv::Mat out;
+    cv::LUT(g, lut, out);
+    return out;
+  };
+  const cv::Mat i = linear(image);
+  const cv::Mat b = linear(black);
+  const cv::Mat range = linear(white) - b;
+  // The brightest lit pixels' range, robust to a few saturated or specular ones.
+  std::vector<float> sorted(range.begin<float>(), range.end<float>());
+  const auto k = static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(sorted.size() - 1));
+  std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
+  // Relative to the brightest, and never below what 8-bit noise near black makes (a projector
+  // that lights nothing leaves only noise in the range).
+  const float floor =
+      std::max(static_cast<float>(min_contrast) * sorted[static_cast<size_t>(k)], kMinLinearRange);
+  cv::Mat out(image.size(), CV_8UC1);
+  size_t lit = 0;
+  for (int y = 0; y < out.rows; ++y) {
+    const float* pi = i.ptr<float>(y);
+    const float* pb = b.ptr<float>(y);
+    const float* pr = range.ptr<float>(y);
+    std::uint8_t* po = out.ptr<std::uint8_t>(y);
+    for (int x = 0; x < out.cols; ++x) {
+      if (!(pr[x] > floor)) {
+        po[x] = 128;
+        continue;
+      }
+      ++lit;
+      const float v = std::clamp((pi[x] - pb[x]) / pr[x], 0.0f, 1.0f);
+      po[x] = static_cast<std::uint8_t>(std::lround(255.0f * v));
+    }
+  }
+  if (lit_fraction) *lit_fraction = static_cast<double>(lit) / static_cast<double>(out.total());
   return out;
 }
 

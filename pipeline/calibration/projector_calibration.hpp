@@ -54,6 +54,23 @@ ProjectorCalibrationResult calibrateProjector(const std::vector<ProjectorView>& 
                                               cv::Size projector_size,
                                               const ProjectorCalibrationOptions& options = {});
 
+/// A projected pattern as the camera sees it with the surface's shading divided out: per pixel
+/// (I - black) / (white - black) in linear light, from the camera's images of the pattern and of
+/// an all-white and an all-black projection at the same pose (the camera's 8-bit encoding undone
+/// with `camera_gamma`; 2.2 is sRGB's to within a few per cent), as an 8-bit grey image. The
+/// ambient light, the surface's albedo, the projector's fall-off with distance and the camera's
+/// vignetting all multiply or add to the pattern alike and go; a chessboard detector then sees a
+/// pattern of uniform contrast. Found on the raw image, the projected corners moved with the
+/// shading across an oblique wall by a few hundredths of a pixel, which the projector's focal
+/// length and its distance along its axis (the Kimura fit's weakest direction) take up: 0.14 %
+/// and 3.3 mm on the calibration scene, against 0.01 % and 0.2 mm normalised
+/// (ProjectedCorners tests). Pixels the projector barely lights (white - black under
+/// `min_contrast` of the 99th percentile) come out mid-grey; `lit_fraction` receives the share of
+/// pixels above it. All three images of one size and type (CV_8UC3 or CV_8UC1).
+cv::Mat normalisedProjection(const cv::Mat& image, const cv::Mat& white, const cv::Mat& black,
+                             double camera_gamma = 2.2, double min_contrast = 0.05,
+                             double* lit_fraction = nullptr);
+
 /// The 3D point (front depth frame) of a corner found in the front color image: the depth pixels
 /// that land within `radius_px` of it in the color image get a plane fitted (with outliers
 /// dropped); the color ray through the corner meets that plane. False when too few valid depth

@@ -133,16 +133,35 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
       1000.0 *
       (est.rear.color_from_depth.translation() - truth.rear.color_from_depth.translation()).norm();
 
+  const Eigen::Isometry3d color_from_proj_est =
+      est.front.color_from_depth * est.front_from_projector;
+  const Eigen::Isometry3d color_from_proj_true =
+      truth.front.color_from_depth * truth.front_from_projector;
+  e.projector_color_rotation_deg =
+      radToDeg(rotationAngleBetween(color_from_proj_est.linear(), color_from_proj_true.linear()));
+  e.projector_color_translation_mm =
+      1000.0 * (color_from_proj_est.translation() - color_from_proj_true.translation()).norm();
+
   // End to end: for each platform pose, a grid of projector pixels of the TRUE rig hits a wall
   // `wall_distance` ahead of (and facing) the projector; the calibrated rig maps those points back.
+  // The same with only the motors (the colour camera's motion) or only the projector calibrated.
   double ss = 0.0;
   for (double pan = range.pan_min_deg; pan <= range.pan_max_deg + 1e-9; pan += range.step_deg) {
     for (double tilt = range.tilt_min_deg; tilt <= range.tilt_max_deg + 1e-9;
          tilt += range.step_deg) {
-      const Eigen::Isometry3d world_from_proj_true =
-          truth.worldFromProjector(degToRad(pan), degToRad(tilt));
-      const Eigen::Isometry3d proj_from_world_est =
-          est.worldFromProjector(degToRad(pan), degToRad(tilt)).inverse();
+      const double p = degToRad(pan);
+      const double t = degToRad(tilt);
+      const Eigen::Isometry3d world_from_proj_true = truth.worldFromProjector(p, t);
+      const Eigen::Isometry3d proj_from_world_est = est.worldFromProjector(p, t).inverse();
+      // The colour camera's motion from commanded zero as the motors' estimate has it, from
+      // where the truth has the camera at zero (the gauge's world is the depth frame, which a
+      // color_from_depth error moves against the colour camera).
+      const Eigen::Isometry3d proj_from_world_motors =
+          (truth.worldFromFrontColor(0.0, 0.0) * est.worldFromFrontColor(0.0, 0.0).inverse() *
+           est.worldFromFrontColor(p, t) * color_from_proj_true)
+              .inverse();
+      const Eigen::Isometry3d proj_from_world_projector =
+          (truth.worldFromFrontColor(p, t) * color_from_proj_est).inverse();
       for (double v = 0.05; v < 1.0; v += 0.15) {
         for (double u = 0.05; u < 1.0; u += 0.15) {
           const Eigen::Vector2d pix(u * (truth.projector.width - 1),
@@ -154,6 +173,12 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
           e.end_to_end_max_px = std::max(e.end_to_end_max_px, d);
           ss += d * d;
           ++e.end_to_end_samples;
+          e.end_to_end_motors_max_px =
+              std::max(e.end_to_end_motors_max_px,
+                       (truth.projector.project(proj_from_world_motors * p_world) - pix).norm());
+          e.end_to_end_projector_max_px =
+              std::max(e.end_to_end_projector_max_px,
+                       (est.projector.project(proj_from_world_projector * p_world) - pix).norm());
         }
       }
     }
@@ -202,7 +227,11 @@ std::vector<std::pair<std::string, double>> RigErrors::table() const {
           {"rear_color_from_depth_rotation_deg", rear_cfd_rotation_deg},
           {"rear_color_from_depth_translation_mm", rear_cfd_translation_mm},
           {"end_to_end_max_px", end_to_end_max_px},
-          {"end_to_end_rms_px", end_to_end_rms_px}};
+          {"end_to_end_rms_px", end_to_end_rms_px},
+          {"end_to_end_motors_max_px", end_to_end_motors_max_px},
+          {"end_to_end_projector_max_px", end_to_end_projector_max_px},
+          {"projector_color_rotation_deg", projector_color_rotation_deg},
+          {"projector_color_translation_mm", projector_color_translation_mm}};
 }
 
 std::vector<ModelRow> compareModels(const RigCalibration& factory, const RigCalibration& est,

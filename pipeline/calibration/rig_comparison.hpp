@@ -50,6 +50,15 @@ struct RigErrors {
   /// working range, mapped into the projector image by both rigs: max and RMS pixel distance.
   double end_to_end_max_px = 0, end_to_end_rms_px = 0;
   int end_to_end_samples = 0;
+  /// The same end to end error with one part of the chain calibrated and the rest true, where it
+  /// comes from: `motors` the platform's motion of the front colour camera (the motor axes and
+  /// the servo model as the sweeps measure it), `projector` the projector against the front
+  /// colour camera (its intrinsics, color_from_depth and front_from_projector together, since a
+  /// depth offset moves the last two against each other). Max over the same samples.
+  double end_to_end_motors_max_px = 0, end_to_end_projector_max_px = 0;
+  /// The projector's pose against the front colour camera (color_from_depth *
+  /// front_from_projector): what the projection needs, free of the depth frame's own offset.
+  double projector_color_rotation_deg = 0, projector_color_translation_mm = 0;
 
   /// Name (with unit) -> value, in a fixed order, for tables and JSON.
   std::vector<std::pair<std::string, double>> table() const;

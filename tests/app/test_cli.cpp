@@ -137,6 +137,28 @@ TEST_F(Cli, InfoReportsARigAndNamesTheBrokenField) {
   expectOneLineFailure(bad);
   EXPECT_NE(bad.err.find("motors.pan.gain"), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find(broken), std::string::npos) << bad.err;
+
+  // Against a second rig: the same figures as errors_vs_truth. The other rig's projector sits
+  // 3 mm to the side: 3 mm of projector translation, all of the end-to-end error the projector's.
+  RigCalibration moved = rig;
+  moved.front_from_projector.translation().x() += 0.003;
+  const std::string other = tmp / "moved.yaml";
+  moved.save(other);
+  const Result against = air("info " + q(good) + " --against " + q(other) + " --json " + q(json));
+  ASSERT_EQ(against.rc, 0) << against.err;
+  const nlohmann::json ja = readJson(json).at("against");
+  EXPECT_EQ(ja.at("file"), other);
+  const nlohmann::json& e = ja.at("errors");
+  EXPECT_NEAR(e.at("projector_translation_mm").get<double>(), 3.0, 1e-6);
+  EXPECT_NEAR(e.at("pan_point_mm").get<double>(), 0.0, 1e-9);
+  EXPECT_GT(e.at("end_to_end_max_px").get<double>(), 1.0);
+  EXPECT_NEAR(e.at("end_to_end_projector_max_px").get<double>(),
+              e.at("end_to_end_max_px").get<double>(), 1e-6);
+  EXPECT_NE(against.out.find("end_to_end_motors_max_px"), std::string::npos);
+  // A broken second file is named.
+  const Result bad_against = air("info " + q(good) + " --against " + q(broken));
+  expectOneLineFailure(bad_against);
+  EXPECT_NE(bad_against.err.find(broken), std::string::npos) << bad_against.err;
 }
 
 TEST_F(Cli, SimRenderWritesImagesRigAndJson) {

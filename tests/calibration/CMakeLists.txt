@@ -1,6 +1,6 @@
 air_add_test(air_test_calibration LABEL unit
   SOURCES test_motor_axes.cpp test_intrinsics.cpp test_projector_rear.cpp test_wizard.cpp
-    test_charuco.cpp test_depth_color.cpp synthetic_views.cpp
+    test_charuco.cpp test_depth_color.cpp test_rig_comparison.cpp synthetic_views.cpp
   LIBS air::calibration opencv_calib3d opencv_imgproc opencv_aruco)
 
 # Gray-code projector calibration: tests on synthetic captures, and its benchmark.
@@ -25,7 +25,7 @@ endif()
 # and the benchmark of every step's solve from virtual-rig captures: they need the virtual rig.
 if(NOT AIR_PIPELINE_ONLY)
   air_add_test(air_test_calibration_scene LABEL unit
-    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_calibration_scene.cpp
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_calibration_scene.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_projected_corners.cpp
     LIBS air::sim_calibration)
   if(AIR_BUILD_BENCHMARKS)
     add_executable(air_bench_calibration ${CMAKE_CURRENT_SOURCE_DIR}/bench_calibration.cpp)

@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "calibration/calibration_steps.hpp"
+#include "calibration/projector_calibration.hpp"
 #include "calibration/wizard.hpp"
 #include "geometry/errors.hpp"
 
@@ -179,6 +180,98 @@ TEST(PoseChange, ATurnAboutTheBoardsCentreIsNewThoughItsCornersHardlyMove) {
   const PoseChange moved = poseChange(object, up, seen(object, 25, {0.2, 0, 0.85}), image);
   EXPECT_LT(moved.turn_deg, 2.0);
   EXPECT_TRUE(moved.distinct(q));
+}
+
+}  // namespace
+}  // namespace air
+
+namespace air {
+namespace {
+
+// A projected chessboard on a surface shaded from 15 % to 100 % across (fall-off, albedo,
+// vignetting), with ambient light, blurred in linear light and 8-bit gamma-encoded as a camera
+// does: normalised by the white and black projections, its corners are where they were drawn (the
+// detector's own accuracy, 0.05 px); where the projector does not reach (a strip left unlit)
+// the normalised image is mid-grey and the lit share says so.
+TEST(Wizard, NormalisedProjectionDividesOutTheShading) {
+  std::vector<cv::Point2f> corners;
+  const cv::Mat pattern = projectorChessboard({1280, 800}, 9, 6, &corners);
+  cv::Mat p;
+  cv::cvtColor(pattern, p, cv::COLOR_BGR2GRAY);
+  p.convertTo(p, CV_32F, 1.0 / 255.0);
+  cv::GaussianBlur(p, p, {0, 0}, 2.0);
+  cv::Mat shade(p.size(), CV_32F);
+  for (int y = 0; y < shade.rows; ++y)
+    for (int x = 0; x < shade.cols; ++x)
+      shade.at<float>(y, x) = x < 20 ? 0.0f : 0.15f + 0.85f * static_cast<float>(x) / 1280.0f;
+  const float ambient = 0.08f;
+  auto encode = [](const cv::Mat& linear) {
+    cv::Mat e;
+    cv::pow(cv::min(linear, 1.0), 1.0 / 2.2, e);
+    cv::Mat out;
+    e.convertTo(out, CV_8U, 255.0);
+    return out;
+  };
+  const cv::Mat image = encode(shade.mul(p) * 0.8 + ambient);
+  const cv::Mat white = encode(shade * 0.8 + ambient);
+  const cv::Mat black = encode(cv::Mat(p.size(), CV_32F, cv::Scalar(ambient)));
+  double lit = 0.0;
+  const cv::Mat n = normalisedProjection(image, white, black, 2.2, 0.05, &lit);
+  EXPECT_NEAR(lit, 1.0 - 20.0 / 1280.0, 1e-3);
+  EXPECT_EQ(n.at<std::uint8_t>(400, 5), 128);
+  BoardSpec spec;
+  spec.cols = 9;
+  spec.rows = 6;
+  const BoardDetection d = detectBoard(n, spec);
+  ASSERT_TRUE(d.found) << d.reason;
+  double worst = 0.0;
+  for (size_t i = 0; i < corners.size(); ++i)
+    worst = std::max(worst, double(cv::norm(d.corners[i] - corners[i])));
+  EXPECT_LT(worst, 0.05);
+  // Images of different sizes are refused, naming what is wrong.
+  EXPECT_THROW(normalisedProjection(image, white, cv::Mat(10, 10, CV_8UC1)), InvalidInput);
+}
+
+}  // namespace
+}  // namespace air
+
+namespace air {
+namespace {
+
+// The projector step takes a white and a black reference at each pose before its patterns; a
+// white that does not differ from the black (the projector off, or its light off the camera's
+// view) is refused with the reason, and the step asks for the white again.
+TEST(Wizard, ProjectorStepTakesAWhiteAndABlackReferenceFirst) {
+  auto step = makeProjectorStep({1280, 800}, {PanTilt{0.0, 0.0}});
+  EXPECT_EQ(step->progress().needed, 4);
+  cv::Mat shown = step->patternToShow();
+  ASSERT_FALSE(shown.empty());
+  EXPECT_EQ(cv::countNonZero(shown.reshape(1) != 255), 0);  // all white first
+  RgbdFrame f;
+  f.color = cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(90));
+  f.depth = cv::Mat(424, 512, CV_32FC1, cv::Scalar(2.0f));
+  const RigCalibration rig;
+  CaptureInput in;
+  in.front = &f;
+  in.rig = &rig;
+  EXPECT_TRUE(step->capture(in).accepted);
+  shown = step->patternToShow();
+  EXPECT_EQ(cv::countNonZero(shown.reshape(1)), 0);  // then all black
+  const CaptureVerdict same = step->capture(in);     // the "black" is as bright as the white
+  EXPECT_FALSE(same.accepted);
+  EXPECT_NE(same.reason.find("is the projector on"), std::string::npos) << same.reason;
+  EXPECT_EQ(step->progress().accepted, 0);
+  EXPECT_EQ(cv::countNonZero(step->patternToShow().reshape(1) != 255), 0);  // the white again
+  // A white brighter than the black where the projector lights the wall: both accepted.
+  RgbdFrame lit = f;
+  lit.color = f.color.clone();
+  lit.color(cv::Rect(100, 100, 400, 300)).setTo(cv::Scalar::all(230));
+  in.front = &lit;
+  EXPECT_TRUE(step->capture(in).accepted);
+  in.front = &f;
+  const CaptureVerdict black = step->capture(in);
+  EXPECT_TRUE(black.accepted) << black.reason;
+  EXPECT_EQ(step->progress().accepted, 2);
 }
 
 }  // namespace

@@ -121,6 +121,9 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
   e.front_cfd_translation_mm = 1000.0 * (est.front.color_from_depth.translation() -
                                          truth.front.color_from_depth.translation())
                                             .norm();
+  e.front_color_rays_px =
+      projectorRaysPx(est.front.color, est.front.color_from_depth.linear().transpose(),
+                      truth.front.color, truth.front.color_from_depth.linear().transpose());
   e.front_depth_correction_mm = depthCorrectionDifferenceMm(est.front.depth_correction,
                                                             truth.front.depth_correction, 0.9, 2.3);
   e.rear_color_fx_pct = pct(est.rear.color.fx, truth.rear.color.fx);
@@ -133,18 +136,9 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
       1000.0 *
       (est.rear.color_from_depth.translation() - truth.rear.color_from_depth.translation()).norm();
 
-  const Eigen::Isometry3d color_from_proj_est =
-      est.front.color_from_depth * est.front_from_projector;
-  const Eigen::Isometry3d color_from_proj_true =
-      truth.front.color_from_depth * truth.front_from_projector;
-  e.projector_color_rotation_deg =
-      radToDeg(rotationAngleBetween(color_from_proj_est.linear(), color_from_proj_true.linear()));
-  e.projector_color_translation_mm =
-      1000.0 * (color_from_proj_est.translation() - color_from_proj_true.translation()).norm();
-
   // End to end: for each platform pose, a grid of projector pixels of the TRUE rig hits a wall
   // `wall_distance` ahead of (and facing) the projector; the calibrated rig maps those points back.
-  // The same with only the motors (the colour camera's motion) or only the projector calibrated.
+  // The same with only the motors or only the projector (intrinsics and pose) calibrated.
   double ss = 0.0;
   for (double pan = range.pan_min_deg; pan <= range.pan_max_deg + 1e-9; pan += range.step_deg) {
     for (double tilt = range.tilt_min_deg; tilt <= range.tilt_max_deg + 1e-9;
@@ -153,15 +147,12 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
       const double t = degToRad(tilt);
       const Eigen::Isometry3d world_from_proj_true = truth.worldFromProjector(p, t);
       const Eigen::Isometry3d proj_from_world_est = est.worldFromProjector(p, t).inverse();
-      // The colour camera's motion from commanded zero as the motors' estimate has it, from
-      // where the truth has the camera at zero (the gauge's world is the depth frame, which a
-      // color_from_depth error moves against the colour camera).
+      // One part calibrated, the other true (both in the gauge's depth frame, where the live
+      // loop's surfaces are).
       const Eigen::Isometry3d proj_from_world_motors =
-          (truth.worldFromFrontColor(0.0, 0.0) * est.worldFromFrontColor(0.0, 0.0).inverse() *
-           est.worldFromFrontColor(p, t) * color_from_proj_true)
-              .inverse();
+          (est.worldFromFront(p, t) * truth.front_from_projector).inverse();
       const Eigen::Isometry3d proj_from_world_projector =
-          (truth.worldFromFrontColor(p, t) * color_from_proj_est).inverse();
+          (truth.worldFromFront(p, t) * est.front_from_projector).inverse();
       for (double v = 0.05; v < 1.0; v += 0.15) {
         for (double u = 0.05; u < 1.0; u += 0.15) {
           const Eigen::Vector2d pix(u * (truth.projector.width - 1),
@@ -219,6 +210,7 @@ std::vector<std::pair<std::string, double>> RigErrors::table() const {
           {"front_depth_cy_px", front_depth_cy_px},
           {"front_color_from_depth_rotation_deg", front_cfd_rotation_deg},
           {"front_color_from_depth_translation_mm", front_cfd_translation_mm},
+          {"front_color_rays_px", front_color_rays_px},
           {"front_depth_correction_mm", front_depth_correction_mm},
           {"rear_color_fx_pct", rear_color_fx_pct},
           {"rear_color_fy_pct", rear_color_fy_pct},
@@ -229,9 +221,7 @@ std::vector<std::pair<std::string, double>> RigErrors::table() const {
           {"end_to_end_max_px", end_to_end_max_px},
           {"end_to_end_rms_px", end_to_end_rms_px},
           {"end_to_end_motors_max_px", end_to_end_motors_max_px},
-          {"end_to_end_projector_max_px", end_to_end_projector_max_px},
-          {"projector_color_rotation_deg", projector_color_rotation_deg},
-          {"projector_color_translation_mm", projector_color_translation_mm}};
+          {"end_to_end_projector_max_px", end_to_end_projector_max_px}};
 }
 
 std::vector<ModelRow> compareModels(const RigCalibration& factory, const RigCalibration& est,

@@ -38,6 +38,11 @@ struct RigErrors {
   double front_depth_fx_pct = 0, front_depth_fy_pct = 0;
   double front_depth_cx_px = 0, front_depth_cy_px = 0;
   double front_cfd_rotation_deg = 0, front_cfd_translation_mm = 0;
+  /// The front colour camera's rays in the depth frame (its lens and color_from_depth's rotation
+  /// together), as projector_rays_px: what every step that lifts a colour pixel with depth (the
+  /// projector's corners) inherits. A colour principal-point error that color_from_depth's
+  /// rotation takes up (the two were fitted from the same colour images) cancels in it.
+  double front_color_rays_px = 0;
   /// The front depth correction against the true range bias, RMS over 0.9-2.3 m (the
   /// calibration's boards), less the least-squares line of the difference (a constant and a
   /// slope stay in the intrinsics and color_from_depth by design). No correction counts as zero.
@@ -50,15 +55,10 @@ struct RigErrors {
   /// working range, mapped into the projector image by both rigs: max and RMS pixel distance.
   double end_to_end_max_px = 0, end_to_end_rms_px = 0;
   int end_to_end_samples = 0;
-  /// The same end to end error with one part of the chain calibrated and the rest true, where it
-  /// comes from: `motors` the platform's motion of the front colour camera (the motor axes and
-  /// the servo model as the sweeps measure it), `projector` the projector against the front
-  /// colour camera (its intrinsics, color_from_depth and front_from_projector together, since a
-  /// depth offset moves the last two against each other). Max over the same samples.
+  /// The same end to end error with one part of the chain calibrated and the rest true, to show
+  /// where it comes from: `motors` the axes and the servo model, `projector` the projector's
+  /// intrinsics and front_from_projector. Max over the same samples; the two need not add up.
   double end_to_end_motors_max_px = 0, end_to_end_projector_max_px = 0;
-  /// The projector's pose against the front colour camera (color_from_depth *
-  /// front_from_projector): what the projection needs, free of the depth frame's own offset.
-  double projector_color_rotation_deg = 0, projector_color_translation_mm = 0;
 
   /// Name (with unit) -> value, in a fixed order, for tables and JSON.
   std::vector<std::pair<std::string, double>> table() const;

@@ -29,7 +29,6 @@ TEST(RigComparison, AnIdenticalRigHasNoError) {
   EXPECT_LT(e.end_to_end_max_px, 1e-6);
   EXPECT_LT(e.end_to_end_motors_max_px, 1e-6);
   EXPECT_LT(e.end_to_end_projector_max_px, 1e-6);
-  EXPECT_LT(e.projector_color_translation_mm, 1e-9);
   EXPECT_GT(e.end_to_end_samples, 100);
 }
 
@@ -40,7 +39,6 @@ TEST(RigComparison, AProjectorOffSidewaysIsTheProjectorsShare) {
   est.front_from_projector.translation().x() += 0.002;
   const RigErrors e = compareRigs(est, aRig());
   EXPECT_NEAR(e.projector_translation_mm, 2.0, 1e-9);
-  EXPECT_NEAR(e.projector_color_translation_mm, 2.0, 1e-6);
   const double expected = est.projector.fx * 0.002 / 2.0;
   EXPECT_NEAR(e.end_to_end_max_px, expected, 0.15 * expected);  // the wall's rays are oblique
   EXPECT_NEAR(e.end_to_end_projector_max_px, e.end_to_end_max_px, 1e-6);
@@ -54,22 +52,6 @@ TEST(RigComparison, AnAxisOffIsTheMotorsShare) {
   const RigErrors e = compareRigs(est, aRig());
   EXPECT_GT(e.end_to_end_motors_max_px, 0.3);
   EXPECT_NEAR(e.end_to_end_motors_max_px, e.end_to_end_max_px, 0.05 * e.end_to_end_max_px);
-  EXPECT_LT(e.end_to_end_projector_max_px, 1e-6);
-}
-
-// A depth frame that is off against the colour camera (a depth offset a board calibration puts
-// into color_from_depth) with the projector calibrated from that depth, so that the projector is
-// right against the colour camera: front_from_projector is off by the shift, the projector's pose
-// against the colour camera and its share of the end-to-end error are not.
-TEST(RigComparison, TheProjectorAgainstTheColourCameraIsFreeOfTheDepthFramesOffset) {
-  const RigCalibration truth = aRig();
-  RigCalibration est = truth;
-  const Eigen::Isometry3d shift = poseFromRotationVector({0, 0, 0}, {0, 0, 0.0015});
-  est.front.color_from_depth = truth.front.color_from_depth * shift;
-  est.front_from_projector = shift.inverse() * truth.front_from_projector;
-  const RigErrors e = compareRigs(est, truth);
-  EXPECT_NEAR(e.projector_translation_mm, 1.5, 1e-6);
-  EXPECT_LT(e.projector_color_translation_mm, 1e-6);
   EXPECT_LT(e.end_to_end_projector_max_px, 1e-6);
 }
 

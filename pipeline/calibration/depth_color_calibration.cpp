@@ -58,10 +58,10 @@ struct ColorCornerCost {
   double inv_sigma;
 };
 
-/// A depth pixel on the board: its point, through the depth camera (k = fx fy cx cy, d = k1 k2;
-/// p1 p2 k3 kept as started) and color_from_depth, must lie on the board's plane (board z = 0).
-/// Its depth has the square colour's offset and the range bias taken out: the bias at its depth
-/// is w0..w3 (the Fourier terms at its depth) times the coefficients c0..c3 (mm).
+/// A depth pixel on the board: its point, through the depth camera (k = fx fy cx cy, d = k1 k2,
+/// prism = s1..s4; p1 p2 k3 kept as started) and color_from_depth, must lie on the board's plane
+/// (board z = 0). Its depth has the square colour's offset and the range bias taken out: the bias
+/// at its depth is w0..w3 (the Fourier terms at its depth) times the coefficients c0..c3 (mm).
 struct DepthPlaneCost {
   DepthPlaneCost(double u_, double v_, double z_, double p1_, double p2_, double k3_, double sigma,
                  const double weights[4])
@@ -74,9 +74,9 @@ struct DepthPlaneCost {
         inv_sigma(1.0 / sigma),
         w{weights[0], weights[1], weights[2], weights[3]} {}
   template <typename T>
-  bool operator()(const T* k, const T* d, const T* color_from_depth, const T* color_from_board,
-                  const T* offset, const T* c0, const T* c1, const T* c2, const T* c3,
-                  T* res) const {
+  bool operator()(const T* k, const T* d, const T* prism, const T* color_from_depth,
+                  const T* color_from_board, const T* offset, const T* c0, const T* c1, const T* c2,
+                  const T* c3, T* res) const {
     // Undistort the pixel (fixed-point iteration, as cv::undistortPoints; exact for Jets too).
     const T xd = (T(u) - k[2]) / k[0];
     const T yd = (T(v) - k[3]) / k[1];
@@ -85,8 +85,10 @@ struct DepthPlaneCost {
     for (int i = 0; i < 10; ++i) {
       const T r2 = x * x + y * y;
       const T radial = T(1.0) + d[0] * r2 + d[1] * r2 * r2 + T(k3) * r2 * r2 * r2;
-      const T dx = T(2.0 * p1) * x * y + T(p2) * (r2 + T(2.0) * x * x);
-      const T dy = T(p1) * (r2 + T(2.0) * y * y) + T(2.0 * p2) * x * y;
+      const T dx =
+          T(2.0 * p1) * x * y + T(p2) * (r2 + T(2.0) * x * x) + prism[0] * r2 + prism[1] * r2 * r2;
+      const T dy =
+          T(p1) * (r2 + T(2.0) * y * y) + T(2.0 * p2) * x * y + prism[2] * r2 + prism[3] * r2 * r2;
       x = (xd - dx) / radial;
       y = (yd - dy) / radial;
     }
@@ -106,6 +108,16 @@ struct DepthPlaneCost {
   }
   double u, v, z, p1, p2, k3, inv_sigma;
   double w[4];
+};
+
+/// The thin-prism terms' Gaussian prior (in the residuals' units, sigmas).
+struct PrismPrior {
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* prism, T* res) const {
+    for (int i = 0; i < 4; ++i) res[i] = prism[i] * T(inv_sigma);
+    return true;
+  }
 };
 
 struct Sample {
@@ -291,9 +303,14 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   }
 
   std::vector<double> dist = start.depth.dist;
-  dist.resize(5, 0.0);
+  const bool prism_fitted = o.thin_prism && o.estimate_distortion && o.thin_prism_sigma > 0.0;
+  // A model with thin-prism terms keeps its 12 coefficients; a 5-term one grows to 12 when they
+  // are fitted (k4..k6 zero), else stays at 5.
+  dist.resize(prism_fitted || dist.size() > 5 ? std::size_t{12} : std::size_t{5}, 0.0);
   std::array<double, 4> k = {start.depth.fx, start.depth.fy, start.depth.cx, start.depth.cy};
   std::array<double, 2> d = {dist[0], dist[1]};
+  std::array<double, 4> prism = {0.0, 0.0, 0.0, 0.0};
+  if (dist.size() == 12) prism = {dist[8], dist[9], dist[10], dist[11]};
   Pose6 cfd = toParams(start.color_from_depth);
   std::vector<Pose6> board_params;
   board_params.reserve(boards.size());
@@ -338,12 +355,14 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   // One solve with the depth offset of one square parity free (the other's is the reference, 0).
   std::array<double, 4> k0 = k;
   std::array<double, 2> d0 = d;
+  std::array<double, 4> prism0 = prism;
   Pose6 cfd0 = cfd;
   std::vector<Pose6> boards0 = board_params;
   std::vector<double> control0 = control;
   const auto solve = [&](std::size_t free_parity) {
     k = k0;
     d = d0;
+    prism = prism0;
     cfd = cfd0;
     board_params = boards0;
     control = control0;
@@ -360,9 +379,9 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
         weightsOf(s.z, w);
         double* c = control.data();
         problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<DepthPlaneCost, 1, 4, 2, 6, 6, 1, 1, 1, 1, 1>(
+            new ceres::AutoDiffCostFunction<DepthPlaneCost, 1, 4, 2, 4, 6, 6, 1, 1, 1, 1, 1>(
                 new DepthPlaneCost(s.u, s.v, s.z, dist[2], dist[3], dist[4], o.depth_sigma_m, w)),
-            new ceres::HuberLoss(o.huber_sigmas), k.data(), d.data(), cfd.data(),
+            new ceres::HuberLoss(o.huber_sigmas), k.data(), d.data(), prism.data(), cfd.data(),
             board_params[v].data(), &offsets[static_cast<std::size_t>(s.parity)], c, c + 1, c + 2,
             c + 3);
       }
@@ -372,6 +391,12 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
           static_cast<int>(j) >= (corrected ? 2 * o.correction_harmonics : 0))
         problem.SetParameterBlockConstant(&control[j]);
     if (!o.estimate_distortion) problem.SetParameterBlockConstant(d.data());
+    if (prism_fitted)
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PrismPrior, 4, 4>(
+                                   new PrismPrior{1.0 / o.thin_prism_sigma}),
+                               nullptr, prism.data());
+    else
+      problem.SetParameterBlockConstant(prism.data());
     for (std::size_t p = 0; p < offsets.size(); ++p)
       if (problem.HasParameterBlock(&offsets[p]) && (!o.estimate_print_offsets || p != free_parity))
         problem.SetParameterBlockConstant(&offsets[p]);
@@ -393,6 +418,8 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
     m.depth.dist = dist;
     m.depth.dist[0] = d[0];
     m.depth.dist[1] = d[1];
+    if (m.depth.dist.size() == 12)
+      for (std::size_t i = 0; i < 4; ++i) m.depth.dist[8 + i] = prism[i];
     m.color_from_depth = fromParams(cfd);
     return m;
   };
@@ -410,6 +437,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
     }
     k0 = k;
     d0 = d;
+    prism0 = prism;
     cfd0 = cfd;
     boards0 = board_params;
     control0 = control;

@@ -61,6 +61,17 @@ struct DepthColorOptions {
   /// Huber scale of the depth residuals, in sigmas (flying pixels, multipath).
   double huber_sigmas = 3.0;
   bool estimate_distortion = true;  ///< the depth camera's k1, k2 (else kept as started)
+  /// Also the depth lens's thin-prism terms s1..s4 (OpenCV's 12-coefficient model), under a
+  /// Gaussian prior of `thin_prism_sigma` each, as the colour intrinsics fit them: a real lens
+  /// has them (the virtual rig's, lens_mismatch), a 5-term model lacks them, and unmodelled
+  /// color_from_depth's rotation and the depth principal point take them up, turning the depth
+  /// camera's rays against the colour camera's by a few hundredths of a degree, which every
+  /// corner lifted from colour to depth inherits (the projector's). The board planes constrain
+  /// the depth rays only along their normals, so the terms are found only in part and only from
+  /// many views over a range of depths (the calibration scene's 40 over 0.8-2.3 m); the prior
+  /// holds them where the views say nothing. Needs estimate_distortion.
+  bool thin_prism = true;
+  double thin_prism_sigma = 1e-3;
   /// A depth offset of the dark squares against the light ones (above); off: depth as it is.
   bool estimate_print_offsets = true;
   /// Samples closer than this fraction of a square to a square's edge are left out when the

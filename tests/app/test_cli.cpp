@@ -287,13 +287,9 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   // they are with a margin for the seed's noise, a regression guard, not the target. The dark
   // squares' 4 mm, which put them at 0.74 %, 3.75 mm and 4.2 mm, the step now estimates, and the
   // time-of-flight wiggling (2.5 mm, on since session 12) the depth correction takes out.
-  // The projector's translation (2.2 / 2.4 mm median / worst over seeds 1-5 in session 12) came
-  // out 2.10 mm at seed 1 once the cameras' lenses got thin-prism terms (lens_mismatch, on since
-  // session 13: the depth camera's are held at zero), 1.91 without.
   const std::pair<const char*, double> missed[] = {{"front_depth_fy_pct", 0.45},
                                                    {"front_color_from_depth_translation_mm", 2.5},
-                                                   {"pan_point_mm", 3.5},
-                                                   {"projector_translation_mm", 2.6}};
+                                                   {"pan_point_mm", 3.5}};
   for (const auto& [key, limit] : missed) EXPECT_LE(e.at(key).get<double>(), limit) << key;
   // The depth correction against the true wiggling (2.5 mm, RMS 1.77 mm less its line over the
   // boards' 0.9-2.3 m): within 0.3 mm, a sixth of it (0.1 mm at seed 1; uncorrected 1.77).
@@ -310,8 +306,17 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
                                                    {"projector_fy_pct", 0.5},
                                                    {"projector_cx_px", 2.0},
                                                    {"projector_cy_px", 2.0},
-                                                   {"projector_rotation_deg", 0.1}};
+                                                   {"projector_rotation_deg", 0.1},
+                                                   {"projector_translation_mm", 2.0}};
   for (const auto& [key, limit] : limits) EXPECT_LE(e.at(key).get<double>(), limit) << key;
+  // What session 14 changed, each held below what it was before (seed 1): the projected corners
+  // found with the wall's shading divided out put the projector's focal length 0.025 % off (0.15
+  // % before), its translation 1.36 mm (2.10); the depth lens's thin-prism terms fitted put the
+  // colour camera's rays in the depth frame 0.31 px off (0.40 with them held at zero), the
+  // projector's, which inherit them, 0.61 px (0.80 before both).
+  const std::pair<const char*, double> session14[] = {
+      {"projector_fx_pct", 0.08}, {"front_color_rays_px", 0.36}, {"projector_rays_px", 0.70}};
+  for (const auto& [key, limit] : session14) EXPECT_LE(e.at(key).get<double>(), limit) << key;
   // The platform's believed angle while it pans at full speed (the servo-lag step's own
   // measurement against the board): within 0.2 deg.
   EXPECT_LE(j.at("steps")

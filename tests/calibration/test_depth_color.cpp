@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "calibration/depth_color_calibration.hpp"
@@ -311,6 +312,66 @@ TEST(DepthColorCalibration, TheRangeBiasIsEstimatedAsADepthCorrection) {
 
 // Boards all at one distance say nothing of how the bias changes with range: no correction, and
 // the result says why.
+// The depth camera's rays in the colour frame (its lens and color_from_depth's rotation
+// together) against the truth's: RMS angle over its image, in depth pixels.
+double depthRaysPx(const PinholeCamera& est_depth, const Eigen::Isometry3d& est_cfd,
+                   const RgbdIntrinsics& truth) {
+  double sum = 0.0;
+  int n = 0;
+  for (int y = 10; y < truth.depth.height; y += 20)
+    for (int x = 10; x < truth.depth.width; x += 20) {
+      const Eigen::Vector3d a = (est_cfd.linear() * est_depth.rayThrough({x, y})).normalized();
+      const Eigen::Vector3d b =
+          (truth.color_from_depth.linear() * truth.depth.rayThrough({x, y})).normalized();
+      const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
+      sum += angle * angle;
+      ++n;
+    }
+  return truth.depth.fx * std::sqrt(sum / n);
+}
+
+// A depth lens with the virtual rig's thin-prism terms (lens_mismatch: the same four for every
+// seed, ~0.2 px at the image's corners), which the factory model (5 terms) lacks, seen over the
+// calibration scene's range of depths (the intrinsics poses and the farther ones), the terms
+// fitted under their prior (the default) and held at zero.
+TEST(DepthColorCalibration, ADepthLensWithThinPrismTermsIsFitted) {
+  RgbdIntrinsics truth = truthModel();
+  truth.depth.dist = {0.09, -0.27, 0.0, 0.0, 0.09, 0.0, 0.0, 0.0, -6e-4, 2e-4, 9e-4, -3e-4};
+  const RgbdIntrinsics factory = factoryOf(truthModel());  // 5 terms, no prism
+  std::vector<Pose> poses = kIntrinsicsPoses;
+  const std::vector<Pose> far = {{-0.3, 0.1, 1.5, 10, -30, 0}, {0.3, -0.1, 1.6, -10, 30, 0},
+                                 {0.0, 0.0, 1.75, 30, 0, 10},  {-0.4, 0.0, 1.9, 0, -30, 0},
+                                 {0.4, 0.0, 2.0, 0, 30, 0},    {0.0, -0.3, 2.1, 30, 0, 0},
+                                 {0.0, 0.3, 2.25, -30, 0, 0},  {0.2, 0.2, 2.4, -20, 20, 0}};
+  poses.insert(poses.end(), far.begin(), far.end());
+  const std::vector<DepthBoardView> v = viewsAt(poses, truth, 0.03, 0.0015, {});
+  const DepthColorResult fitted = calibrateDepthToColor(v, truth.color, factory);
+  DepthColorOptions held;
+  held.thin_prism = false;
+  const DepthColorResult plain = calibrateDepthToColor(v, truth.color, factory, held);
+  ASSERT_EQ(fitted.depth.dist.size(), 12u);
+  EXPECT_EQ(plain.depth.dist.size(), 5u);
+  const double rays_fitted = depthRaysPx(fitted.depth, fitted.color_from_depth, truth);
+  const double rays_plain = depthRaysPx(plain.depth, plain.color_from_depth, truth);
+  std::printf(
+      "depth rays against the truth's: %.3f px with the prism terms, %.3f px without; "
+      "fitted s1..s4 %.1e %.1e %.1e %.1e\n",
+      rays_fitted, rays_plain, fitted.depth.dist[8], fitted.depth.dist[9], fitted.depth.dist[10],
+      fitted.depth.dist[11]);
+  // Measured: 0.377 px with the terms, 0.361 without: on these synthetic views (corners 0.03 px,
+  // depth 1.5 mm of white noise) the terms are not found (s3 comes out -3e-4 against 9e-4) and
+  // the rays' error is not theirs; the virtual rig's calibration, with its 40 views, finds the
+  // main two in part and gains (front_color_rays_px 0.40 -> 0.31, 0.46 -> 0.32, 0.51 -> 0.40 px
+  // at seeds 1-3; tests/app/test_cli.cpp holds it). Here: the prior keeps them from doing harm
+  // (within 10 % of the held fit, and color_from_depth within its target), and the model comes
+  // back with 12 coefficients.
+  EXPECT_LT(rays_fitted, 1.1 * rays_plain);
+  EXPECT_LT(radToDeg(rotationAngleBetween(fitted.color_from_depth.linear(),
+                                          truth.color_from_depth.linear())),
+            0.1);
+  for (int i = 8; i < 12; ++i) EXPECT_LT(std::abs(fitted.depth.dist[static_cast<size_t>(i)]), 2e-3);
+}
+
 TEST(DepthColorCalibration, NoCorrectionFromBoardsAtOneDistance) {
   const RgbdIntrinsics truth = truthModel();
   const std::vector<Pose> poses = {{0.0, 0.0, 1.0, 0, 0, 0},      {-0.25, -0.1, 1.0, 10, -15, 5},

@@ -214,7 +214,9 @@ TEST_F(ConsoleGui, TheHandsFreeWizardSavesARigThatMeetsTheCalibrationTargets) {
   EXPECT_LE(e.tilt_gain_pct, 0.2);
   EXPECT_LE(e.pan_hysteresis_deg, 0.1);
   EXPECT_LE(e.pan_lag_ms, 3.0);
-  expectProjectorTargets(e, 0.1, 2.6);  // the translation as test_cli.cpp guards it (2.10 mm)
+  expectProjectorTargets(e);  // the translation within its target since session 14 (1.36 mm)
+  EXPECT_LE(e.front_color_rays_px, 0.36);  // as test_cli.cpp holds them (0.31 and 0.61 px)
+  EXPECT_LE(e.projector_rays_px, 0.70);
   EXPECT_NE(log().find("calibration saved to rig.yaml"), std::string::npos);
   // The wizard page: the side view shows the camera with the detection, the chart its residuals.
   const cv::Mat w = shot("wizard-console.png");

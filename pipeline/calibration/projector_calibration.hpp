@@ -63,7 +63,7 @@ ProjectorCalibrationResult calibrateProjector(const std::vector<ProjectorView>& 
 /// pattern of uniform contrast. Found on the raw image, the projected corners moved with the
 /// shading across an oblique wall by a few hundredths of a pixel, which the projector's focal
 /// length and its distance along its axis (the Kimura fit's weakest direction) take up: 0.14 %
-/// and 3.3 mm on the calibration scene, against 0.01 % and 0.2 mm normalised
+/// and 3.6 mm on the calibration scene, against 0.01 % and 0.2 mm normalised
 /// (ProjectedCorners tests). Pixels the projector barely lights (white - black under
 /// `min_contrast` of the 99th percentile) come out mid-grey; `lit_fraction` receives the share of
 /// pixels above it. All three images of one size and type (CV_8UC3 or CV_8UC1).

@@ -112,7 +112,7 @@ void measure(KimuraFromCorners* raw, KimuraFromCorners* normalised) {
   }
 }
 
-// Measured at seed 1: raw fx +0.14 %, 3.3 mm along the axis; normalised -0.009 %, 0.2 mm. The
+// Measured at seed 1: raw fx +0.14 %, -3.6 mm along the axis; normalised -0.009 %, +0.2 mm. The
 // raw figures are asserted too: they are what the normalisation is for (the shading is there).
 // Limits: the end to end at 2 m (1 px) allows the projector's axis 1 mm (0.05 % of fx).
 TEST(ProjectedCorners, ShadingIsDividedOutOfTheProjectedCorners) {

@@ -953,6 +953,15 @@ class ProjectorStep final : public WizardStep {
     spec.cols = p.inner.width;
     spec.rows = p.inner.height;
     BoardDetection d;
+    if (white_.size() != in.front->color.size() || white_.type() != in.front->color.type() ||
+        black_.size() != white_.size() || black_.type() != white_.type()) {
+      v.reason =
+          "the pattern's image is not of the white and black references' size and type: taking "
+          "the references again";
+      while (next_ > 0 && plan_[next_].shown != Shown::White) --next_;
+      ++rejected_;
+      return v;
+    }
     const cv::Mat seen =
         normalisedProjection(in.front->color, white_, black_, kCameraGamma, kMinContrast);
     if (!detectChecked(seen, spec, q_, "front", &d, &v)) {

@@ -272,6 +272,16 @@ TEST(Wizard, ProjectorStepTakesAWhiteAndABlackReferenceFirst) {
   const CaptureVerdict black = step->capture(in);
   EXPECT_TRUE(black.accepted) << black.reason;
   EXPECT_EQ(step->progress().accepted, 2);
+  // A pattern frame of another size than the references (the stream changed): refused, and the
+  // step goes back to this pose's white.
+  RgbdFrame other = f;
+  other.color = cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(90));
+  in.front = &other;
+  const CaptureVerdict changed = step->capture(in);
+  EXPECT_FALSE(changed.accepted);
+  EXPECT_NE(changed.reason.find("taking the references again"), std::string::npos)
+      << changed.reason;
+  EXPECT_EQ(step->progress().accepted, 0);
 }
 
 }  // namespace

@@ -138,6 +138,13 @@ const std::vector<Pose> kIntrinsicsPoses = {
     {0.0, 0.2, 1.2, -35, 0, 0},     {0.1, 0.05, 0.9, 15, 15, 30},
     {-0.5, -0.25, 1.2, 15, -20, 0}, {0.5, 0.25, 1.2, -15, 20, 0}};
 
+/// Eight farther poses to 2.4 m, as the calibration scene's depth board holds the same print
+/// farther than the intrinsics board's 0.8-1.3 m.
+const std::vector<Pose> kFarPoses = {{-0.3, 0.1, 1.5, 10, -30, 0}, {0.3, -0.1, 1.6, -10, 30, 0},
+                                     {0.0, 0.0, 1.75, 30, 0, 10},  {-0.4, 0.0, 1.9, 0, -30, 0},
+                                     {0.4, 0.0, 2.0, 0, 30, 0},    {0.0, -0.3, 2.1, 30, 0, 0},
+                                     {0.0, 0.3, 2.25, -30, 0, 0},  {0.2, 0.2, 2.4, -20, 20, 0}};
+
 /// Poses rendered into views.
 std::vector<DepthBoardView> viewsAt(const std::vector<Pose>& poses, const RgbdIntrinsics& t,
                                     double corner_noise_px, double depth_noise_m,
@@ -238,11 +245,7 @@ TEST(DepthColorCalibration, TheRangeBiasIsEstimatedAsADepthCorrection) {
   // The intrinsics-board poses (0.8-1.3 m) and eight farther ones to 2.4 m, as the calibration
   // scene's depth board holds the same print farther.
   std::vector<Pose> poses = kIntrinsicsPoses;
-  const std::vector<Pose> far = {{-0.3, 0.1, 1.5, 10, -30, 0}, {0.3, -0.1, 1.6, -10, 30, 0},
-                                 {0.0, 0.0, 1.75, 30, 0, 10},  {-0.4, 0.0, 1.9, 0, -30, 0},
-                                 {0.4, 0.0, 2.0, 0, 30, 0},    {0.0, -0.3, 2.1, 30, 0, 0},
-                                 {0.0, 0.3, 2.25, -30, 0, 0},  {0.2, 0.2, 2.4, -20, 20, 0}};
-  poses.insert(poses.end(), far.begin(), far.end());
+  poses.insert(poses.end(), kFarPoses.begin(), kFarPoses.end());
   const std::vector<DepthBoardView> v = viewsAt(poses, truth, 0.1, 0.0015, bias);
   const DepthColorResult r = calibrateDepthToColor(v, truth.color, factory);
   ASSERT_EQ(r.used.size(), 22u);
@@ -339,11 +342,7 @@ TEST(DepthColorCalibration, ADepthLensWithThinPrismTermsIsFitted) {
   truth.depth.dist = {0.09, -0.27, 0.0, 0.0, 0.09, 0.0, 0.0, 0.0, -6e-4, 2e-4, 9e-4, -3e-4};
   const RgbdIntrinsics factory = factoryOf(truthModel());  // 5 terms, no prism
   std::vector<Pose> poses = kIntrinsicsPoses;
-  const std::vector<Pose> far = {{-0.3, 0.1, 1.5, 10, -30, 0}, {0.3, -0.1, 1.6, -10, 30, 0},
-                                 {0.0, 0.0, 1.75, 30, 0, 10},  {-0.4, 0.0, 1.9, 0, -30, 0},
-                                 {0.4, 0.0, 2.0, 0, 30, 0},    {0.0, -0.3, 2.1, 30, 0, 0},
-                                 {0.0, 0.3, 2.25, -30, 0, 0},  {0.2, 0.2, 2.4, -20, 20, 0}};
-  poses.insert(poses.end(), far.begin(), far.end());
+  poses.insert(poses.end(), kFarPoses.begin(), kFarPoses.end());
   const std::vector<DepthBoardView> v = viewsAt(poses, truth, 0.03, 0.0015, {});
   const DepthColorResult fitted = calibrateDepthToColor(v, truth.color, factory);
   DepthColorOptions held;

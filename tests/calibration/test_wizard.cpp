@@ -68,6 +68,21 @@ TEST(Wizard, ARefusalLeavesTheRigUntouchedAndRedoClearsCaptures) {
   EXPECT_FALSE(w.finished());
 }
 
+// The farthest a 9x6 board's corners found in `image` are from `drawn` (px); infinite when the
+// board is not found.
+double worstCornerError(const cv::Mat& image, const std::vector<cv::Point2f>& drawn) {
+  BoardSpec spec;
+  spec.cols = 9;
+  spec.rows = 6;
+  const BoardDetection d = detectBoard(image, spec);
+  EXPECT_TRUE(d.found) << d.reason;
+  if (!d.found || d.corners.size() != drawn.size()) return 1e9;
+  double worst = 0.0;
+  for (size_t i = 0; i < drawn.size(); ++i)
+    worst = std::max(worst, double(cv::norm(d.corners[i] - drawn[i])));
+  return worst;
+}
+
 // The projected pattern's stated corners are where OpenCV finds them on the pattern itself.
 TEST(Wizard, ProjectorChessboardCornersAreWhereTheyAreDrawn) {
   std::vector<cv::Point2f> corners;
@@ -75,15 +90,8 @@ TEST(Wizard, ProjectorChessboardCornersAreWhereTheyAreDrawn) {
   ASSERT_EQ(corners.size(), 54u);
   cv::Mat blurred;
   cv::GaussianBlur(img, blurred, {0, 0}, 1.0);  // a little focus blur, as a camera sees it
-  BoardSpec spec;
-  spec.cols = 9;
-  spec.rows = 6;
-  const BoardDetection d = detectBoard(blurred, spec);
-  ASSERT_TRUE(d.found) << d.reason;
-  double worst = 0.0;
-  for (size_t i = 0; i < corners.size(); ++i)
-    worst = std::max(worst, double(cv::norm(d.corners[i] - corners[i])));
-  EXPECT_LT(worst, 0.1);  // symmetric blur keeps the corner; detector subpixel accuracy ~0.05 px
+  EXPECT_LT(worstCornerError(blurred, corners),
+            0.1);  // symmetric blur keeps the corner; detector subpixel accuracy ~0.05 px
 }
 
 // The sharpness check measures blur, not contrast: the same board at a third of its contrast (a
@@ -219,15 +227,7 @@ TEST(Wizard, NormalisedProjectionDividesOutTheShading) {
   const cv::Mat n = normalisedProjection(image, white, black, 2.2, 0.05, &lit);
   EXPECT_NEAR(lit, 1.0 - 20.0 / 1280.0, 1e-3);
   EXPECT_EQ(n.at<std::uint8_t>(400, 5), 128);
-  BoardSpec spec;
-  spec.cols = 9;
-  spec.rows = 6;
-  const BoardDetection d = detectBoard(n, spec);
-  ASSERT_TRUE(d.found) << d.reason;
-  double worst = 0.0;
-  for (size_t i = 0; i < corners.size(); ++i)
-    worst = std::max(worst, double(cv::norm(d.corners[i] - corners[i])));
-  EXPECT_LT(worst, 0.05);
+  EXPECT_LT(worstCornerError(n, corners), 0.05);
   // Images of different sizes are refused, naming what is wrong.
   EXPECT_THROW(normalisedProjection(image, white, cv::Mat(10, 10, CV_8UC1)), InvalidInput);
 }

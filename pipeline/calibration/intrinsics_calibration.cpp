@@ -1,18 +1,15 @@
 #include "calibration/intrinsics_calibration.hpp"
 
-#include <ceres/ceres.h>
-#include <ceres/rotation.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 
-#include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <array>
 #include <opencv2/calib3d.hpp>
 
+#include "calibration/board_geometry.hpp"
 #include "calibration/camera_projection.hpp"
 #include "geometry/errors.hpp"
 
@@ -70,140 +67,56 @@ Solve solve(const std::vector<const BoardView*>& views, cv::Size size, const Int
   return s;
 }
 
-// One corner of a board whose face is z(xi, eta) = a xi^2 + b eta^2 + c xi eta + d xi^2 eta^2
-// in its own frame, seen by an OpenCV camera (the distortion's 12 coefficients, those the model
-// leaves out held at zero).
-struct ShapedCornerCost {
-  ShapedCornerCost(const cv::Point2f& uv, const cv::Point3f& p, double xi_, double eta_)
-      : u(static_cast<double>(uv.x)),
-        v(static_cast<double>(uv.y)),
-        x(static_cast<double>(p.x)),
-        y(static_cast<double>(p.y)),
-        xi(xi_),
-        eta(eta_) {}
-  template <typename T>
-  bool operator()(const T* k, const T* d, const T* pose, const T* shape, T* res) const {
-    const T z = shape[0] * xi * xi + shape[1] * eta * eta + shape[2] * xi * eta +
-                shape[3] * xi * xi * eta * eta;
-    const T xb[3] = {T(x), T(y), z};
-    T xc[3];
-    ceres::AngleAxisRotatePoint(pose, xb, xc);
-    for (int i = 0; i < 3; ++i) xc[i] += pose[3 + i];
-    T uv[2];
-    projectWithDistortionParams(k, d, xc, uv);
-    res[0] = uv[0] - u;
-    res[1] = uv[1] - v;
-    return true;
-  }
-  double u, v, x, y, xi, eta;
-};
-
-struct BoardShape {
-  std::array<double, 4> terms{};
-  double x0 = 0.0, x1 = 1.0, y0 = 0.0, y1 = 1.0;  // the corner grid's extent
-  double xi(double x) const { return (2.0 * x - x0 - x1) / (x1 - x0); }
-  double eta(double y) const { return (2.0 * y - y0 - y1) / (y1 - y0); }
-  double z(double x, double y) const {
-    const double a = xi(x), b = eta(y);
-    return terms[0] * a * a + terms[1] * b * b + terms[2] * a * b + terms[3] * a * a * b * b;
-  }
-};
-
-// Refines a flat solve with the board's shape: intrinsics, distortion, every
-// view's pose and the four shape terms in one problem. The RMS and per-view RMS are OpenCV's
-// (sqrt of the mean squared corner distance).
-void refineWithBoardShape(const std::vector<const BoardView*>& views, Solve& s, BoardShape& shape,
-                          const IntrinsicsOptions& o) {
-  double x0 = 1e30, x1 = -1e30, y0 = 1e30, y1 = -1e30;
-  for (const BoardView* v : views)
-    for (const cv::Point3f& p : v->object_points) {
-      x0 = std::min(x0, static_cast<double>(p.x));
-      x1 = std::max(x1, static_cast<double>(p.x));
-      y0 = std::min(y0, static_cast<double>(p.y));
-      y1 = std::max(y1, static_cast<double>(p.y));
-    }
-  if (!(x1 > x0) || !(y1 > y0)) return;
-  shape.x0 = x0;
-  shape.x1 = x1;
-  shape.y0 = y0;
-  shape.y1 = y1;
-  std::array<double, 4> k = {s.k.at<double>(0, 0), s.k.at<double>(1, 1), s.k.at<double>(0, 2),
-                             s.k.at<double>(1, 2)};
+// Refines a flat solve with the board's geometry (board_geometry.hpp): intrinsics, distortion,
+// every view's pose, the board's shape and (`release`) its corners in one problem. The RMS and
+// per-view RMS are OpenCV's (sqrt of the mean squared corner distance).
+void refineWithBoard(const std::vector<const BoardView*>& views, Solve& s, BoardGeometry& geometry,
+                     const IntrinsicsOptions& o, bool release) {
+  std::vector<BoardFitCamera> cams(1);
+  BoardFitCamera& c = cams[0];
+  c.k = {s.k.at<double>(0, 0), s.k.at<double>(1, 1), s.k.at<double>(0, 2), s.k.at<double>(1, 2)};
   const std::size_t terms = s.d.total();
-  std::array<double, kDistortionTerms> d{};
-  for (std::size_t i = 0; i < terms && i < d.size(); ++i)
-    d[i] = s.d.at<double>(static_cast<int>(i));
-  std::vector<std::array<double, 6>> poses(views.size());
-  ceres::Problem problem;
+  for (std::size_t i = 0; i < terms && i < c.d.size(); ++i)
+    c.d[i] = s.d.at<double>(static_cast<int>(i));
+  c.free = true;
+  c.unused_terms = unusedDistortionTerms(o.thin_prism ? 12 : terms, o.rational_model);
+  c.thin_prism_sigma = o.thin_prism ? o.thin_prism_sigma : 0.0;
+  std::vector<BoardFitView> fv(views.size());
   for (std::size_t i = 0; i < views.size(); ++i) {
+    fv[i].image_points = &views[i]->image_points;
+    fv[i].object_points = &views[i]->object_points;
     for (std::size_t j = 0; j < 3; ++j) {
-      poses[i][j] = s.rvecs[i].at<double>(static_cast<int>(j));
-      poses[i][j + 3] = s.tvecs[i].at<double>(static_cast<int>(j));
-    }
-    const BoardView& v = *views[i];
-    for (std::size_t c = 0; c < v.image_points.size(); ++c) {
-      const cv::Point3f& p = v.object_points[c];
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<ShapedCornerCost, 2, 4, kDistortionTerms, 6, 4>(
-              new ShapedCornerCost(v.image_points[c], p, shape.xi(static_cast<double>(p.x)),
-                                   shape.eta(static_cast<double>(p.y)))),
-          nullptr, k.data(), d.data(), poses[i].data(), shape.terms.data());
+      fv[i].pose[j] = s.rvecs[i].at<double>(static_cast<int>(j));
+      fv[i].pose[j + 3] = s.tvecs[i].at<double>(static_cast<int>(j));
     }
   }
-  const std::vector<int> unused =
-      unusedDistortionTerms(o.thin_prism ? 12 : terms, o.rational_model);
-  if (!unused.empty())
-    problem.SetManifold(d.data(), new ceres::SubsetManifold(kDistortionTerms, unused));
-  if (!o.estimate_board_shape) problem.SetParameterBlockConstant(shape.terms.data());
-  if (o.thin_prism && o.thin_prism_sigma > 0.0)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ThinPrismPrior, 4, kDistortionTerms>(
-                                 new ThinPrismPrior{std::max(s.rms, 0.01) / o.thin_prism_sigma}),
-                             nullptr, d.data());
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_SCHUR;
-  so.max_num_iterations = 100;
-  so.function_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-12;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  if (!summary.IsSolutionUsable()) return;
-  // The errors per view, as OpenCV reports them.
-  std::vector<double> per_view;
-  double total = 0.0;
-  std::size_t points = 0;
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    const BoardView& v = *views[i];
-    double sum = 0.0;
-    for (std::size_t c = 0; c < v.image_points.size(); ++c) {
-      const cv::Point3f& p = v.object_points[c];
-      const ShapedCornerCost cost(v.image_points[c], p, shape.xi(static_cast<double>(p.x)),
-                                  shape.eta(static_cast<double>(p.y)));
-      double r[2];
-      cost(k.data(), d.data(), poses[i].data(), shape.terms.data(), r);
-      sum += r[0] * r[0] + r[1] * r[1];
-    }
-    per_view.push_back(std::sqrt(sum / static_cast<double>(v.image_points.size())));
-    total += sum;
-    points += v.image_points.size();
-  }
-  s.k.at<double>(0, 0) = k[0];
-  s.k.at<double>(1, 1) = k[1];
-  s.k.at<double>(0, 2) = k[2];
-  s.k.at<double>(1, 2) = k[3];
+  BoardFitOptions fo;
+  fo.estimate_shape = o.estimate_board_shape;
+  fo.release_points = release;
+  fo.print_sigma_m = o.print_sigma_m;
+  const BoardFitResult r = fitBoard(cams, fv, fo);
+  if (!r.usable) return;
+  geometry = r.geometry;
+  s.k.at<double>(0, 0) = c.k[0];
+  s.k.at<double>(1, 1) = c.k[1];
+  s.k.at<double>(0, 2) = c.k[2];
+  s.k.at<double>(1, 2) = c.k[3];
   if (o.thin_prism && terms < 12) {
     const cv::Mat grown = cv::Mat::zeros(1, 12, CV_64F);
     s.d.reshape(1, 1).copyTo(grown.colRange(0, static_cast<int>(terms)));
     s.d = grown;
   }
-  for (std::size_t i = 0; i < s.d.total() && i < d.size(); ++i)
-    s.d.at<double>(static_cast<int>(i)) = d[i];
-  for (std::size_t i = 0; i < views.size(); ++i)
+  for (std::size_t i = 0; i < s.d.total() && i < c.d.size(); ++i)
+    s.d.at<double>(static_cast<int>(i)) = c.d[i];
+  s.per_view.clear();
+  for (std::size_t i = 0; i < views.size(); ++i) {
     for (std::size_t j = 0; j < 3; ++j) {
-      s.rvecs[i].at<double>(static_cast<int>(j)) = poses[i][j];
-      s.tvecs[i].at<double>(static_cast<int>(j)) = poses[i][j + 3];
+      s.rvecs[i].at<double>(static_cast<int>(j)) = fv[i].pose[j];
+      s.tvecs[i].at<double>(static_cast<int>(j)) = fv[i].pose[j + 3];
     }
-  s.per_view = per_view;
-  s.rms = std::sqrt(total / static_cast<double>(std::max<std::size_t>(points, 1)));
+    s.per_view.push_back(fv[i].rms_px);
+  }
+  s.rms = r.rms_px;
 }
 
 // Zhang's method needs boards at two or more orientations: parallel boards (however placed)
@@ -274,49 +187,32 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Si
     refuseParallelBoards(s, options);
   }
 
-  BoardShape shape;
-  // The thin-prism terms only from views enough to tell them from the principal point and the
-  // board's shape (IntrinsicsOptions::thin_prism_min_views).
+  // The thin-prism terms and the released print only from views enough to tell them from the
+  // principal point and the board's shape (IntrinsicsOptions::thin_prism_min_views,
+  // release_min_views).
   IntrinsicsOptions fit = options;
   fit.thin_prism =
       options.thin_prism && static_cast<int>(active.size()) >= options.thin_prism_min_views;
-  result.thin_prism = fit.thin_prism;
-  if (fit.estimate_board_shape || fit.thin_prism) {
+  const bool release =
+      options.release_points && static_cast<int>(active.size()) >= options.release_min_views;
+  result.rms_nominal = s.rms;
+  BoardGeometry geometry;
+  if (fit.estimate_board_shape || fit.thin_prism || release) {
     for (cv::Mat& m : s.rvecs) m = m.clone();  // refined in place
     for (cv::Mat& m : s.tvecs) m = m.clone();
     s.d = s.d.reshape(1, 1).clone();
-    refineWithBoardShape(active, s, shape, fit);
+    refineWithBoard(active, s, geometry, fit, release);
   }
   result.thin_prism = fit.thin_prism && s.d.total() >= 12;  // not when the refinement failed
-  if (options.estimate_board_shape) {
-    result.board_shape.assign(shape.terms.begin(), shape.terms.end());
-    result.board_extent[0] = shape.x0;
-    result.board_extent[1] = shape.x1;
-    result.board_extent[2] = shape.y0;
-    result.board_extent[3] = shape.y1;
-    // The corners' distances from their best-fit plane: every board point some view saw (a
-    // ChArUco view may show part of the board).
-    std::vector<Eigen::Vector3d> pts;
-    for (const BoardView* v : active)
-      for (const cv::Point3f& p : v->object_points) {
-        const double x = static_cast<double>(p.x), y = static_cast<double>(p.y);
-        const Eigen::Vector3d q(x, y, shape.z(x, y));
-        if (std::none_of(pts.begin(), pts.end(), [&](const Eigen::Vector3d& o) { return o == q; }))
-          pts.push_back(q);
-      }
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (const auto& p : pts) centroid += p / static_cast<double>(pts.size());
-    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-    for (const auto& p : pts) scatter += (p - centroid) * (p - centroid).transpose();
-    const Eigen::Vector3d normal =
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0);
-    double sum2 = 0.0;
-    for (const auto& p : pts) {
-      const double dist = std::abs((p - centroid).dot(normal));
-      result.board_flatness_max = std::max(result.board_flatness_max, dist);
-      sum2 += dist * dist;
-    }
-    result.board_flatness_rms = std::sqrt(sum2 / static_cast<double>(pts.size()));
+  if (!geometry.empty()) result.board = geometry;
+  if (!geometry.empty() && options.estimate_board_shape) {
+    result.board_shape.assign(geometry.shape.terms.begin(), geometry.shape.terms.end());
+    result.board_extent[0] = geometry.shape.x0;
+    result.board_extent[1] = geometry.shape.x1;
+    result.board_extent[2] = geometry.shape.y0;
+    result.board_extent[3] = geometry.shape.y1;
+    result.board_flatness_max = geometry.flatnessMax();
+    result.board_flatness_rms = geometry.flatnessRms();
   }
 
   PinholeCamera& c = result.camera;
@@ -339,15 +235,7 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<BoardView>& views, cv::Si
 }
 
 cv::Point3f IntrinsicsResult::shapedBoardPoint(const cv::Point3f& p) const {
-  if (board_shape.size() != 4) return p;
-  BoardShape shape;
-  for (std::size_t i = 0; i < 4; ++i) shape.terms[i] = board_shape[i];
-  shape.x0 = board_extent[0];
-  shape.x1 = board_extent[1];
-  shape.y0 = board_extent[2];
-  shape.y1 = board_extent[3];
-  return {p.x, p.y,
-          p.z + static_cast<float>(shape.z(static_cast<double>(p.x), static_cast<double>(p.y)))};
+  return board.point(p);
 }
 
 void saveOpenCvIntrinsics(const std::string& path, const IntrinsicsResult& r,

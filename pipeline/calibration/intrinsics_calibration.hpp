@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration/board_geometry.hpp"
 #include "calibration/chessboard.hpp"
 #include "geometry/pinhole_camera.hpp"
 
@@ -51,6 +52,15 @@ struct IntrinsicsOptions {
   /// who release every point; four terms keep the principal point as well determined as with a
   /// flat board). Any of the lens models above.
   bool estimate_board_shape = true;
+  /// Nor is a board printed exactly (about 0.1 mm per corner: the printer's dot, toner spread,
+  /// the paper's feed and stretch), and the nominal grid's error is a fixed pattern that every
+  /// view repeats, so it biases the lens instead of averaging out (on the virtual rig 0.1 mm
+  /// put the front colour cy 3 px off). With this on, every corner is released in the board's
+  /// plane with the shape above, under a Gaussian prior of print_sigma_m (board_geometry.hpp;
+  /// Strobl & Hirzinger 2011, OpenCV's calibrateCameraRO), from release_min_views views.
+  bool release_points = true;
+  double print_sigma_m = 2e-4;
+  int release_min_views = 12;
 };
 
 struct RejectedView {
@@ -60,7 +70,10 @@ struct RejectedView {
 
 struct IntrinsicsResult {
   PinholeCamera camera;
-  double rms = 0.0;  ///< over all corners of the used views, pixels
+  double rms = 0.0;  ///< over all corners of the used views, pixels, with the board as estimated
+  /// OpenCV's own figure: its 5- (8-) coefficient solve on the nominal board, which is what a
+  /// plain calibration reports (and what the print's errors show in).
+  double rms_nominal = 0.0;
   std::vector<std::string> used;
   std::vector<double> per_view_rms;    ///< parallel to `used`
   std::vector<RejectedView> rejected;  ///< not found or outliers, with why
@@ -73,11 +86,13 @@ struct IntrinsicsResult {
   double board_extent[4] = {0.0, 1.0, 0.0, 1.0};  ///< x0 x1 y0 y1 of the corner grid (xi, eta)
   double board_flatness_max = 0.0;
   double board_flatness_rms = 0.0;
+  /// The board as estimated (shape, and the print when released); empty without either.
+  BoardGeometry board;
   /// Whether the thin-prism terms were fitted (asked for, and views enough: thin_prism_min_views).
   bool thin_prism = false;
 
-  /// A board point (z = 0 in the board's plane) where the estimated shape puts it (as is
-  /// without a shape estimate).
+  /// A board point (z = 0 in the board's plane) where the estimated board puts it (as is
+  /// without an estimate).
   cv::Point3f shapedBoardPoint(const cv::Point3f& p) const;
 };
 

@@ -211,11 +211,14 @@ TEST(Charuco, RecoversTheKnownIntrinsics) {
   // 0.056 px; with the thin-prism terms (the default since session 13; this lens has none) cx
   // +0.97 px, the prism terms taking some of the principal point's place on these partial views
   // (Intrinsics.AThinPrismLensIsFittedNotAbsorbed: the principal point is not the measure of a
-  // 12-coefficient fit), within the limit of 1 px; the other limits leave 3-7x.
+  // 12-coefficient fit), within the limit of 1 px; the other limits leave 3-7x. With the print
+  // released as well (the default since session 15) cx +1.08 px: the release adds ~10 % to the
+  // principal point's scatter (Intrinsics.ReleasingThePrintCostsAnExactBoardLittle), and the limit
+  // is 1.2 px for it.
   EXPECT_NEAR(c.camera.fx, truth.fx, 0.0005 * truth.fx);
   EXPECT_NEAR(c.camera.fy, truth.fy, 0.0005 * truth.fy);
-  EXPECT_NEAR(c.camera.cx, truth.cx, 1.0);
-  EXPECT_NEAR(c.camera.cy, truth.cy, 1.0);
+  EXPECT_NEAR(c.camera.cx, truth.cx, 1.2);
+  EXPECT_NEAR(c.camera.cy, truth.cy, 1.2);
   EXPECT_NEAR(c.camera.dist[0], truth.dist[0], 0.01);
   EXPECT_LT(c.rms, 0.15);
 }
@@ -228,6 +231,7 @@ TEST(Charuco, AgreesWithOpenCvsCalibrateCameraCharuco) {
   IntrinsicsOptions flat;
   flat.estimate_board_shape = false;
   flat.thin_prism = false;
+  flat.release_points = false;
   const IntrinsicsResult c = calibrateIntrinsics(r.views, truth.size(), flat);
   const BoardSpec b = charuco();
   const auto board = cv::aruco::CharucoBoard::create(

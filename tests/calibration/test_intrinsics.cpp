@@ -19,6 +19,32 @@
 namespace air {
 namespace {
 
+// In-plane offsets of a board's corners less their least-squares smooth part: a shift, a linear
+// map and the two projective terms of a linearised homography over the grid.
+Eigen::VectorXd withoutSmoothPart(const std::vector<cv::Point3f>& grid,
+                                  const std::vector<cv::Point2f>& d) {
+  Eigen::MatrixXd a(2 * grid.size(), 8);
+  Eigen::VectorXd b(2 * grid.size());
+  double x0 = 1e30, x1 = -1e30, y0 = 1e30, y1 = -1e30;
+  for (const cv::Point3f& p : grid) {
+    x0 = std::min(x0, static_cast<double>(p.x));
+    x1 = std::max(x1, static_cast<double>(p.x));
+    y0 = std::min(y0, static_cast<double>(p.y));
+    y1 = std::max(y1, static_cast<double>(p.y));
+  }
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const double x = (2.0 * static_cast<double>(grid[i].x) - x0 - x1) / (x1 - x0);
+    const double y = (2.0 * static_cast<double>(grid[i].y) - y0 - y1) / (y1 - y0);
+    const auto r = static_cast<Eigen::Index>(2 * i);
+    a.row(r) << 1, x, y, 0, 0, 0, x * x, x * y;
+    a.row(r + 1) << 0, 0, 0, 1, x, y, x * y, y * y;
+    b(r) = static_cast<double>(d[i].x);
+    b(r + 1) = static_cast<double>(d[i].y);
+  }
+  const Eigen::VectorXd sol = a.colPivHouseholderQr().solve(b);
+  return b - a * sol;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
@@ -92,6 +118,36 @@ TEST(Intrinsics, RecoversTheCameraAndNamesTheOutlier) {
   EXPECT_NEAR(r.camera.cx, truth.cx, 1.0);
   EXPECT_NEAR(r.camera.cy, truth.cy, 1.0);
   EXPECT_LT(r.rms, 0.2);
+}
+
+// Releasing the print (the default) adds parameters a board printed exactly does not need: what
+// it costs such a board is a little more scatter, not a bias. Over 12 seeds of 20 views at 0.05
+// px the principal point's RMS error grows by less than 15 % and the focal length's by less than
+// 20 % (measured 9 % and 14 %). Without the smooth part held (board_geometry.cpp) the released
+// corners traded against the principal point: 14 views at 0.1 px put it 2-3 px off.
+TEST(Intrinsics, ReleasingThePrintCostsAnExactBoardLittle) {
+  const PinholeCamera truth = testing::kinectV2Color();
+  BoardSpec board;
+  board.square = 0.04;
+  double e0 = 0, e1 = 0, f0 = 0, f1 = 0;
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    const std::vector<BoardView> v = views(truth, board, 20, 0.05, seed);
+    IntrinsicsOptions exact;
+    exact.release_points = false;
+    const IntrinsicsResult a = calibrateIntrinsics(v, truth.size(), exact);
+    const IntrinsicsResult b = calibrateIntrinsics(v, truth.size(), {});
+    ASSERT_TRUE(b.board.released());
+    e0 += std::pow(a.camera.cx - truth.cx, 2) + std::pow(a.camera.cy - truth.cy, 2);
+    e1 += std::pow(b.camera.cx - truth.cx, 2) + std::pow(b.camera.cy - truth.cy, 2);
+    f0 += std::pow(a.camera.fx - truth.fx, 2);
+    f1 += std::pow(b.camera.fx - truth.fx, 2);
+  }
+  std::printf(
+      "[ figures  ] exact board, 12 seeds: principal point %.3f px RMS taken as exact, "
+      "%.3f released; fx %.3f / %.3f px\n",
+      std::sqrt(e0 / 12), std::sqrt(e1 / 12), std::sqrt(f0 / 12), std::sqrt(f1 / 12));
+  EXPECT_LT(e1, 1.15 * 1.15 * e0);
+  EXPECT_LT(f1, 1.2 * 1.2 * f0);
 }
 
 TEST(Intrinsics, RefusesTooFewViews) {
@@ -173,6 +229,7 @@ TEST(Intrinsics, ABowedBoardIsEstimatedNotAbsorbed) {
   ASSERT_EQ(v.size(), 20u);
   IntrinsicsOptions flat;
   flat.estimate_board_shape = false;
+  flat.release_points = false;  // the nominal board exactly: the bow alone
   const IntrinsicsResult assumed = calibrateIntrinsics(v, truth.size(), flat);
   const IntrinsicsResult released = calibrateIntrinsics(v, truth.size(), {});
   ASSERT_EQ(released.board_shape.size(), 4u);
@@ -200,10 +257,168 @@ TEST(Intrinsics, ABowedBoardIsEstimatedNotAbsorbed) {
   EXPECT_GT(assumed.rms, released.rms);
   EXPECT_NEAR(released.board_flatness_max, true_flatness, 0.25 * true_flatness);
   EXPECT_LT(std::abs(released.camera.fx - truth.fx), std::abs(assumed.camera.fx - truth.fx));
-  // Four shape terms cost the principal point nothing worth the name (the flat board's 1 px).
+  // Four shape terms cost the principal point nothing worth the name (the flat board's 1 px),
+  // with the print taken as exact; released as well (the default) it scatters a little more
+  // (ReleasingThePrintCostsAnExactBoardLittle: ~1.1 -> 1.2 px RMS over seeds; here cy 1.37 px),
+  // so the default gets the 1.5 px of that scatter's 1.2 px RMS and a quarter more.
+  IntrinsicsOptions shape_only;
+  shape_only.release_points = false;
+  const IntrinsicsResult shaped = calibrateIntrinsics(v, truth.size(), shape_only);
+  EXPECT_NEAR(shaped.camera.fx, truth.fx, 1.0);
+  EXPECT_NEAR(shaped.camera.cx, truth.cx, 1.0);
+  EXPECT_NEAR(shaped.camera.cy, truth.cy, 1.0);
   EXPECT_NEAR(released.camera.fx, truth.fx, 1.0);
-  EXPECT_NEAR(released.camera.cx, truth.cx, 1.0);
-  EXPECT_NEAR(released.camera.cy, truth.cy, 1.0);
+  EXPECT_NEAR(released.camera.cx, truth.cx, 1.5);
+  EXPECT_NEAR(released.camera.cy, truth.cy, 1.5);
+}
+
+// A board printed 0.1 mm off per corner (a laser print's accuracy; the virtual rig's
+// board_print): the nominal grid's error is a fixed pattern every view repeats, so taken as exact
+// it biases the lens; released (board_geometry.hpp) the corners are found with it and the lens
+// is not bent. The views, seed and print are drawn once, before the figures were seen.
+TEST(Intrinsics, AnInexactPrintIsReleasedNotAbsorbed) {
+  const PinholeCamera truth = testing::kinectV2Color();
+  BoardSpec board;
+  board.square = 0.05;
+  std::mt19937 rng(23);
+  std::normal_distribution<double> print(0.0, 1e-4);
+  const std::vector<cv::Point3f> nominal = board.objectPoints();
+  std::vector<cv::Point3f> printed;
+  for (const cv::Point3f& p : nominal)
+    printed.emplace_back(p.x + static_cast<float>(print(rng)), p.y + static_cast<float>(print(rng)),
+                         0.0f);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.03);  // the virtual rig's corners: ~0.03 px
+  std::vector<BoardView> v;
+  for (int i = 0; v.size() < 20u && i < 1000; ++i) {
+    const Eigen::Isometry3d pose =
+        poseFromRotationVector({0.6 * u(rng), 0.6 * u(rng), 0.3 * u(rng)},
+                               {-0.25 + 0.5 * u(rng), -0.15 + 0.3 * u(rng), 1.0 + 0.3 * u(rng)});
+    BoardView view;
+    view.name = "view" + std::to_string(v.size());
+    view.object_points = nominal;
+    bool inside = true;
+    for (const cv::Point3f& p : printed) {
+      const Eigen::Vector3d c = pose * Eigen::Vector3d(p.x, p.y, p.z);
+      const Eigen::Vector2d px = truth.project(c);
+      inside = inside && c.z() > 0.1 && px.x() > 0 && px.y() > 0 && px.x() < truth.width &&
+               px.y() < truth.height;
+      view.image_points.emplace_back(static_cast<float>(px.x() + noise(rng)),
+                                     static_cast<float>(px.y() + noise(rng)));
+    }
+    if (inside) v.push_back(view);
+  }
+  ASSERT_EQ(v.size(), 20u);
+  IntrinsicsOptions exact;
+  exact.release_points = false;
+  const IntrinsicsResult assumed = calibrateIntrinsics(v, truth.size(), exact);
+  const IntrinsicsResult released = calibrateIntrinsics(v, truth.size(), {});
+  ASSERT_TRUE(released.board.released());
+  EXPECT_FALSE(assumed.board.released());
+  // The print as found, against the truth's, both less their smooth part (a linearised
+  // homography of the grid: the poses' gauge and what the estimate leaves by design, see
+  // board_geometry.cpp).
+  const auto residualOf = [&](const std::vector<cv::Point2f>& d) {
+    return withoutSmoothPart(nominal, d);
+  };
+  std::vector<cv::Point2f> true_offsets, error;
+  for (std::size_t i = 0; i < nominal.size(); ++i) {
+    true_offsets.emplace_back(printed[i].x - nominal[i].x, printed[i].y - nominal[i].y);
+    const cv::Point3f found = released.board.point(nominal[i]);
+    error.emplace_back(found.x - printed[i].x, found.y - printed[i].y);
+  }
+  const double print_rms = residualOf(true_offsets).norm() / std::sqrt(double(nominal.size()));
+  const double error_rms = residualOf(error).norm() / std::sqrt(double(nominal.size()));
+  std::printf(
+      "[ figures  ] inexact print (0.1 mm): cx %.2f / %.2f px off, cy %.2f / %.2f, fx %.2f / "
+      "%.2f (nominal / released); RMS %.3f / %.3f px (OpenCV's on the nominal grid %.3f); the "
+      "print %.4f mm RMS, found to %.4f mm\n",
+      assumed.camera.cx - truth.cx, released.camera.cx - truth.cx, assumed.camera.cy - truth.cy,
+      released.camera.cy - truth.cy, assumed.camera.fx - truth.fx, released.camera.fx - truth.fx,
+      assumed.rms, released.rms, released.rms_nominal, 1e3 * print_rms, 1e3 * error_rms);
+  // Released, the residual is the corners' noise (0.03 px per axis, 0.042 px RMS, less the
+  // parameters fitted); taken as exact, the print's 0.1 mm (~0.1 px at 1 m) shows in it.
+  EXPECT_LT(released.rms, 0.05);
+  EXPECT_GT(released.rms_nominal, 0.07);
+  // The print is found to well within its own size (the corners' noise is ~0.03 mm at 1 m, seen
+  // 20 times; a third of the print's RMS leaves room for what the lens and shape take of it).
+  EXPECT_LT(error_rms, print_rms / 3.0);
+  // And the lens is nearer the truth than with the nominal grid taken as exact.
+  const auto centreError = [&](const PinholeCamera& c) {
+    return std::hypot(c.cx - truth.cx, c.cy - truth.cy);
+  };
+  EXPECT_LT(centreError(released.camera), centreError(assumed.camera));
+  EXPECT_LT(centreError(released.camera), 1.0);
+  EXPECT_NEAR(released.camera.fx, truth.fx, 1.0);
+}
+
+// A board's geometry from views by a calibrated camera (the later steps: depth-colour, motor
+// axes, rear camera, Gray code): the print and the bow are found with the camera held.
+TEST(Intrinsics, ABoardsGeometryIsEstimatedByACalibratedCamera) {
+  const PinholeCamera truth = testing::kinectV2Color();
+  BoardSpec board;
+  board.square = 0.055;
+  std::mt19937 rng(29);
+  std::normal_distribution<double> print(0.0, 1e-4);
+  const std::vector<cv::Point3f> nominal = board.objectPoints();
+  const double w = (board.cols - 1) * board.square, h = (board.rows - 1) * board.square;
+  std::vector<Eigen::Vector3d> printed;
+  for (const cv::Point3f& p : nominal) {
+    const double xi = 2.0 * static_cast<double>(p.x) / w - 1.0;
+    const double eta = 2.0 * static_cast<double>(p.y) / h - 1.0;
+    printed.emplace_back(static_cast<double>(p.x) + print(rng),
+                         static_cast<double>(p.y) + print(rng),
+                         -0.8e-3 * (1.0 - xi * xi) * (1.0 - eta * eta));
+  }
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.03);
+  std::vector<std::vector<cv::Point2f>> image;
+  for (int i = 0; image.size() < 12u && i < 1000; ++i) {
+    const Eigen::Isometry3d pose =
+        poseFromRotationVector({0.5 * u(rng), 0.5 * u(rng), 0.2 * u(rng)},
+                               {-0.3 + 0.6 * u(rng), -0.2 + 0.3 * u(rng), 1.6 + 0.5 * u(rng)});
+    std::vector<cv::Point2f> pts;
+    bool inside = true;
+    for (const Eigen::Vector3d& p : printed) {
+      const Eigen::Vector2d px = truth.project(pose * p);
+      inside = inside && px.x() > 0 && px.y() > 0 && px.x() < truth.width && px.y() < truth.height;
+      pts.emplace_back(static_cast<float>(px.x() + noise(rng)),
+                       static_cast<float>(px.y() + noise(rng)));
+    }
+    if (inside) image.push_back(pts);
+  }
+  ASSERT_EQ(image.size(), 12u);
+  std::vector<CameraBoardView> views;
+  for (const auto& pts : image) views.push_back({&truth, &pts, &nominal});
+  const BoardGeometry g = estimateBoardGeometry(views, {});
+  ASSERT_TRUE(g.released());
+  EXPECT_TRUE(estimateBoardGeometry(views, {}, 13).empty());  // fewer views than asked: nominal
+  // Each corner where it was printed in the board's plane, both less their smooth part (the
+  // poses' gauge, and what the estimate leaves by design), and the bow.
+  std::vector<cv::Point2f> true_print, error;
+  for (std::size_t i = 0; i < nominal.size(); ++i) {
+    const cv::Point3f f = g.point(nominal[i]);
+    true_print.emplace_back(static_cast<float>(printed[i].x()) - nominal[i].x,
+                            static_cast<float>(printed[i].y()) - nominal[i].y);
+    error.emplace_back(f.x - static_cast<float>(printed[i].x()),
+                       f.y - static_cast<float>(printed[i].y()));
+  }
+  const double before =
+      withoutSmoothPart(nominal, true_print).norm() / std::sqrt(double(nominal.size()));
+  const double after = withoutSmoothPart(nominal, error).norm() / std::sqrt(double(nominal.size()));
+  BoardGeometry bow;  // the truth's bow as a geometry, for its figure of flatness
+  bow.nominal = nominal;
+  bow.shape.x1 = w;
+  bow.shape.y1 = h;
+  bow.shape.terms = {0.8e-3, 0.8e-3, 0.0, -0.8e-3};  // -b (1 - xi^2)(1 - eta^2), less its constant
+  std::printf(
+      "[ figures  ] held camera, 12 views at 1.1-2.1 m: the print's scatter %.4f mm RMS, "
+      "found to %.4f mm; out of flat %.3f mm, true %.3f; %s\n",
+      1e3 * before, 1e3 * after, 1e3 * g.flatnessMax(), 1e3 * bow.flatnessMax(),
+      g.summary().c_str());
+  // Corners at 1.6 m are ~0.05 mm per 0.03 px, seen 12 times: well within the print's scatter.
+  EXPECT_LT(after, before / 3.0);
+  EXPECT_NEAR(g.flatnessMax(), bow.flatnessMax(), 0.25 * bow.flatnessMax());
 }
 
 // A lens with thin-prism terms (decentring and a tilted sensor: Weng et al. 1992), of the virtual

@@ -663,11 +663,13 @@ Imperfections readImperfections(const Field& f) {
 }
 
 /// Imperfections::board_print: each board's square vertices off their places by Gaussian offsets
-/// of sigma metres per axis, drawn from the board's name (FNV-1a), so one board is one print.
+/// of sigma metres per axis, drawn from the board's print (Board::print, FNV-1a), so one print
+/// has one set of errors however many boards hold it.
 void drawPrintErrors(std::vector<Board>* boards, double sigma) {
   for (Board& b : *boards) {
     std::uint64_t h = 1469598103934665603ULL;
-    for (const char ch : b.name) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ULL;
+    const std::string& print = b.print.empty() ? b.name : b.print;
+    for (const char ch : print) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ULL;
     // Uniforms in (0, 1) from the mixer (noise_hash.hpp), two Gaussians by Box-Muller.
     const auto uniform = [h](std::uint64_t k) {
       return (static_cast<double>(sim::mix64(h + k * 0x9e3779b97f4a7c15ULL) >> 11) + 0.5) /
@@ -927,9 +929,10 @@ Person readPerson(const Field& f, std::size_t index) {
 
 Board readBoard(const Field& f, std::size_t index) {
   f.allowOnly({"name", "cols", "rows", "square", "margin", "thickness", "bow_mm", "white", "black",
-               "poses", "active_pose"});
+               "poses", "active_pose", "print"});
   Board b;
   b.name = f.text("name", "board_" + std::to_string(index));
+  b.print = f.text("print", b.name);
   b.cols = f.need("cols").integer();
   if (b.cols < 2) f["cols"].fail("must be at least 2 (inner corners)");
   b.rows = f.need("rows").integer();
@@ -1015,7 +1018,17 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
   }
   if (top.has("boards")) {
     const Field list = top.need("boards");
-    for (std::size_t i = 0; i < list.size(); ++i) s.boards.push_back(readBoard(list.at(i), i));
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      s.boards.push_back(readBoard(list.at(i), i));
+      // Boards of one print are one sheet: the same grid.
+      const Board& b = s.boards.back();
+      for (std::size_t j = 0; j + 1 < s.boards.size(); ++j) {
+        const Board& o = s.boards[j];
+        if (o.print == b.print && (o.cols != b.cols || o.rows != b.rows || o.square != b.square))
+          list.at(i)["print"].fail("names the print of board '" + o.name +
+                                   "', whose grid differs (cols, rows or square)");
+      }
+    }
   }
   s.front_sensor = readSensor(top["front_sensor"], s.front_sensor);
   s.rear_sensor = readSensor(top["rear_sensor"], s.rear_sensor);

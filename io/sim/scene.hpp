@@ -110,6 +110,9 @@ struct Board {
   /// (metres; Imperfections::board_print): (cols + 2) x (rows + 2) offsets, vertex (c, r) for
   /// c = -1..cols and r = -1..rows, row by row (c fastest). Empty: a perfect print.
   std::vector<Eigen::Vector2d> print_offsets;
+  /// Which print this board is: the print's errors are drawn from it (default the board's name).
+  /// A board held again under another name (a second pose set) names the first: the same print.
+  std::string print;
 
   /// Board points of the inner corners, row by row (x fastest), as OpenCV lists them: the plane
   /// a calibration assumes (z = 0).
@@ -318,10 +321,9 @@ struct Imperfections {
   bool board_warp = true;
   /// Boards are not printed exactly: each vertex of the squares sits off its nominal place by a
   /// Gaussian offset of `print_error_mm` per axis in the board's plane (Board::print_offsets),
-  /// drawn from the board's name (one print per board, the same for every seed). Off by default
-  /// for now: AIR's estimators take the boards as printed exactly, and the fixed pattern biases
-  /// them (resources/scenes/README.md, "Off by default for now").
-  bool board_print = false;
+  /// drawn from the board's print (Board::print: one set of errors per print, the same for every
+  /// seed). AIR estimates each board's print with its poses (calibration/board_geometry.hpp).
+  bool board_print = true;
   double print_error_mm = 0.1;
   /// People have bodies with shoulders, arms, a neck and a head with a nose, turned to face the
   /// rear camera (Person::shaped); off: a cylinder with a sphere on top (the first wave's).

@@ -87,9 +87,10 @@ struct BoardFitOptions {
   /// rigid backing achieves (0.042 mm dots at 600 dpi, toner spread and the paper's feed and
   /// stretch as much again): wide enough that the data decides where views are many.
   double print_sigma_m = 2e-4;
-  /// > 0: a Gaussian prior on the shape terms (for fits whose views cannot see the shape, e.g. one
-  /// board seen from a turning platform). 0: none.
-  double shape_sigma_m = 0.0;
+  /// > 0: a Gaussian prior on the shape terms, for fits whose views cannot see the shape (one
+  /// board seen from a turning platform: the camera hardly moves). A board on a plate is flat to
+  /// about a millimetre. 0: none (the intrinsics step, whose views see it from everywhere).
+  double shape_sigma_m = 1e-3;
 };
 
 struct BoardFitResult {

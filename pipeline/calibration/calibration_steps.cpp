@@ -6,6 +6,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "calibration/board_geometry.hpp"
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
 
@@ -141,25 +142,27 @@ class IntrinsicsStep final : public WizardStep {
     PinholeCamera& target = cam_ == WhichCamera::FrontColor ? rig->front.color : rig->rear.color;
     target = r.camera;
     rig->residuals[id() + "_rms_px"] = r.rms;
+    rig->residuals[id() + "_nominal_board_rms_px"] = r.rms_nominal;
     StepReport rep;
     rep.step = id();
     rep.passed = r.rms < 1.0;
     rep.verdict =
         title() + fmt(": reprojection RMS %.3f px over %zu views", r.rms, r.used.size()) +
-        (r.board_shape.empty() ? std::string()
-                               : fmt("; the board is %.2f mm out of flat (estimated with the lens)",
-                                     r.board_flatness_max * 1e3)) +
+        (r.board.empty() ? std::string()
+                         : "; " + r.board.summary() + " (estimated with the lens)") +
+        fmt("; %.3f px with the board taken as printed exactly (OpenCV's figure)", r.rms_nominal) +
         (r.rejected.empty() ? "" : fmt(", %zu rejected", r.rejected.size())) +
         (r.thin_prism ? "; lens: 12 coefficients (thin prism)"
                       : fmt("; lens: 5 coefficients (the thin-prism terms need %d views)",
                             IntrinsicsOptions{}.thin_prism_min_views));
-    rep.figures = {{"fx (px)", r.camera.fx},
-                   {"fy (px)", r.camera.fy},
-                   {"cx (px)", r.camera.cx},
-                   {"cy (px)", r.camera.cy},
-                   {"RMS (px)", r.rms}};
+    rep.figures = {
+        {"fx (px)", r.camera.fx}, {"fy (px)", r.camera.fy},
+        {"cx (px)", r.camera.cx}, {"cy (px)", r.camera.cy},
+        {"RMS (px)", r.rms},      {"RMS, the board taken as printed exactly (px)", r.rms_nominal}};
     if (!r.board_shape.empty())
       rep.figures.emplace_back("board out of flat, max (mm)", r.board_flatness_max * 1e3);
+    if (r.board.released())
+      rep.figures.emplace_back("board print, RMS (mm)", 1e3 * r.board.printRms());
     for (size_t i = 0; i < r.used.size(); ++i)
       rep.per_capture_px.emplace_back(r.used[i], r.per_view_rms[i]);
     return rep;
@@ -244,7 +247,15 @@ class DepthColorStep final : public WizardStep {
   }
   StepReport solve(RigCalibration* rig) override {
     RgbdIntrinsics& camera = cam_ == WhichCamera::FrontColor ? rig->front : rig->rear;
-    const DepthColorResult r = calibrateDepthToColor(views_, camera.color, camera, options_);
+    // The board as the colour camera sees it in these views (its shape and print).
+    std::vector<CameraBoardView> seen;
+    for (const DepthBoardView& v : views_)
+      seen.push_back({&camera.color, &v.color_points, &v.object_points});
+    const BoardGeometry board = estimateBoardGeometry(seen, {});
+    std::vector<DepthBoardView> views = views_;
+    if (!board.empty())
+      for (DepthBoardView& v : views) v.board_points = board.apply(v.object_points);
+    const DepthColorResult r = calibrateDepthToColor(views, camera.color, camera, options_);
     const RgbdIntrinsics before = camera;
     camera.depth = r.depth;
     camera.color_from_depth = r.color_from_depth;
@@ -265,7 +276,8 @@ class DepthColorStep final : public WizardStep {
                        ? "; " + r.correction_note
                        : fmt("; a range bias of %.1f mm peak to peak over %.2f-%.2f m is corrected",
                              r.depth_correction.peakToPeakMm(), r.depth_correction.z_min,
-                             r.depth_correction.z_max));
+                             r.depth_correction.z_max)) +
+                  "; " + board.summary();
     const Eigen::Isometry3d change = r.color_from_depth * before.color_from_depth.inverse();
     rep.figures = {
         {"depth fx (px)", r.depth.fx},
@@ -279,6 +291,7 @@ class DepthColorStep final : public WizardStep {
         {"dark squares' depth offset (mm)", r.dark_offset_mm},
         {"depth correction, peak to peak (mm)", r.depth_correction.peakToPeakMm()},
         {"colour RMS (px)", r.color_rms_px},
+        {"board print, RMS (mm)", 1e3 * board.printRms()},
         {"color_from_depth change (deg)", radToDeg(Eigen::AngleAxisd(change.linear()).angle())},
         {"color_from_depth change (mm)", 1000.0 * change.translation().norm()}};
     for (size_t i = 0; i < r.used.size(); ++i)
@@ -387,7 +400,17 @@ class MotorAxesStep final : public WizardStep {
     input_.camera = rig->front.color;
     input_.color_from_front = rig->front.color_from_depth;
     input_.order = rig->motors.order;
-    const MotorCalibrationResult r = calibrateMotorAxes(input_);
+    // The board as the front camera sees it over the sweeps (its shape and print).
+    MotorCalibrationInput input = input_;
+    std::vector<CameraBoardView> seen;
+    for (const auto* sweep : {&input_.pan_sweep, &input_.tilt_sweep, &input_.extra})
+      for (const AxisSample& a : *sweep)
+        seen.push_back({&input_.camera, &a.image_points, &a.object_points});
+    const BoardGeometry board = estimateBoardGeometry(seen, {});
+    if (!board.empty())
+      for (auto* sweep : {&input.pan_sweep, &input.tilt_sweep, &input.extra})
+        for (AxisSample& a : *sweep) a.object_points = board.apply(a.object_points);
+    const MotorCalibrationResult r = calibrateMotorAxes(input);
     // The servo's lag is not seen by captures at rest: a later step measures it.
     const double pan_lag = rig->motors.pan.lag_s;
     const double tilt_lag = rig->motors.tilt.lag_s;
@@ -400,7 +423,7 @@ class MotorAxesStep final : public WizardStep {
     StepReport rep;
     rep.step = id();
     rep.passed = r.full.rms_px < 1.0;
-    rep.verdict = r.verdict;
+    rep.verdict = r.verdict + "; " + board.summary();
     const PanTiltKinematics& k = r.full.kinematics;
     const PanTiltKinematics& pk = r.paper.kinematics;
     rep.figures = {{"full model RMS (px)", r.full.rms_px},
@@ -823,15 +846,26 @@ class RearCameraStep final : public WizardStep {
     return {static_cast<int>(next_), static_cast<int>(poses_.size()), rejected_};
   }
   StepReport solve(RigCalibration* rig) override {
-    const RearCalibrationResult r = calibrateRearCamera(views_, rig->motors, rig->front, rig->rear);
+    // The board as both cameras see it (its shape and print).
+    std::vector<CameraBoardView> seen;
+    for (const SharedBoardView& v : views_) {
+      seen.push_back({&rig->front.color, &v.front_points, &v.object_points});
+      seen.push_back({&rig->rear.color, &v.rear_points, &v.object_points});
+    }
+    const BoardGeometry board = estimateBoardGeometry(seen, {});
+    std::vector<SharedBoardView> views = views_;
+    if (!board.empty())
+      for (SharedBoardView& v : views) v.object_points = board.apply(v.object_points);
+    const RearCalibrationResult r = calibrateRearCamera(views, rig->motors, rig->front, rig->rear);
     rig->world_from_rear = r.world_from_rear;
     rig->residuals["rear_front_rms_px"] = r.front_rms_px;
     rig->residuals["rear_rear_rms_px"] = r.rear_rms_px;
     StepReport rep;
     rep.step = id();
     rep.passed = r.rear_rms_px < 1.0 && r.front_rms_px < 1.0;
-    rep.verdict = fmt("rear camera placed in world: RMS %.3f px (rear), %.3f px (front)",
-                      r.rear_rms_px, r.front_rms_px);
+    rep.verdict = fmt("rear camera placed in world: RMS %.3f px (rear), %.3f px (front); ",
+                      r.rear_rms_px, r.front_rms_px) +
+                  board.summary();
     const Eigen::Vector3d t = r.world_from_rear.translation();
     rep.figures = {{"rear RMS (px)", r.rear_rms_px},
                    {"front RMS (px)", r.front_rms_px},

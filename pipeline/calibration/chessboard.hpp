@@ -44,11 +44,11 @@ struct BoardDetection {
   bool found = false;
   std::string reason;                ///< why not found, for the user
   std::vector<cv::Point2f> corners;  ///< subpixel image points
-  std::vector<int> ids;    ///< indices into BoardSpec::objectPoints() (all for chessboards)
+  std::vector<int> ids;  ///< indices into BoardSpec::objectPoints() (all for chessboards)
   /// Variance of the Laplacian over the board region, scaled to a contrast of 200 grey levels
   /// (a faint board, projected on a far wall or in dim light, is not a blurred one).
   double sharpness = 0.0;
-  double coverage = 0.0;   ///< board's bounding-box area over the image area
+  double coverage = 0.0;  ///< board's bounding-box area over the image area
 };
 
 /// Finds the board in an 8-bit image (grey or BGR). Chessboards use OpenCV's sector-based

@@ -261,7 +261,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
       out.rejected.push_back(v.label + ": no board corners");
       continue;
     }
-    const auto pose = cameraFromBoard(v.object_points, v.color_points, color);
+    const auto pose = cameraFromBoard(v.cornerPoints(), v.color_points, color);
     if (!pose) {
       out.rejected.push_back(v.label + ": no board pose from the colour corners");
       continue;
@@ -372,7 +372,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
       for (size_t i = 0; i < used[v]->object_points.size(); ++i)
         problem.AddResidualBlock(
             new ceres::AutoDiffCostFunction<ColorCornerCost, 2, 6>(new ColorCornerCost(
-                used[v]->color_points[i], used[v]->object_points[i], &color, o.color_sigma_px)),
+                used[v]->color_points[i], used[v]->cornerPoints()[i], &color, o.color_sigma_px)),
             nullptr, board_params[v].data());
       for (const Sample& s : samples[v]) {
         double w[4];
@@ -489,7 +489,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
     out.per_view_depth_rms_mm.push_back(1000.0 * std::sqrt(ss / samples[v].size()));
     out.per_view_depth_bias_mm.push_back(1000.0 * sum / samples[v].size());
     for (size_t i = 0; i < used[v]->object_points.size(); ++i) {
-      const cv::Point3f& o3 = used[v]->object_points[i];
+      const cv::Point3f& o3 = used[v]->cornerPoints()[i];
       const Eigen::Vector2d px =
           color.project(board * Eigen::Vector3f(o3.x, o3.y, o3.z).cast<double>());
       const cv::Point2f& m = used[v]->color_points[i];

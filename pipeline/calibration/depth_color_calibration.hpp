@@ -46,6 +46,13 @@ struct DepthBoardView {
   std::vector<cv::Point3f> object_points;  ///< board frame, z = 0 (metres)
   std::vector<cv::Point2f> color_points;   ///< detected corners, colour pixels
   cv::Mat depth;                           ///< CV_32FC1 metres, 0 = no measurement
+  /// Where the corners really are on the board (its estimated shape and print:
+  /// board_geometry.hpp), parallel to object_points, for the colour camera's view of them; empty:
+  /// object_points. The depth samples keep the nominal layout (which square a pixel is on).
+  std::vector<cv::Point3f> board_points;
+  const std::vector<cv::Point3f>& cornerPoints() const {
+    return board_points.size() == object_points.size() ? board_points : object_points;
+  }
 };
 
 struct DepthColorOptions {

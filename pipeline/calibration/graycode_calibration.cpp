@@ -177,19 +177,28 @@ GrayCodeCalibration GrayCodeCalibrator::calibrate() const {
   // The camera's own calibration from these poses, with the board's estimated shape (none when
   // the camera is given).
   IntrinsicsResult camera_fit;
+  // The board as estimated (board_geometry.hpp): by the given camera from the poses' corners,
+  // or with the camera's own fit (its shape; its print too from views enough).
+  BoardGeometry board_geometry;
   if (options_.camera) {
     out.camera = *options_.camera;
     out.camera_fixed = true;
     double sum_sq = 0.0;
     size_t n = 0;
+    std::vector<std::vector<cv::Point3f>> found_obj;
     for (size_t i : found) {
       std::vector<cv::Point3f> obj;
       for (int id : corners_[i].board.ids) obj.push_back(board_points[static_cast<size_t>(id)]);
       out.poses[i].camera_rms =
           fixedCameraViewRms(obj, corners_[i].board.corners, out.camera, &sum_sq);
       n += obj.size();
+      found_obj.push_back(std::move(obj));
     }
     out.camera_rms = std::sqrt(sum_sq / static_cast<double>(n));
+    std::vector<CameraBoardView> seen;
+    for (size_t k = 0; k < found.size(); ++k)
+      seen.push_back({&out.camera, &corners_[found[k]].board.corners, &found_obj[k]});
+    board_geometry = estimateBoardGeometry(seen, options_.board_fit);
   } else {
     std::vector<BoardView> views;
     for (size_t i : found) {
@@ -209,6 +218,7 @@ GrayCodeCalibration GrayCodeCalibrator::calibrate() const {
     }
     out.camera = cam.camera;
     out.camera_rms = cam.rms;
+    board_geometry = cam.board;
     for (size_t k = 0; k < cam.used.size(); ++k) camera_view_rms[cam.used[k]] = cam.per_view_rms[k];
     for (size_t i : found) {
       auto it = camera_view_rms.find(corners_[i].name);
@@ -254,12 +264,12 @@ GrayCodeCalibration GrayCodeCalibrator::calibrate() const {
   cv::Mat per_view;
   out.projector_rms = cv::calibrateCamera(obj, proj, options_.projector, kp, dp, rvecs, tvecs,
                                           std_in, std_ex, per_view, flags, criteria);
-  // A bowed board (its shape estimated with the camera): the projector and the stereo pair see
+  // A bowed or inexactly printed board (as estimated above): the projector and the stereo pair see
   // the board's points where they really are. OpenCV needs an intrinsic guess for points off a
   // plane: the flat solution's.
-  if (!camera_fit.board_shape.empty()) {
+  if (!board_geometry.empty()) {
     for (auto& o : obj)
-      for (cv::Point3f& p : o) p = camera_fit.shapedBoardPoint(p);
+      for (cv::Point3f& p : o) p = board_geometry.point(p);
     out.projector_rms =
         cv::calibrateCamera(obj, proj, options_.projector, kp, dp, rvecs, tvecs, std_in, std_ex,
                             per_view, flags | cv::CALIB_USE_INTRINSIC_GUESS, criteria);

@@ -28,6 +28,8 @@ struct GrayCodeCalibrationOptions {
   /// Known camera intrinsics (e.g. read from a camera file): kept fixed, not calibrated.
   std::optional<PinholeCamera> camera;
   IntrinsicsOptions camera_intrinsics;  ///< when the camera is calibrated (min_views 3)
+  /// When the camera is given: the board's shape and print from its poses (board_geometry.hpp).
+  BoardFitOptions board_fit;
   /// Projector lenses are long, centred and nearly distortion-free: k3 is not observable from a
   /// few poses, and free tangential terms trade off against the principal point (with a lens
   /// shift of ~0.95 height, letting p1 p2 free made the principal point several times worse on

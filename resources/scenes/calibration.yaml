@@ -80,6 +80,7 @@ boards:
       - {center: [-0.3, 0.15, 0.85], rotation_deg: [-25, -30, 20]}
       - {center: [0.3, -0.15, 0.85], rotation_deg: [25, 30, -20]}
   - name: depth_board         # the intrinsics board again (the same print), held farther
+    print: intrinsics_board   # one sheet: the same print's errors (board_print)
     cols: 9
     rows: 6
     square: 0.05

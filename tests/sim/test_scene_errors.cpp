@@ -172,6 +172,23 @@ TEST_F(SceneErrors, MissingFieldNamesIt) {
   expectNames(expectError(path), path, "boards[0].square");
 }
 
+// A board that names another's print is the same sheet: a different grid is an error, named.
+TEST_F(SceneErrors, APrintSharedByBoardsOfAnotherGridNamesTheField) {
+  const std::string second =
+      "  - name: c\n    print: b\n    cols: 6\n    rows: 4\n    square: 0.04\n    poses:\n"
+      "      - {center: [0, 0, 1.2]}\n";
+  const std::string path = write(std::string(kGood) + second);
+  const FileError e = expectError(path);
+  expectNames(e, path, "boards[1].print");
+  EXPECT_NE(std::string(e.what()).find("'b'"), std::string::npos) << e.what();
+  // The same grid is fine, and shares the print's errors.
+  const auto scene = loadScene(write(replaced(std::string(kGood) + second, "cols: 6", "cols: 5"),
+                                     "same.yaml"));
+  ASSERT_EQ(scene.boards.size(), 2u);
+  EXPECT_EQ(scene.boards[1].print_offsets, scene.boards[0].print_offsets);
+  EXPECT_FALSE(scene.boards[1].print_offsets.empty());
+}
+
 TEST_F(SceneErrors, UnknownKeyIsRejected) {
   // A key without its unit suffix (rotation instead of rotation_deg) must not be ignored.
   const std::string path = write(replaced(kGood, "position: [0.0, 0.0, 2.0]",

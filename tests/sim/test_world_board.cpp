@@ -284,7 +284,7 @@ TEST(WorldBoard, ABowedBoardsPrintLiesOnItsBow) {
 // Imperfections::board_print (resources/scenes/README.md): each vertex of a board's squares is
 // printed off its nominal place; the rendered print carries the offsets (the corners are detected
 // where the camera projects the printed corners, not the nominal ones), and the shipped boards
-// carry offsets of the documented size, one print per board, with the key on (off by default).
+// carry offsets of the documented size, one set per print (on by default).
 TEST(WorldBoard, APrintsCornersAreWherePrinted) {
   SceneDescription s = boardScene({0.0, 0.0, 0.5}, {10, -15, 5});
   Board& board = s.boards[0];
@@ -321,21 +321,23 @@ TEST(WorldBoard, APrintsCornersAreWherePrinted) {
   }
   EXPECT_LT(worst_printed, 0.1);  // the flat board's detector error (RenderedCorners...)
   EXPECT_GT(worst_shift, 0.4);    // the offsets as seen: ~0.6 px per mm here
-  // The shipped boards with the key on (off by default for now): offsets of the documented 0.1 mm
-  // per axis (the sample's spread over all boards' ~450 vertices x 2 axes, within 10 %: its
-  // standard error is ~2.4 %), each board its own.
-  EXPECT_FALSE(loadScene("calibration").imperfections.board_print);
-  for (const Board& board_i : loadScene("calibration").boards)
-    EXPECT_TRUE(board_i.print_offsets.empty());
-  const SceneDescription shipped = air::sim::test::loadWithImperfections(
-      resourceDir() + "/scenes/calibration.yaml", "board_print: true");
+  // The shipped boards (the key on by default): offsets of the documented 0.1 mm per axis (the
+  // sample's spread over the distinct prints' ~400 vertices x 2 axes, within 10 %: its standard
+  // error is ~2.5 %), each print its own, and a board that names another's print (the calibration
+  // scene's depth_board is the intrinsics board held farther) the same offsets.
+  const SceneDescription shipped = loadScene("calibration");
   EXPECT_TRUE(shipped.imperfections.board_print);
   double sum2 = 0.0;
   std::size_t n = 0;
+  const Board* intrinsics = nullptr;
+  const Board* depth = nullptr;
   for (const Board& board_i : shipped.boards) {
     ASSERT_EQ(board_i.print_offsets.size(),
               static_cast<std::size_t>((board_i.cols + 2) * (board_i.rows + 2)))
         << board_i.name;
+    if (board_i.name == "intrinsics_board") intrinsics = &board_i;
+    if (board_i.name == "depth_board") depth = &board_i;
+    if (board_i.print != board_i.name) continue;  // counted with its print
     for (const Eigen::Vector2d& o : board_i.print_offsets) {
       sum2 += o.squaredNorm();
       n += 2;
@@ -343,4 +345,11 @@ TEST(WorldBoard, APrintsCornersAreWherePrinted) {
   }
   EXPECT_NEAR(std::sqrt(sum2 / static_cast<double>(n)), 1e-4, 1e-5);
   EXPECT_NE(shipped.boards[0].print_offsets[0], shipped.boards[1].print_offsets[0]);
+  ASSERT_TRUE(intrinsics && depth);
+  EXPECT_EQ(depth->print, "intrinsics_board");
+  EXPECT_EQ(depth->print_offsets, intrinsics->print_offsets);
+  // Off: perfect prints.
+  const SceneDescription exact = air::sim::test::loadWithImperfections(
+      resourceDir() + "/scenes/calibration.yaml", "board_print: false");
+  for (const Board& board_i : exact.boards) EXPECT_TRUE(board_i.print_offsets.empty());
 }

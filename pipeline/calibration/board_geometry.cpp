@@ -59,16 +59,18 @@ struct GaussianPrior {
   }
 };
 
-// The print's offsets held off the grid's smooth deformations: a homography of the board's plane,
-// linearised (a shift, a linear map and the two projective terms: 8 modes over the corners, made
-// orthonormal). A shift, turn and scale of the whole print are the poses' gauge; the rest of a
-// homography is what a change of principal point or focal length does to each view's board,
-// and released offsets free in it trade against the lens (14 views at 0.1 px: the principal
-// point 2-3 px off, against 0.9 px with the print taken as exact). The corners' own scatter,
-// which is what a print's errors are, is left free. Residual: weight x (modes^T offsets).
+// The print's offsets held off a set of the grid's smooth deformations (residual: weight x
+// modes^T offsets, the modes orthonormal over the corners): always its similarity (a shift, turn
+// and scale of the whole print, which the poses take: the gauge), and with hold_smooth_part the
+// rest of a linearised homography (a linear map and the two projective terms: 8 modes), which
+// is what a change of principal point or focal length does to each view's board, so that
+// offsets free in it trade against a free lens (14 views at 0.1 px: the principal point 2-3 px
+// off, against 0.9 px with the print taken as exact) but take up the print's own smooth error
+// (the shipped intrinsics board: cy 3.1 px off held, 0.4 free).
 class SmoothPrintConstraint final : public ceres::CostFunction {
  public:
-  SmoothPrintConstraint(const std::vector<cv::Point3f>& points, double weight) : weight_(weight) {
+  SmoothPrintConstraint(const std::vector<cv::Point3f>& points, double weight, bool similarity_only)
+      : weight_(weight), modes_count_(similarity_only ? 4 : 8) {
     const std::size_t n = points.size();
     double x0 = 1e30, x1 = -1e30, y0 = 1e30, y1 = -1e30;
     for (const cv::Point3f& p : points) {
@@ -77,23 +79,28 @@ class SmoothPrintConstraint final : public ceres::CostFunction {
       y0 = std::min(y0, double(p.y));
       y1 = std::max(y1, double(p.y));
     }
-    Eigen::MatrixXd m = Eigen::MatrixXd::Zero(2 * static_cast<Eigen::Index>(n), kModes);
+    Eigen::MatrixXd m = Eigen::MatrixXd::Zero(2 * static_cast<Eigen::Index>(n), modes_count_);
     for (std::size_t i = 0; i < n; ++i) {
       const double x = x1 > x0 ? (2.0 * double(points[i].x) - x0 - x1) / (x1 - x0) : 0.0;
       const double y = y1 > y0 ? (2.0 * double(points[i].y) - y0 - y1) / (y1 - y0) : 0.0;
       const auto r = static_cast<Eigen::Index>(2 * i);
-      m.row(r) << 1, x, y, 0, 0, 0, x * x, x * y;
-      m.row(r + 1) << 0, 0, 0, 1, x, y, x * y, y * y;
+      if (modes_count_ == 4) {
+        m.row(r) << 1, 0, -y, x;
+        m.row(r + 1) << 0, 1, x, y;
+      } else {
+        m.row(r) << 1, x, y, 0, 0, 0, x * x, x * y;
+        m.row(r + 1) << 0, 0, 0, 1, x, y, x * y, y * y;
+      }
     }
     modes_ = Eigen::HouseholderQR<Eigen::MatrixXd>(m).householderQ() *
-             Eigen::MatrixXd::Identity(m.rows(), kModes);
-    set_num_residuals(kModes);
+             Eigen::MatrixXd::Identity(m.rows(), modes_count_);
+    set_num_residuals(modes_count_);
     for (std::size_t i = 0; i < n; ++i) mutable_parameter_block_sizes()->push_back(2);
   }
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     const auto n = static_cast<std::size_t>(modes_.rows() / 2);
-    for (int k = 0; k < kModes; ++k) {
+    for (int k = 0; k < modes_count_; ++k) {
       double sum = 0.0;
       for (std::size_t i = 0; i < n; ++i) {
         const auto r = static_cast<Eigen::Index>(2 * i);
@@ -105,7 +112,7 @@ class SmoothPrintConstraint final : public ceres::CostFunction {
       for (std::size_t i = 0; i < n; ++i) {
         if (!jacobians[i]) continue;
         const auto r = static_cast<Eigen::Index>(2 * i);
-        for (int k = 0; k < kModes; ++k) {
+        for (int k = 0; k < modes_count_; ++k) {
           jacobians[i][2 * k] = weight_ * modes_(r, k);
           jacobians[i][2 * k + 1] = weight_ * modes_(r + 1, k);
         }
@@ -114,8 +121,8 @@ class SmoothPrintConstraint final : public ceres::CostFunction {
   }
 
  private:
-  static constexpr int kModes = 8;
   double weight_;
+  int modes_count_;
   Eigen::MatrixXd modes_;  // 2n x 8, orthonormal columns
 };
 
@@ -333,7 +340,9 @@ BoardFitResult fitBoard(std::vector<BoardFitCamera>& cameras, std::vector<BoardF
       for (auto& off : offsets) blocks.push_back(off.data());
       // A hard constraint in all but name: a thousand times the prior's weight.
       problem.AddResidualBlock(
-          new SmoothPrintConstraint(layout.points, 1e3 * noise / o.print_sigma_m), nullptr, blocks);
+          new SmoothPrintConstraint(layout.points, 1e3 * noise / o.print_sigma_m,
+                                    !o.hold_smooth_part),
+          nullptr, blocks);
     }
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::SPARSE_SCHUR;

@@ -9,8 +9,8 @@
 // estimated with the board's poses in one Ceres problem, the cameras free (the intrinsics step)
 // or held (every later step that sees a board): a smooth shape z(xi, eta) of four terms and every
 // corner released in the board's plane under a Gaussian prior of the print's accuracy (OpenCV's
-// calibrateCameraRO releases points too; a prior instead of fixed points settles the gauge: the
-// offsets' mean shift, turn and scale go into the poses).
+// calibrateCameraRO releases points too, fixing three of them for the gauge; here the offsets'
+// mean shift, turn and scale are held at zero and go into the poses).
 #include <array>
 #include <cstddef>
 #include <opencv2/core.hpp>
@@ -87,6 +87,10 @@ struct BoardFitOptions {
   /// rigid backing achieves (0.042 mm dots at 600 dpi, toner spread and the paper's feed and
   /// stretch as much again): wide enough that the data decides where views are many.
   double print_sigma_m = 2e-4;
+  /// Hold the released corners off the grid's smooth deformations as a whole (a linearised
+  /// homography), which trade against a free lens, instead of only off its similarity (the
+  /// poses' gauge: a shift, turn and scale of the whole print), which is always held.
+  bool hold_smooth_part = false;
   /// > 0: a Gaussian prior on the shape terms, for fits whose views cannot see the shape (one
   /// board seen from a turning platform: the camera hardly moves). A board on a plate is flat to
   /// about a millimetre. 0: none (the intrinsics step, whose views see it from everywhere).

@@ -94,6 +94,7 @@ void refineWithBoard(const std::vector<const BoardView*>& views, Solve& s, Board
   fo.estimate_shape = o.estimate_board_shape;
   fo.release_points = release;
   fo.print_sigma_m = o.print_sigma_m;
+  fo.hold_smooth_part = o.hold_smooth_print;
   fo.shape_sigma_m = 0.0;  // seen from everywhere, the shape needs no prior
   const BoardFitResult r = fitBoard(cams, fv, fo);
   if (!r.usable) return;

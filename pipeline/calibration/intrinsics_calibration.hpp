@@ -54,13 +54,20 @@ struct IntrinsicsOptions {
   bool estimate_board_shape = true;
   /// Nor is a board printed exactly (about 0.1 mm per corner: the printer's dot, toner spread,
   /// the paper's feed and stretch), and the nominal grid's error is a fixed pattern that every
-  /// view repeats, so it biases the lens instead of averaging out (on the virtual rig 0.1 mm
-  /// put the front colour cy 3 px off). With this on, every corner is released in the board's
-  /// plane with the shape above, under a Gaussian prior of print_sigma_m (board_geometry.hpp;
-  /// Strobl & Hirzinger 2011, OpenCV's calibrateCameraRO), from release_min_views views.
+  /// view repeats, so it biases the lens instead of averaging out (the shipped intrinsics board's
+  /// print at the calibration scene's poses: cy 3.3 px off). With this on, every corner is
+  /// released in the board's plane with the shape above, under a Gaussian prior of print_sigma_m
+  /// per axis (board_geometry.hpp; Strobl & Hirzinger 2011, OpenCV's calibrateCameraRO): cy 0.4
+  /// px off there. The print's smooth part (a homography's worth) trades against the lens, so
+  /// releasing costs a board printed exactly about 30 % more scatter in the principal point
+  /// (Intrinsics.ReleasingThePrintCostsAnExactBoardLittle), and few or noisy views much more
+  /// (14 views at 0.1 px: 2-3 px against 0.9): only from release_min_views views, the thin-prism
+  /// terms' rule. hold_smooth_print holds the smooth part at the nominal grid instead (the lens
+  /// then keeps the print's smooth error: cy 3.1 px on the shipped board).
   bool release_points = true;
   double print_sigma_m = 2e-4;
-  int release_min_views = 12;
+  bool hold_smooth_print = false;  ///< BoardFitOptions::hold_smooth_part
+  int release_min_views = 15;
 };
 
 struct RejectedView {

@@ -5,7 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
+#include <random>
+
+#include "calibration/intrinsics_calibration.hpp"
 
 #include "geometry/pose.hpp"
 #include "sim/projector_light.hpp"
@@ -81,6 +85,77 @@ TEST(CalibrationScene, GrayCodeBoardPosesAreLitAndSeen) {
   EXPECT_GE(tilted, 6);  // Zhang's method (and so the projector's) needs several tilts
   EXPECT_GT(worst_blur, scene.projector.blur_px);  // defocus is on, a little off the focus
   EXPECT_LT(worst_blur, 0.9);
+}
+
+
+// The shipped intrinsics board's print (board_print) and bow (board_warp) at the calibration
+// scene's 22 poses, seen by the true front colour camera (its thin-prism lens) with corners of
+// 0.03 px noise (the rendered corners' figure): by geometry alone, what the print does to the
+// intrinsics and what releasing it (the default) gives back. The poses, seed and noise were
+// fixed before the figures were seen.
+TEST(CalibrationScene, TheIntrinsicsBoardsPrintIsReleased) {
+  setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0);
+  const sim::SceneDescription scene = sim::loadScene("calibration");
+  const auto it = std::find_if(scene.boards.begin(), scene.boards.end(),
+                               [](const sim::Board& b) { return b.name == "intrinsics_board"; });
+  ASSERT_NE(it, scene.boards.end());
+  ASSERT_FALSE(it->print_offsets.empty());
+  const PinholeCamera& truth = scene.truth.front.color;
+  const Eigen::Isometry3d color_from_world = scene.truth.worldFromFrontColor(0.0, 0.0).inverse();
+  BoardSpec spec;
+  spec.cols = it->cols;
+  spec.rows = it->rows;
+  spec.square = it->square;
+  const auto views = [&](bool printed) {
+    std::mt19937 rng(7);
+    std::normal_distribution<double> noise(0.0, 0.03);
+    const std::vector<Eigen::Vector3d> corners =
+        printed ? it->printedCornerPoints() : it->cornerPoints();
+    std::vector<BoardView> out;
+    for (std::size_t k = 0; k < it->poses.size(); ++k) {
+      BoardView v;
+      v.name = "pose " + std::to_string(k);
+      v.object_points = spec.objectPoints();
+      for (const Eigen::Vector3d& c : corners) {
+        const Eigen::Vector3d p = color_from_world * it->poses[k] * it->surfacePoint(c.x(), c.y());
+        const Eigen::Vector2d px = truth.project(p);
+        v.image_points.emplace_back(static_cast<float>(px.x() + noise(rng)),
+                                    static_cast<float>(px.y() + noise(rng)));
+      }
+      out.push_back(v);
+    }
+    return out;
+  };
+  IntrinsicsOptions exact;
+  exact.release_points = false;
+  IntrinsicsOptions held;
+  held.hold_smooth_print = true;
+  const IntrinsicsResult perfect = calibrateIntrinsics(views(false), truth.size(), exact);
+  const IntrinsicsResult assumed = calibrateIntrinsics(views(true), truth.size(), exact);
+  const IntrinsicsResult released = calibrateIntrinsics(views(true), truth.size(), {});
+  const IntrinsicsResult smooth_held = calibrateIntrinsics(views(true), truth.size(), held);
+  const auto line = [&](const char* what, const IntrinsicsResult& r) {
+    std::printf("[ figures  ] %-34s fx %+.3f %%, cx %+.2f, cy %+.2f px; RMS %.3f px\n", what,
+                100.0 * (r.camera.fx / truth.fx - 1.0), r.camera.cx - truth.cx,
+                r.camera.cy - truth.cy, r.rms);
+  };
+  line("perfect print:", perfect);
+  line("the print taken as exact:", assumed);
+  line("released (default):", released);
+  line("released, its smooth part held:", smooth_held);
+  const auto centre = [&](const IntrinsicsResult& r) {
+    return std::hypot(r.camera.cx - truth.cx, r.camera.cy - truth.cy);
+  };
+  // Measured: the perfect print's principal point 0.56 px off (the fit's own scatter at these
+  // poses and noise), the print taken as exact 3.3 px, released 0.53 px, its smooth part held
+  // 3.1 px (the print's error is mostly smooth here). The print's bias is present, and the
+  // release takes it out to within the perfect print's own figure and half as much again.
+  EXPECT_GT(centre(assumed), 2.0);
+  EXPECT_LT(centre(released), 1.5 * centre(perfect));
+  EXPECT_GT(centre(smooth_held), 2.0);
+  EXPECT_LT(released.rms, 1.1 * perfect.rms);  // the print's share of the residual is gone
+  EXPECT_GT(assumed.rms, 2.0 * perfect.rms);   // and it is most of the nominal grid's
+  EXPECT_NEAR(released.rms_nominal, assumed.rms, 0.01);  // OpenCV's figure, the print in it
 }
 
 }  // namespace

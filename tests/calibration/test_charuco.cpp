@@ -211,14 +211,13 @@ TEST(Charuco, RecoversTheKnownIntrinsics) {
   // 0.056 px; with the thin-prism terms (the default since session 13; this lens has none) cx
   // +0.97 px, the prism terms taking some of the principal point's place on these partial views
   // (Intrinsics.AThinPrismLensIsFittedNotAbsorbed: the principal point is not the measure of a
-  // 12-coefficient fit), within the limit of 1 px; the other limits leave 3-7x. With the print
-  // released as well (the default since session 15) cx +1.08 px: the release adds ~10 % to the
-  // principal point's scatter (Intrinsics.ReleasingThePrintCostsAnExactBoardLittle), and the limit
-  // is 1.2 px for it.
+  // 12-coefficient fit), within the limit of 1 px; the other limits leave 3-7x. Its 12 views are
+  // too few to release the print (IntrinsicsOptions::release_min_views).
   EXPECT_NEAR(c.camera.fx, truth.fx, 0.0005 * truth.fx);
   EXPECT_NEAR(c.camera.fy, truth.fy, 0.0005 * truth.fy);
-  EXPECT_NEAR(c.camera.cx, truth.cx, 1.2);
-  EXPECT_NEAR(c.camera.cy, truth.cy, 1.2);
+  EXPECT_FALSE(c.board.released());
+  EXPECT_NEAR(c.camera.cx, truth.cx, 1.0);
+  EXPECT_NEAR(c.camera.cy, truth.cy, 1.0);
   EXPECT_NEAR(c.camera.dist[0], truth.dist[0], 0.01);
   EXPECT_LT(c.rms, 0.15);
 }

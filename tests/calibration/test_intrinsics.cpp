@@ -120,34 +120,44 @@ TEST(Intrinsics, RecoversTheCameraAndNamesTheOutlier) {
   EXPECT_LT(r.rms, 0.2);
 }
 
-// Releasing the print (the default) adds parameters a board printed exactly does not need: what
-// it costs such a board is a little more scatter, not a bias. Over 12 seeds of 20 views at 0.05
-// px the principal point's RMS error grows by less than 15 % and the focal length's by less than
-// 20 % (measured 9 % and 14 %). Without the smooth part held (board_geometry.cpp) the released
-// corners traded against the principal point: 14 views at 0.1 px put it 2-3 px off.
-TEST(Intrinsics, ReleasingThePrintCostsAnExactBoardLittle) {
+// Releasing the print (the default) adds parameters a board printed exactly does not need, and
+// the print's smooth part (a homography's worth) trades against the lens: what it costs such a
+// board is scatter, not a bias. Over 12 seeds of 20 views at 0.05 px the principal point's RMS
+// error grows by 31 % and the focal length's by 27 % (limits 40 % and 35 %); held at the nominal
+// grid (hold_smooth_print) the smooth part costs 9 % and 14 %, but then a printed board's own
+// smooth error stays in the lens (CalibrationScene.TheIntrinsicsBoardsPrintIsReleased: 3.1 px).
+TEST(Intrinsics, ReleasingThePrintCostsAnExactBoardSomeScatter) {
   const PinholeCamera truth = testing::kinectV2Color();
   BoardSpec board;
   board.square = 0.04;
-  double e0 = 0, e1 = 0, f0 = 0, f1 = 0;
+  double e0 = 0, e1 = 0, e2 = 0, f0 = 0, f1 = 0, f2 = 0;
+  IntrinsicsOptions exact;
+  exact.release_points = false;
+  IntrinsicsOptions held;
+  held.hold_smooth_print = true;
   for (unsigned seed = 1; seed <= 12; ++seed) {
     const std::vector<BoardView> v = views(truth, board, 20, 0.05, seed);
-    IntrinsicsOptions exact;
-    exact.release_points = false;
     const IntrinsicsResult a = calibrateIntrinsics(v, truth.size(), exact);
     const IntrinsicsResult b = calibrateIntrinsics(v, truth.size(), {});
+    const IntrinsicsResult c = calibrateIntrinsics(v, truth.size(), held);
     ASSERT_TRUE(b.board.released());
-    e0 += std::pow(a.camera.cx - truth.cx, 2) + std::pow(a.camera.cy - truth.cy, 2);
-    e1 += std::pow(b.camera.cx - truth.cx, 2) + std::pow(b.camera.cy - truth.cy, 2);
+    const auto centre = [&](const IntrinsicsResult& r) {
+      return std::pow(r.camera.cx - truth.cx, 2) + std::pow(r.camera.cy - truth.cy, 2);
+    };
+    e0 += centre(a);
+    e1 += centre(b);
+    e2 += centre(c);
     f0 += std::pow(a.camera.fx - truth.fx, 2);
     f1 += std::pow(b.camera.fx - truth.fx, 2);
+    f2 += std::pow(c.camera.fx - truth.fx, 2);
   }
-  std::printf(
-      "[ figures  ] exact board, 12 seeds: principal point %.3f px RMS taken as exact, "
-      "%.3f released; fx %.3f / %.3f px\n",
-      std::sqrt(e0 / 12), std::sqrt(e1 / 12), std::sqrt(f0 / 12), std::sqrt(f1 / 12));
-  EXPECT_LT(e1, 1.15 * 1.15 * e0);
-  EXPECT_LT(f1, 1.2 * 1.2 * f0);
+  std::printf("[ figures  ] exact board, 12 seeds: principal point %.3f px RMS taken as exact, "
+              "%.3f released, %.3f released with the smooth part held; fx %.3f / %.3f / %.3f px\n",
+              std::sqrt(e0 / 12), std::sqrt(e1 / 12), std::sqrt(e2 / 12), std::sqrt(f0 / 12),
+              std::sqrt(f1 / 12), std::sqrt(f2 / 12));
+  EXPECT_LT(e1, 1.4 * 1.4 * e0);
+  EXPECT_LT(f1, 1.35 * 1.35 * f0);
+  EXPECT_LT(e2, e1);  // what holding the smooth part buys on an exact board
 }
 
 TEST(Intrinsics, RefusesTooFewViews) {
@@ -258,15 +268,19 @@ TEST(Intrinsics, ABowedBoardIsEstimatedNotAbsorbed) {
   EXPECT_NEAR(released.board_flatness_max, true_flatness, 0.25 * true_flatness);
   EXPECT_LT(std::abs(released.camera.fx - truth.fx), std::abs(assumed.camera.fx - truth.fx));
   // Four shape terms cost the principal point nothing worth the name (the flat board's 1 px),
-  // with the print taken as exact; released as well (the default) it scatters a little more
-  // (ReleasingThePrintCostsAnExactBoardLittle: ~1.1 -> 1.2 px RMS over seeds; here cy 1.37 px),
-  // so the default gets the 1.5 px of that scatter's 1.2 px RMS and a quarter more.
+  // with the print taken as exact; released as well (the default) it scatters more
+  // (ReleasingThePrintCostsAnExactBoardSomeScatter: 1.1 -> 1.4 px RMS over seeds; here cx +0.66,
+  // cy -0.97 px), so the default gets 1.5 px, about that scatter's RMS.
   IntrinsicsOptions shape_only;
   shape_only.release_points = false;
   const IntrinsicsResult shaped = calibrateIntrinsics(v, truth.size(), shape_only);
   EXPECT_NEAR(shaped.camera.fx, truth.fx, 1.0);
   EXPECT_NEAR(shaped.camera.cx, truth.cx, 1.0);
   EXPECT_NEAR(shaped.camera.cy, truth.cy, 1.0);
+  std::printf("[ figures  ] bowed board, released: cx %+.2f cy %+.2f px; shape only: cx %+.2f cy "
+              "%+.2f px\n",
+              released.camera.cx - truth.cx, released.camera.cy - truth.cy,
+              shaped.camera.cx - truth.cx, shaped.camera.cy - truth.cy);
   EXPECT_NEAR(released.camera.fx, truth.fx, 1.0);
   EXPECT_NEAR(released.camera.cx, truth.cx, 1.5);
   EXPECT_NEAR(released.camera.cy, truth.cy, 1.5);

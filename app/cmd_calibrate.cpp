@@ -141,6 +141,7 @@ struct IntrinsicsCliOptions {
   std::string lens_model = "thin-prism";  ///< brown5, rational8, thin-prism or full12
   std::string charuco;                    ///< dictionary name; empty: a chessboard
   double marker = 0.0;                    ///< ChArUco marker side; 0: 0.75 of the square
+  bool exact_board = false;               ///< the corners as printed: no released print
   std::string out;
   std::string json;
 };
@@ -207,6 +208,7 @@ int runIntrinsics(const IntrinsicsCliOptions& o) {
   io.fix_aspect_ratio = o.fix_aspect;
   io.thin_prism = o.lens_model == "thin-prism" || o.lens_model == "full12";
   io.rational_model = o.lens_model == "rational8" || o.lens_model == "full12";
+  io.release_points = !o.exact_board;
   const IntrinsicsResult r = calibrateIntrinsics(views, size, io, rejected);
   saveOpenCvIntrinsics(o.out, r, spec, io);
   nlohmann::json j = {{"image_width", r.camera.width},
@@ -217,8 +219,12 @@ int runIntrinsics(const IntrinsicsCliOptions& o) {
                       {"cy", r.camera.cy},
                       {"dist", r.camera.dist},
                       {"rms", r.rms},
+                      {"rms_nominal_board", r.rms_nominal},
                       {"views_used", r.used.size()},
-                      {"thin_prism", r.thin_prism}};
+                      {"thin_prism", r.thin_prism},
+                      {"board_released", r.board.released()},
+                      {"board_print_rms_mm", 1e3 * r.board.printRms()},
+                      {"board_flatness_max_mm", 1e3 * r.board.flatnessMax()}};
   j["views_rejected"] = nlohmann::json::array();
   for (const RejectedView& v : r.rejected) j["views_rejected"].push_back(v.name);
   for (const RejectedView& v : r.rejected) j["views_rejected_reasons"][v.name] = v.reason;
@@ -227,11 +233,17 @@ int runIntrinsics(const IntrinsicsCliOptions& o) {
       io.thin_prism && !r.thin_prism
           ? " (the thin-prism terms need " + std::to_string(io.thin_prism_min_views) + " views)"
           : "";
+  const std::string print_note =
+      o.exact_board        ? "; the board taken as printed exactly (--exact-board)"
+      : r.board.released() ? "; " + r.board.summary()
+                           : "; the board's print not released (it needs " +
+                                 std::to_string(io.release_min_views) + " views)";
   std::printf(
-      "wrote %s: fx %.2f fy %.2f cx %.2f cy %.2f, RMS %.3f px over %zu views (%zu refused); "
-      "%zu distortion coefficients%s\n",
+      "wrote %s: fx %.2f fy %.2f cx %.2f cy %.2f, RMS %.3f px over %zu views (%zu refused; %.3f px "
+      "on the nominal board); %zu distortion coefficients%s%s\n",
       o.out.c_str(), r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy, r.rms, r.used.size(),
-      r.rejected.size(), r.camera.dist.size(), prism_note.c_str());
+      r.rejected.size(), r.rms_nominal, r.camera.dist.size(), prism_note.c_str(),
+      print_note.c_str());
   return 0;
 }
 
@@ -516,6 +528,10 @@ void attach(CLI::App& sub, Action& chosen) {
                    "The board is a ChArUco board of this OpenCV dictionary (e.g. DICT_4X4_50); "
                    "--board then counts squares, not inner corners")
         ->type_name("DICT");
+    in->add_flag("--exact-board", o->exact_board,
+                 "The board's corners are where its nominal grid puts them (a glass or etched "
+                 "target): do not release the print (by default every corner is estimated in the "
+                 "board's plane from 15 views, as a printed board needs)");
     in->add_option("--marker", o->marker,
                    "ChArUco marker side in metres (default 0.75 of --square)");
     in->add_option("--out", o->out, "Camera YAML (OpenCV calibration-sample layout)")

@@ -1099,6 +1099,8 @@ SceneDescription parse(const YAML::Node& root, const std::string& file) {
   for (MotorAxis* a : {&s.truth.motors.pan, &s.truth.motors.tilt}) {
     a->hysteresis =
         s.imperfections.servo_backlash ? s.servos.backlash + 0.8 * s.servos.dead_band : 0.0;
+    // The dead band's part: a servo stops 0.4 of the band short on average.
+    a->shortfall = s.imperfections.servo_backlash ? 0.4 * s.servos.dead_band : 0.0;
     a->lag_s = s.imperfections.servo_lag ? s.servos.lag_s : 0.0;
     a->wobble = s.imperfections.axis_wobble ? s.servos.wobble : 0.0;
   }

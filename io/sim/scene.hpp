@@ -143,10 +143,10 @@ struct ColorImagingConfig {
   double vignetting = 0.3;   ///< fraction of light lost at the image corner (quadratic profile)
   double aperture_mm = 1.6;  ///< lens aperture diameter (defocus: c = A f_px |1/d_f - 1/d|)
   double focus_m = 1.5;      ///< distance in focus, metres
-  /// Exposure time (motion blur while the camera turns). 0 by default for now: at 20 ms (indoor
-  /// auto-exposure) the servo-lag step's frames at full speed are too smeared to find the board,
-  /// and a slow move confounds the lag (ServoLagPlan). Set it to see the blur.
-  double exposure_s = 0.0;
+  /// Exposure time (motion blur while the camera turns): 20 ms, indoor auto-exposure at 30 Hz
+  /// (10-33 ms). At a hobby servo's full 300 deg/s it smears 6 deg; the servo-lag step moves at
+  /// 30 deg/s (ServoLagPlan), 0.6 deg. 0: a frozen instant.
+  double exposure_s = 0.02;
   int jpeg_quality = 90;  ///< JPEG round trip at this quality; 0 = an uncompressed stream
   bool bayer = false;     ///< a raw Bayer stream, demosaiced on the host (Kinect 360)
 };

@@ -7,6 +7,7 @@
 
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
+#include "sim/virtual_servo.hpp"
 
 namespace air::sim {
 
@@ -219,7 +220,7 @@ SimCalibrationSession::SimCalibrationSession(VirtualRig& rig, const SimCalibrati
                      },
                      [](int) {}, true, false, 60});
   w.add(makeServoLagStep(specOf(scene.boards[static_cast<size_t>(axis)]), o.servo_lag));
-  const int lag_captures = 2 * (1 + 2 * o.servo_lag.frames_per_move);
+  const int lag_captures = 2 * (2 + 2 * o.servo_lag.frames_per_move);
   m.plans.push_back({[&d, r, axis] {
                        d.hideBoards();
                        r->setBoardPose(axis, 0);
@@ -395,6 +396,11 @@ SimCalibrationResult SimCalibrationSession::result() const {
   out.rig.source = "calibrated on the virtual rig (scene " + m.rig.scene().name + ")";
   out.reports = m.wizard->reports();
   out.errors = compareRigs(out.rig, m.rig.truth());
+  // The believed angle at full speed, against the true servos (no camera sees it).
+  const ServoConfig servos = activeServoConfig(m.rig.scene());
+  out.errors.pan_believed_full_speed_deg = believedAngleErrorDeg(servos, out.rig.motors.pan, 25.0);
+  out.errors.tilt_believed_full_speed_deg =
+      believedAngleErrorDeg(servos, out.rig.motors.tilt, 15.0);
   if (m.o.keep_captures) out.wizard = m.wizard;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - m.start).count();
   return out;

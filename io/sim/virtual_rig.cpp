@@ -33,14 +33,6 @@ constexpr std::uint64_t kRearColorStream = 4;
 constexpr double kPanLimit = degToRad(170.0);
 constexpr double kTiltLimit = degToRad(60.0);
 
-/// The scene's servos with the imperfections it turned off taken out.
-ServoConfig servoConfig(const SceneDescription& scene) {
-  ServoConfig c = scene.servos;
-  if (!scene.imperfections.servo_backlash) c.backlash = c.dead_band = 0.0;
-  if (!scene.imperfections.servo_lag) c.lag_s = 0.0;
-  return c;
-}
-
 /// The camera's depth model with the scene's systematic errors (those it turned off taken out);
 /// an ideal model has none.
 DepthSensorModel depthModel(const SensorConfig& config, const Imperfections& imperfections) {
@@ -271,8 +263,9 @@ VirtualRig::Impl::Impl(SceneDescription s, std::uint64_t seed_value)
       seed(seed_value),
       world(scene),
       clock(0),
-      pan(servoConfig(scene), -kPanLimit, kPanLimit, scene.initial_pan, 0, mix64(seed_value ^ 11)),
-      tilt(servoConfig(scene), -kTiltLimit, kTiltLimit, scene.initial_tilt, 0,
+      pan(activeServoConfig(scene), -kPanLimit, kPanLimit, scene.initial_pan, 0,
+          mix64(seed_value ^ 11)),
+      tilt(activeServoConfig(scene), -kTiltLimit, kTiltLimit, scene.initial_tilt, 0,
            mix64(seed_value ^ 12)),
       light(scene.truth.projector, projectorLightConfig(scene)) {
   const std::string tag = "virtual rig " + sceneTag() + ": ";

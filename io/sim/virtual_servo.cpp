@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "geometry/pose.hpp"
+#include "rig/motor_track.hpp"
 #include "sim/noise_hash.hpp"
 
 namespace air::sim {
@@ -102,6 +104,67 @@ double VirtualServo::truePosition(Timestamp t) const {
 
 bool VirtualServo::moving(Timestamp t) const {
   return t < segments_.back().arrival + fromSeconds(std::max(0.0, config_.settle_time));
+}
+
+ServoConfig activeServoConfig(const SceneDescription& scene) {
+  ServoConfig c = scene.servos;
+  if (!scene.imperfections.servo_backlash) c.backlash = c.dead_band = 0.0;
+  if (!scene.imperfections.servo_lag) c.lag_s = 0.0;
+  return c;
+}
+
+double believedAngleErrorDeg(const ServoConfig& truth, const MotorAxis& model, double span_deg,
+                             std::uint64_t seed, double reading_period_s) {
+  const Timestamp t0 = fromSeconds(1.0);
+  VirtualServo servo(truth, -kPi, kPi, 0.0, t0, seed);
+  PanTiltKinematics k;
+  k.pan = model;
+  MotorTrack track;
+  const Timestamp period = fromSeconds(reading_period_s);
+  const Timestamp ms = fromSeconds(0.001);
+  Timestamp now = t0 + fromSeconds(0.5);
+  double ss = 0.0;
+  std::size_t n = 0;
+  const auto read = [&](Timestamp t) {
+    MotorReading r;
+    r.time = t;
+    r.pan = servo.position(t);
+    r.moving = servo.moving(t);
+    r.pan_direction = servo.direction(t);
+    track.push(r);
+  };
+  Timestamp next_reading = t0;
+  // First to rest a little below the start, unsampled: the servo's state (its play taken up,
+  // stopped short) is then what a running rig's is, not a fresh one's.
+  servo.command(degToRad(-2.0), now);
+  now = servo.arrivalTime() + fromSeconds(truth.lag_s + truth.settle_time + 0.3);
+  while (next_reading < now) {
+    read(next_reading);
+    next_reading += period;
+  }
+  for (const double target : {span_deg, -span_deg, 0.0, span_deg}) {
+    const Timestamp start = now;
+    servo.command(degToRad(target), start);
+    const Timestamp end = servo.arrivalTime() + fromSeconds(truth.lag_s + truth.settle_time);
+    // Millisecond by millisecond, the readings up to that moment only (as a live frame has them).
+    for (Timestamp t = start; t <= end; t += ms) {
+      while (next_reading <= t) {
+        read(next_reading);
+        next_reading += period;
+      }
+      const auto believed = track.platformAt(t, k);
+      if (!believed) continue;
+      const double e = radToDeg(believed->pan - servo.truePosition(t));
+      ss += e * e;
+      ++n;
+    }
+    now = end + fromSeconds(0.3);
+    while (next_reading < now) {
+      read(next_reading);
+      next_reading += period;
+    }
+  }
+  return n > 0 ? std::sqrt(ss / static_cast<double>(n)) : 0.0;
 }
 
 }  // namespace air::sim

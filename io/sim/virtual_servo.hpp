@@ -16,6 +16,7 @@
 #include <deque>
 
 #include "ports/clock.hpp"
+#include "rig/motor_axis.hpp"
 #include "sim/scene.hpp"
 
 namespace air::sim {
@@ -75,5 +76,21 @@ class VirtualServo {
   std::uint64_t commands_ = 0;
   std::deque<Segment> segments_;  // in time order; the oldest dropped beyond kKept
 };
+
+/// The scene's servos with the imperfections it turned off taken out (what its VirtualServos run).
+ServoConfig activeServoConfig(const SceneDescription& scene);
+
+/// How far the platform is from where a servo model believes it while it moves (degrees RMS,
+/// commanded units x gain 1): the true servo `truth`, come to rest at -2 deg, driven through
+/// full-speed moves to +span, -span, 0 and +span (three reversals and one move on the way it
+/// came), its readings (what a
+/// driver reports, every `reading_period_s`: 100 Hz) in a MotorTrack as they come, the belief
+/// MotorTrack::platformAt with `model` (as the pan axis; the live loop's) sampled every millisecond
+/// from each command until the platform has settled. The figure for issue 14's "believed angle
+/// within 0.2 deg while it pans at full speed": no camera can see it (at 300 deg/s a 20 ms exposure
+/// smears 6 deg), the truth can.
+double believedAngleErrorDeg(const ServoConfig& truth, const MotorAxis& model,
+                             double span_deg = 25.0, std::uint64_t seed = 1,
+                             double reading_period_s = 0.01);
 
 }  // namespace air::sim

@@ -335,8 +335,9 @@ BoardFitResult fitBoard(std::vector<BoardFitCamera>& cameras, std::vector<BoardF
                                      new GaussianPrior<2>{noise / o.print_sigma_m}),
                                  nullptr, off.data());
     }
-    if (o.release_points && o.print_sigma_m > 0.0 && layout.points.size() > 8) {
+    if (o.release_points && o.print_sigma_m > 0.0 && layout.points.size() > 4) {
       std::vector<double*> blocks;
+      blocks.reserve(offsets.size());
       for (auto& off : offsets) blocks.push_back(off.data());
       // A hard constraint in all but name: a thousand times the prior's weight.
       problem.AddResidualBlock(

@@ -480,6 +480,12 @@ class ServoLagStep final : public WizardStep {
       const double to = degToRad(pan ? plan.pan_to_deg : plan.tilt_to_deg);
       const PanTilt a = pan ? PanTilt{from, 0.0} : PanTilt{0.0, from};
       const PanTilt b = pan ? PanTilt{to, 0.0} : PanTilt{0.0, to};
+      // Come to rest at `from` the way the first move goes (from 2 deg short of it): that move
+      // then sets off as the platform rests, so its trail is the lag alone, measured against
+      // the rest, whatever the dead band left; the move back reverses and shows the shortfall.
+      const double back = degToRad(to > from ? -2.0 : 2.0);
+      plan_.push_back(
+          {pan, Kind::Rest, pan ? PanTilt{from + back, 0.0} : PanTilt{0.0, from + back}, 0});
       plan_.push_back({pan, Kind::Rest, a, 0});
       for (int move = 1; move <= 2; ++move)
         for (int f = 0; f < plan.frames_per_move; ++f)
@@ -572,10 +578,13 @@ class ServoLagStep final : public WizardStep {
       const AxisFit f = fitAxis(*rig, pan);
       MotorAxis& axis = pan ? rig->motors.pan : rig->motors.tilt;
       axis.lag_s = f.lag_s;
+      axis.shortfall = f.shortfall;
       const std::string name = pan ? "pan" : "tilt";
       rig->residuals[name + "_moving_rms_deg"] = f.rms_after_deg;
       rep.figures.emplace_back(name + " lag (ms)", 1000.0 * f.lag_s);
       rep.figures.emplace_back(name + " speed (deg/s)", radToDeg(f.speed));
+      rep.figures.emplace_back(name + " dead band's shortfall (deg)", radToDeg(f.shortfall));
+      rep.figures.emplace_back(name + " backlash (deg)", radToDeg(axis.backlash()));
       rep.figures.emplace_back(name + " believed angle while moving, no lag model: RMS (deg)",
                                f.rms_before_deg);
       rep.figures.emplace_back(name + " believed angle while moving: RMS (deg)", f.rms_after_deg);
@@ -583,8 +592,12 @@ class ServoLagStep final : public WizardStep {
       rep.series.emplace_back(name + " believed minus measured while moving (deg)", f.errors_deg);
       // A platform believed a degree off while it moves smears every surface it meets.
       rep.passed = rep.passed && f.rms_after_deg < 0.5;
-      verdict += fmt(" %s %.1f ms (believed angle while moving %.3f deg RMS, %.3f without)",
-                     name.c_str(), 1000.0 * f.lag_s, f.rms_after_deg, f.rms_before_deg);
+      verdict +=
+          fmt(" %s %.1f ms, of its %.2f deg hysteresis %.2f deg backlash and %.2f the dead "
+              "band's shortfall x 2 (believed angle while moving %.3f deg RMS, %.3f "
+              "without)",
+              name.c_str(), 1000.0 * f.lag_s, radToDeg(axis.hysteresis), radToDeg(axis.backlash()),
+              radToDeg(2.0 * f.shortfall), f.rms_after_deg, f.rms_before_deg);
       verdict += pan ? ";" : "";
     }
     rep.verdict = verdict;
@@ -618,7 +631,7 @@ class ServoLagStep final : public WizardStep {
     double start = 0;         // seconds: when the sent angle left `from`
   };
   struct AxisFit {
-    double lag_s = 0, speed = 0, rms_before_deg = 0, rms_after_deg = 0;
+    double lag_s = 0, shortfall = 0, speed = 0, rms_before_deg = 0, rms_after_deg = 0;
     double frames = 0;
     std::vector<double> errors_deg;
   };
@@ -634,7 +647,11 @@ class ServoLagStep final : public WizardStep {
       throw InvalidInput("servo lag: no capture at rest before the " + name + " moves");
     const MotorAxis& axis = pan ? rig.motors.pan : rig.motors.tilt;
     const Eigen::Isometry3d front_from_color = rig.front.color_from_depth.inverse();
-    const Sample& rest = *s.front();
+    // The rest the moves set off from: the last before the first move.
+    const Sample* last_rest = s.front();
+    for (const Sample* x : s)
+      if (x->move == 0) last_rest = x;
+    const Sample& rest = *last_rest;
     const Eigen::Isometry3d world_from_board =
         rig.motors.worldFromFront(rig.motors.resting(rest.reading)) * front_from_color *
         rest.color_from_board;
@@ -679,22 +696,29 @@ class ServoLagStep final : public WizardStep {
       r.start = t_mean + (r.from - a_mean) / r.speed;
     }
     const int rest_direction = pan ? rest.reading.pan_direction : rest.reading.tilt_direction;
-    // Where the model puts the platform at time t with lag `lag` (commanded units), and whether
-    // the sent angle it follows was mid-ramp.
-    auto model = [&](double t, double lag, bool* mid_ramp) {
+    // Where the servo model puts the platform at time t with lag `lag` and the dead band's
+    // shortfall `shortfall` (commanded units; MotorAxis::followingCommand), and whether the sent
+    // angle it follows was mid-ramp.
+    auto model = [&](double t, double lag, double shortfall, bool* mid_ramp) {
+      MotorAxis a = axis;
+      a.shortfall = shortfall;
       const double tau = t - lag;
-      double sent = ramps[0].from;
-      int dir = rest_direction;
       bool mid = false;
-      for (const Ramp& r : ramps) {
-        if (tau < r.start) break;
-        const double end = r.start + (r.to - r.from) / r.speed;
-        sent = tau >= end ? r.to : r.from + r.speed * (tau - r.start);
-        dir = r.speed > 0 ? 1 : -1;
-        mid = tau > r.start + 0.005 && tau < end - 0.005;
+      int leg = -1;
+      for (int i = 0; i < 2; ++i)
+        if (tau >= ramps[i].start) leg = i;
+      if (leg < 0) {
+        if (mid_ramp) *mid_ramp = false;
+        return a.restingCommand(ramps[0].from, rest_direction);
       }
+      const Ramp& r = ramps[leg];
+      const double end = r.start + (r.to - r.from) / r.speed;
+      const double sent = tau >= end ? r.to : r.from + r.speed * (tau - r.start);
+      mid = tau > r.start + 0.005 && tau < end - 0.005;
       if (mid_ramp) *mid_ramp = mid;
-      return axis.restingCommand(sent, dir);
+      const int dir = r.speed > 0 ? 1 : -1;
+      const int previous = leg == 0 ? rest_direction : (ramps[0].speed > 0 ? 1 : -1);
+      return a.followingCommand(sent, dir, r.from, previous, r.to);
     };
     // What each frame's board says.
     std::vector<std::pair<double, double>> measured;  // time, commanded-units angle
@@ -705,23 +729,32 @@ class ServoLagStep final : public WizardStep {
       const auto a = rig.motors.anglesFor(world_from_front.linear(), 0.02);
       if (a) measured.emplace_back(toSeconds(x->time), angleOf(*a, pan));
     }
-    auto cost = [&](double lag) {
+    auto costOver = [&](const std::vector<std::pair<double, double>>& frames, double lag,
+                        double shortfall) {
       double ss = 0.0;
-      for (const auto& [t, a] : measured) {
-        const double e = model(t, lag, nullptr) - a;
+      for (const auto& [t, a] : frames) {
+        const double e = model(t, lag, shortfall, nullptr) - a;
         ss += e * e;
       }
-      return measured.empty() ? 1e9 : ss / static_cast<double>(measured.size());
+      return frames.empty() ? 1e9 : ss / static_cast<double>(frames.size());
     };
-    // Coarse over every frame, then fine over the frames in motion (see ServoLagPlan).
+    // Coarse over every frame (lag, and the shortfall between none and all of half the
+    // hysteresis), then fine over the frames in motion (see ServoLagPlan).
     constexpr double kMaxLag = 0.4;  // seconds searched: a servo loop lags tens of ms
+    const double max_shortfall = 0.5 * axis.hysteresis;
+    constexpr int kShortfallSteps = 25;
     double best = 0.0;
-    double best_cost = cost(0.0);
-    for (double lag = 0.0; lag <= kMaxLag; lag += 0.001)
-      if (const double c = cost(lag); c < best_cost) {
-        best_cost = c;
-        best = lag;
-      }
+    double best_shortfall = 0.0;
+    double best_cost = costOver(measured, 0.0, 0.0);
+    for (int k = 0; k <= (max_shortfall > 0.0 ? kShortfallSteps : 0); ++k) {
+      const double sf = max_shortfall * k / kShortfallSteps;
+      for (double lag = 0.0; lag <= kMaxLag; lag += 0.001)
+        if (const double c = costOver(measured, lag, sf); c < best_cost) {
+          best_cost = c;
+          best = lag;
+          best_shortfall = sf;
+        }
+    }
     if (best >= kMaxLag - 0.002)
       throw InvalidInput(
           fmt("servo lag: the %s platform lags its commands by more than %.0f ms "
@@ -730,40 +763,46 @@ class ServoLagStep final : public WizardStep {
     std::vector<std::pair<double, double>> moving;  // the frames in motion at that lag
     for (const auto& [t, a] : measured) {
       bool mid = false;
-      model(t, best, &mid);
+      model(t, best, best_shortfall, &mid);
       if (mid) moving.emplace_back(t, a);
     }
-    auto movingCost = [&](double lag) {
-      double ss = 0.0;
-      for (const auto& [t, a] : moving) {
-        const double e = model(t, lag, nullptr) - a;
-        ss += e * e;
-      }
-      return moving.empty() ? 1e9 : ss / static_cast<double>(moving.size());
-    };
     if (moving.size() < 2)
       throw InvalidInput(
           fmt("servo lag: only %zu frames saw the board while the %s moved, at "
               "least 2 needed",
               moving.size(), name.c_str()));
-    double lo = std::max(0.0, best - 0.003);
-    double hi = best + 0.003;
-    for (int it = 0; it < 60; ++it) {  // golden-section search
-      const double a = hi - 0.618 * (hi - lo);
-      const double b = lo + 0.618 * (hi - lo);
-      if (movingCost(a) < movingCost(b))
-        hi = b;
-      else
-        lo = a;
+    const auto golden = [](double lo, double hi, const auto& f) {
+      for (int it = 0; it < 60; ++it) {
+        const double a = hi - 0.618 * (hi - lo);
+        const double b = lo + 0.618 * (hi - lo);
+        if (f(a) < f(b))
+          hi = b;
+        else
+          lo = a;
+      }
+      return 0.5 * (lo + hi);
+    };
+    double lag = best;
+    double shortfall = best_shortfall;
+    const double step = max_shortfall / kShortfallSteps;
+    for (int round = 0; round < 3; ++round) {
+      lag = golden(std::max(0.0, lag - 0.003), lag + 0.003,
+                   [&](double l) { return costOver(moving, l, shortfall); });
+      if (max_shortfall > 0.0)
+        shortfall =
+            golden(std::max(0.0, shortfall - step), std::min(max_shortfall, shortfall + step),
+                   [&](double sf) { return costOver(moving, lag, sf); });
     }
     AxisFit f;
-    f.lag_s = 0.5 * (lo + hi);
+    f.lag_s = lag;
+    f.shortfall = shortfall;
     f.speed = std::abs(ramps[0].speed);
     f.frames = static_cast<double>(moving.size());
-    f.rms_before_deg = radToDeg(axis.gain * std::sqrt(movingCost(0.0)));
-    f.rms_after_deg = radToDeg(axis.gain * std::sqrt(movingCost(f.lag_s)));
+    // Before: no lag and the platform moving as it rests (the servo model of the motor step).
+    f.rms_before_deg = radToDeg(axis.gain * std::sqrt(costOver(moving, 0.0, 0.0)));
+    f.rms_after_deg = radToDeg(axis.gain * std::sqrt(costOver(moving, lag, shortfall)));
     for (const auto& [t, a] : moving)
-      f.errors_deg.push_back(radToDeg(axis.gain * (model(t, f.lag_s, nullptr) - a)));
+      f.errors_deg.push_back(radToDeg(axis.gain * (model(t, lag, shortfall, nullptr) - a)));
     return f;
   }
   static double angleOf(double pan_value, double tilt_value, bool pan) {

@@ -87,15 +87,19 @@ std::unique_ptr<WizardStep> makeMotorAxesStep(const BoardSpec& board, const Swee
 /// exposing for ~20 ms smears the board over a hundred pixels (no corners are found): the virtual
 /// rig's motion blur is off by default until the fit works at two speeds (ServoLagPlan).
 struct ServoLagPlan {
-  double pan_from_deg = -25.0, pan_to_deg = 25.0;
-  double tilt_from_deg = -15.0, tilt_to_deg = 15.0;
-  /// Speed of the moves (deg/s); 0: the servos' full speed (the default). A slower move keeps a
-  /// camera with a long exposure sharp, but the fit then confounds the lag with the share of the
-  /// hysteresis that only acts at rest (the dead band: 0.3 deg is 10 ms at 30 deg/s, 1 ms at full
-  /// speed), so a lag measured slowly is wrong at full speed: a two-speed fit is still to come.
-  double speed_deg_s = 0.0;
-  /// Captures after each command: enough to cover the move, the lag and the settling.
-  int frames_per_move = 14;
+  double pan_from_deg = -12.5, pan_to_deg = 12.5;
+  double tilt_from_deg = -10.0, tilt_to_deg = 10.0;
+  /// Speed of the moves (deg/s); 0: the servos' full speed. A camera's exposure smears what it
+  /// sees while the platform turns (10-33 ms indoors: 3-10 deg at a hobby servo's 300 deg/s, no
+  /// board found), so the moves are slow: 30 deg/s smears 0.6 deg in 20 ms. Each axis comes to
+  /// rest at `from` the way its first move goes (from 2 deg short), so that move sets off as the
+  /// platform rests and its trail against that rest is the lag alone, whatever the dead band
+  /// left (moves that both reverse cannot tell the lag from the shortfall); the move back
+  /// reverses and shows the dead band's shortfall (MotorAxis::followingCommand).
+  double speed_deg_s = 30.0;
+  /// Captures after each command: enough to cover the move, the lag and the settling (at 30 Hz,
+  /// 25 deg at 30 deg/s is 25 frames).
+  int frames_per_move = 36;
   std::string invalidReason() const;
 };
 std::unique_ptr<WizardStep> makeServoLagStep(const BoardSpec& board, const ServoLagPlan& plan = {},

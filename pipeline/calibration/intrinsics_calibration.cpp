@@ -263,6 +263,21 @@ void saveOpenCvIntrinsics(const std::string& path, const IntrinsicsResult& r,
     fs << "camera_matrix" << cv::Mat(r.camera.cameraMatrix());
     fs << "distortion_coefficients" << r.camera.distCoeffs();
     fs << "avg_reprojection_error" << r.rms;
+    // OpenCV's own figure, on the nominal board, and the board as estimated (its corners where
+    // the print and the bow put them, board frame, metres: reusable as object points).
+    fs << "avg_reprojection_error_nominal_board" << r.rms_nominal;
+    if (!r.board.empty()) {
+      fs << "board_flatness_max" << r.board.flatnessMax();
+      fs << "board_print_rms" << r.board.printRms();
+      cv::Mat pts(static_cast<int>(r.board.nominal.size()), 3, CV_64F);
+      for (std::size_t i = 0; i < r.board.nominal.size(); ++i) {
+        const cv::Point3f p = r.board.point(r.board.nominal[i]);
+        pts.at<double>(static_cast<int>(i), 0) = static_cast<double>(p.x);
+        pts.at<double>(static_cast<int>(i), 1) = static_cast<double>(p.y);
+        pts.at<double>(static_cast<int>(i), 2) = static_cast<double>(p.z);
+      }
+      fs << "board_points" << pts;
+    }
     fs << "per_view_reprojection_errors" << cv::Mat(r.per_view_rms, true);
     fs << "views_used"
        << "[";

@@ -88,6 +88,9 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
       radToDeg(std::abs(est.motors.pan.hysteresis - truth.motors.pan.hysteresis));
   e.tilt_hysteresis_deg =
       radToDeg(std::abs(est.motors.tilt.hysteresis - truth.motors.tilt.hysteresis));
+  e.pan_backlash_deg = radToDeg(std::abs(est.motors.pan.backlash() - truth.motors.pan.backlash()));
+  e.tilt_backlash_deg =
+      radToDeg(std::abs(est.motors.tilt.backlash() - truth.motors.tilt.backlash()));
   e.pan_lag_ms = 1000.0 * std::abs(est.motors.pan.lag_s - truth.motors.pan.lag_s);
   e.tilt_lag_ms = 1000.0 * std::abs(est.motors.tilt.lag_s - truth.motors.tilt.lag_s);
   e.pan_offset_deg = radToDeg(std::abs(est.motors.pan.offset - truth.motors.pan.offset));
@@ -179,49 +182,57 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
 }
 
 std::vector<std::pair<std::string, double>> RigErrors::table() const {
-  return {{"pan_direction_deg", pan_direction_deg},
-          {"tilt_direction_deg", tilt_direction_deg},
-          {"pan_point_mm", pan_point_mm},
-          {"tilt_point_mm", tilt_point_mm},
-          {"pan_gain_pct", pan_gain_pct},
-          {"tilt_gain_pct", tilt_gain_pct},
-          {"pan_hysteresis_deg", pan_hysteresis_deg},
-          {"tilt_hysteresis_deg", tilt_hysteresis_deg},
-          {"pan_lag_ms", pan_lag_ms},
-          {"tilt_lag_ms", tilt_lag_ms},
-          {"pan_offset_deg", pan_offset_deg},
-          {"tilt_offset_deg", tilt_offset_deg},
-          {"rear_rotation_deg", rear_rotation_deg},
-          {"rear_translation_mm", rear_translation_mm},
-          {"projector_fx_pct", projector_fx_pct},
-          {"projector_fy_pct", projector_fy_pct},
-          {"projector_cx_px", projector_cx_px},
-          {"projector_cy_px", projector_cy_px},
-          {"projector_rotation_deg", projector_rotation_deg},
-          {"projector_translation_mm", projector_translation_mm},
-          {"projector_rays_px", projector_rays_px},
-          {"front_color_fx_pct", front_fx_pct},
-          {"front_color_fy_pct", front_fy_pct},
-          {"front_color_cx_px", front_cx_px},
-          {"front_color_cy_px", front_cy_px},
-          {"front_depth_fx_pct", front_depth_fx_pct},
-          {"front_depth_fy_pct", front_depth_fy_pct},
-          {"front_depth_cx_px", front_depth_cx_px},
-          {"front_depth_cy_px", front_depth_cy_px},
-          {"front_color_from_depth_rotation_deg", front_cfd_rotation_deg},
-          {"front_color_from_depth_translation_mm", front_cfd_translation_mm},
-          {"front_color_rays_px", front_color_rays_px},
-          {"front_depth_correction_mm", front_depth_correction_mm},
-          {"rear_color_fx_pct", rear_color_fx_pct},
-          {"rear_color_fy_pct", rear_color_fy_pct},
-          {"rear_depth_fx_pct", rear_depth_fx_pct},
-          {"rear_depth_fy_pct", rear_depth_fy_pct},
-          {"rear_color_from_depth_rotation_deg", rear_cfd_rotation_deg},
-          {"rear_color_from_depth_translation_mm", rear_cfd_translation_mm},
-          {"end_to_end_max_px", end_to_end_max_px},
-          {"end_to_end_rms_px", end_to_end_rms_px},
-          {"end_to_end_motors_max_px", end_to_end_motors_max_px},
-          {"end_to_end_projector_max_px", end_to_end_projector_max_px}};
+  std::vector<std::pair<std::string, double>> t = {
+      {"pan_direction_deg", pan_direction_deg},
+      {"tilt_direction_deg", tilt_direction_deg},
+      {"pan_point_mm", pan_point_mm},
+      {"tilt_point_mm", tilt_point_mm},
+      {"pan_gain_pct", pan_gain_pct},
+      {"tilt_gain_pct", tilt_gain_pct},
+      {"pan_hysteresis_deg", pan_hysteresis_deg},
+      {"tilt_hysteresis_deg", tilt_hysteresis_deg},
+      {"pan_backlash_deg", pan_backlash_deg},
+      {"tilt_backlash_deg", tilt_backlash_deg},
+      {"pan_lag_ms", pan_lag_ms},
+      {"tilt_lag_ms", tilt_lag_ms},
+      {"pan_offset_deg", pan_offset_deg},
+      {"tilt_offset_deg", tilt_offset_deg},
+      {"rear_rotation_deg", rear_rotation_deg},
+      {"rear_translation_mm", rear_translation_mm},
+      {"projector_fx_pct", projector_fx_pct},
+      {"projector_fy_pct", projector_fy_pct},
+      {"projector_cx_px", projector_cx_px},
+      {"projector_cy_px", projector_cy_px},
+      {"projector_rotation_deg", projector_rotation_deg},
+      {"projector_translation_mm", projector_translation_mm},
+      {"projector_rays_px", projector_rays_px},
+      {"front_color_fx_pct", front_fx_pct},
+      {"front_color_fy_pct", front_fy_pct},
+      {"front_color_cx_px", front_cx_px},
+      {"front_color_cy_px", front_cy_px},
+      {"front_depth_fx_pct", front_depth_fx_pct},
+      {"front_depth_fy_pct", front_depth_fy_pct},
+      {"front_depth_cx_px", front_depth_cx_px},
+      {"front_depth_cy_px", front_depth_cy_px},
+      {"front_color_from_depth_rotation_deg", front_cfd_rotation_deg},
+      {"front_color_from_depth_translation_mm", front_cfd_translation_mm},
+      {"front_color_rays_px", front_color_rays_px},
+      {"front_depth_correction_mm", front_depth_correction_mm},
+      {"rear_color_fx_pct", rear_color_fx_pct},
+      {"rear_color_fy_pct", rear_color_fy_pct},
+      {"rear_depth_fx_pct", rear_depth_fx_pct},
+      {"rear_depth_fy_pct", rear_depth_fy_pct},
+      {"rear_color_from_depth_rotation_deg", rear_cfd_rotation_deg},
+      {"rear_color_from_depth_translation_mm", rear_cfd_translation_mm},
+      {"end_to_end_max_px", end_to_end_max_px},
+      {"end_to_end_rms_px", end_to_end_rms_px},
+      {"end_to_end_motors_max_px", end_to_end_motors_max_px},
+      {"end_to_end_projector_max_px", end_to_end_projector_max_px}};
+  if (pan_believed_full_speed_deg >= 0.0)
+    t.emplace_back("pan_believed_full_speed_deg", pan_believed_full_speed_deg);
+  if (tilt_believed_full_speed_deg >= 0.0)
+    t.emplace_back("tilt_believed_full_speed_deg", tilt_believed_full_speed_deg);
+  return t;
 }
 
 std::vector<ModelRow> compareModels(const RigCalibration& factory, const RigCalibration& est,

@@ -18,6 +18,12 @@ struct RigErrors {
   double pan_gain_pct = 0, tilt_gain_pct = 0;
   /// The servo model: hysteresis (dead band and backlash) and lag.
   double pan_hysteresis_deg = 0, tilt_hysteresis_deg = 0;
+  /// The gears' backlash alone (the hysteresis less the dead band's shortfall x 2).
+  double pan_backlash_deg = 0, tilt_backlash_deg = 0;
+  /// Where the live loop believes the platform is while it moves at full speed, against where it
+  /// is (degrees RMS): filled by the virtual rig, which has the true servos to drive
+  /// (sim::believedAngleErrorDeg); negative when not known, and then left out of table().
+  double pan_believed_full_speed_deg = -1.0, tilt_believed_full_speed_deg = -1.0;
   double pan_lag_ms = 0, tilt_lag_ms = 0;
   /// Servo offsets: true offsets relative to the gauge (always 0 in it); kept for reports.
   double pan_offset_deg = 0, tilt_offset_deg = 0;

@@ -1,5 +1,6 @@
 #include "rig/motor_axis.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "geometry/axis_rotation.hpp"
@@ -8,13 +9,30 @@ namespace air {
 
 Eigen::Isometry3d MotorAxis::motion(double commanded) const {
   const double angle = trueAngle(commanded);
-  const Eigen::Isometry3d turn = rotationAboutLine(direction, point, angle);
+  Eigen::Isometry3d turn = rotationAboutLine(direction, point, angle);
   if (wobble == 0.0) return turn;
   // The tilt's direction: square to the axis, in the plane of the axis and the camera's x (or z
   // for an axis along x): fixed to the base, as a bearing's play is.
   Eigen::Vector3d across = direction.cross(Eigen::Vector3d::UnitX());
   if (across.norm() < 0.1) across = direction.cross(Eigen::Vector3d::UnitZ());
   return turn * rotationAboutLine(across.normalized(), point, wobble * std::sin(angle));
+}
+
+double MotorAxis::followingCommand(double sent, int moving_direction, double start, int previous,
+                                   double target) const {
+  if (moving_direction == 0) return sent;
+  const double e = moving_direction > 0 ? 1.0 : -1.0;
+  double out = sent - e * 0.5 * hysteresis;  // on the way it came: as it rests
+  if (previous != 0 && (previous > 0) != (moving_direction > 0)) {
+    const double rest = start + e * 0.5 * hysteresis;  // where it stood, come from the other side
+    const double moving = sent + e * (shortfall - 0.5 * backlash());
+    out = e > 0.0 ? std::max(rest, moving) : std::min(rest, moving);
+  }
+  if (std::isfinite(target)) {
+    const double stop = target - e * 0.5 * hysteresis;
+    out = e > 0.0 ? std::min(out, stop) : std::max(out, stop);
+  }
+  return out;
 }
 
 std::string MotorAxis::invalidReason() const {
@@ -27,6 +45,8 @@ std::string MotorAxis::invalidReason() const {
   // A hobby servo's dead band and backlash together are a degree or two; 10 deg is a fault.
   if (!std::isfinite(hysteresis) || hysteresis < 0.0 || hysteresis > 0.1745)
     return "hysteresis must be between 0 and 10 deg";
+  if (!std::isfinite(shortfall) || shortfall < 0.0 || 2.0 * shortfall > hysteresis + 1e-12)
+    return "shortfall must be between 0 and half the hysteresis";
   if (!std::isfinite(lag_s) || lag_s < 0.0 || lag_s > 1.0) return "lag_s must be between 0 and 1 s";
   if (!std::isfinite(wobble) || std::abs(wobble) > 0.0873) return "wobble must be within 5 deg";
   return {};

@@ -17,6 +17,13 @@ struct MotorAxis {
   /// from below the platform rests lower than coming from above. This is the difference, in
   /// commanded radians (dead band and backlash together; 0: none).
   double hysteresis = 0.0;
+  /// The dead band's part of the hysteresis: a servo stops `shortfall` short of a command on
+  /// average (commanded radians), and its gears' backlash is the rest (hysteresis = 2 shortfall +
+  /// backlash). At rest the two look alike; they part when the platform reverses: the motor sets
+  /// off from where it stopped short, ahead of the command in the new direction, and the output
+  /// waits for the gears' play. 0: all of it backlash (the platform moves as it rests, half the
+  /// hysteresis behind the command: the model before the servo-lag step measured it).
+  double shortfall = 0.0;
   /// The platform follows the angle sent this late (seconds): the servo's control loop.
   double lag_s = 0.0;
   /// Bearing play: the rotating part tilts by wobble x sin(true angle) about a direction square
@@ -30,6 +37,16 @@ struct MotorAxis {
   double restingCommand(double commanded, int came_from) const {
     return commanded - 0.5 * hysteresis * (came_from > 0 ? 1.0 : came_from < 0 ? -1.0 : 0.0);
   }
+  double backlash() const { return hysteresis - 2.0 * shortfall; }
+  /// Where the platform is (commanded units) while the angle sent (`sent`, already lagged) moves
+  /// in `moving_direction` (its sign): the move began at `start` after a motion in `previous`
+  /// (sign; 0: not known) and goes to `target` (NaN: not known yet). Moving on the way it came, the
+  /// platform trails the command by half the hysteresis, as it rests; reversing, it stands where it
+  /// rested until the motor has taken up the gears' play, then follows the motor, which leads the
+  /// command by the shortfall it stopped with, half the backlash behind it; it stops where it
+  /// will rest, half the hysteresis short of the target.
+  double followingCommand(double sent, int moving_direction, double start, int previous,
+                          double target) const;
   double commandedAngle(double true_angle) const { return (true_angle - offset) / gain; }
   /// The rigid motion of the link when the servo is commanded to `commanded` radians.
   Eigen::Isometry3d motion(double commanded) const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <limits>
 
 #include "geometry/errors.hpp"
 
@@ -92,20 +93,48 @@ std::optional<PanTilt> MotorTrack::platformAt(Timestamp t, const PanTiltKinemati
     const Timestamp tp = t - fromSeconds(lag_s);
     return tp < first && t >= first - options_.max_extrapolation ? first : tp;
   };
-  auto cameFrom = [this](Timestamp when, bool is_pan) {
+  // Each axis by its servo model (MotorAxis::followingCommand): the leg of motion the lagged
+  // moment falls in (readings of one direction), where it began and after which direction, and
+  // where it ended when the readings already show it (they run a lag ahead of that moment).
+  auto follow = [this](Timestamp when, double sent, const MotorAxis& axis, bool is_pan) {
+    const auto dir = [is_pan](const MotorReading& r) {
+      return is_pan ? r.pan_direction : r.tilt_direction;
+    };
+    const auto angle = [is_pan](const MotorReading& r) { return is_pan ? r.pan : r.tilt; };
     const auto after =
         std::upper_bound(readings_.begin(), readings_.end(), when,
                          [](Timestamp time, const MotorReading& r) { return time < r.time; });
-    const MotorReading& r = after == readings_.begin() ? readings_.front() : *std::prev(after);
-    return is_pan ? r.pan_direction : r.tilt_direction;
+    std::size_t i = after == readings_.begin()
+                        ? 0
+                        : static_cast<std::size_t>(std::prev(after) - readings_.begin());
+    // Between a reading and the next that moved, the moment belongs to the next one's leg (the
+    // reading before may still show the rest, or the last leg, it set off from).
+    if (after != readings_.begin() && after != readings_.end() && when > readings_[i].time &&
+        angle(*after) != angle(readings_[i]))
+      i = static_cast<std::size_t>(after - readings_.begin());
+    const int e = dir(readings_[i]);
+    if (e == 0 || (axis.shortfall == 0.0 && axis.hysteresis == 0.0)) return sent;
+    // A leg ends where the direction changes or the angle sent stands still (a rest, after which
+    // the servo sets off afresh from where it stopped).
+    const auto sameLeg = [&](std::size_t a, std::size_t b) {
+      return dir(readings_[a]) == dir(readings_[b]) && angle(readings_[a]) != angle(readings_[b]);
+    };
+    std::size_t j = i;  // the leg's first reading
+    while (j > 0 && sameLeg(j - 1, j)) --j;
+    const int previous = j > 0 ? dir(readings_[j - 1]) : 0;
+    const double start = j > 0 ? angle(readings_[j - 1]) : angle(readings_[0]);
+    std::size_t last = i;  // the leg's last reading so far
+    while (last + 1 < readings_.size() && sameLeg(last, last + 1)) ++last;
+    const bool ended = last + 1 < readings_.size() || !readings_[last].moving;
+    const double target = ended ? angle(readings_[last]) : std::numeric_limits<double>::quiet_NaN();
+    return axis.followingCommand(sent, e, start, previous, target);
   };
   const Timestamp t_pan = lagged(k.pan.lag_s);
   const Timestamp t_tilt = lagged(k.tilt.lag_s);
   const std::optional<PanTilt> pan = atLocked(t_pan);
   const std::optional<PanTilt> tilt = atLocked(t_tilt);
   if (!pan || !tilt) return std::nullopt;
-  return PanTilt{k.pan.restingCommand(pan->pan, cameFrom(t_pan, true)),
-                 k.tilt.restingCommand(tilt->tilt, cameFrom(t_tilt, false))};
+  return PanTilt{follow(t_pan, pan->pan, k.pan, true), follow(t_tilt, tilt->tilt, k.tilt, false)};
 }
 
 bool MotorTrack::movingAt(Timestamp t) const {

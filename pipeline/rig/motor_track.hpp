@@ -45,8 +45,10 @@ class MotorTrack {
   /// readings around t differ. True when at(t) has no answer.
   bool movingAt(Timestamp t) const;
   /// Where the platform stands at `t`, in commanded units, by the servo model of `motors`: each
-  /// axis at(t - lag_s), then half its hysteresis short on the side it came from (the direction of
-  /// the last reading at or before that moment). With no lag and no hysteresis, at(t).
+  /// axis at(t - lag_s), then where MotorAxis::followingCommand puts the platform for that sent
+  /// angle: half its hysteresis short on the side it came from (the direction of the last reading
+  /// at or before that moment), or, in a leg that reversed the one before, standing until the
+  /// gears' play is taken up and then following the motor. With no lag and no hysteresis, at(t).
   std::optional<PanTilt> platformAt(Timestamp t, const PanTiltKinematics& motors) const;
 
   std::optional<MotorReading> latest() const;

@@ -41,6 +41,7 @@ void writeAxis(cv::FileStorage& fs, const std::string& key, const MotorAxis& a) 
   writeVector(fs, "point_m", a.point);
   fs << "gain" << a.gain << "offset_rad" << a.offset;
   fs << "hysteresis_rad" << a.hysteresis << "lag_s" << a.lag_s;
+  if (a.shortfall != 0.0) fs << "shortfall_rad" << a.shortfall;
   if (a.wobble != 0.0) fs << "wobble_rad" << a.wobble;
   fs << "}";
 }
@@ -174,6 +175,8 @@ struct Reader {
     // lag).
     if (!n["hysteresis_rad"].empty()) a.hysteresis = number(n, "hysteresis_rad", p);
     if (!n["lag_s"].empty()) a.lag_s = number(n, "lag_s", p);
+    // Optional: the dead band's share, measured by the servo-lag step (none: all backlash).
+    if (!n["shortfall_rad"].empty()) a.shortfall = number(n, "shortfall_rad", p);
     if (!n["wobble_rad"].empty()) a.wobble = number(n, "wobble_rad", p);
     const std::string why = a.invalidReason();
     if (!why.empty()) fail(prefix + key, why);

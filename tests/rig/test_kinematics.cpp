@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <opencv2/calib3d.hpp>
 #include <random>
 
@@ -180,6 +182,38 @@ TEST(ServoModel, PlatformAtAppliesTheLagAndTheHysteresis) {
               1e-15);
 }
 
+// A servo that rested at 10 deg (come from below) sent back down to 0 at 100 deg/s: the dead
+// band's shortfall (0.3 deg of its 1.1 deg hysteresis, the rest 0.5 deg of backlash) left the
+// motor short of 10 on the way up, so on the way down it leads the command; the output stands
+// where it rested until the play is taken up, and stops half the hysteresis short of 0. As the
+// virtual rig's servo (sim::VirtualServo) does it, worked by hand.
+TEST(ServoModel, AReversalWaitsForThePlayThenLeadsByTheShortfall) {
+  PanTiltKinematics k;
+  k.pan.hysteresis = degToRad(1.1);
+  k.pan.shortfall = degToRad(0.3);
+  EXPECT_NEAR(radToDeg(k.pan.backlash()), 0.5, 1e-12);
+  MotorTrack track;
+  for (int i = 0; i <= 40; ++i) {
+    MotorReading r;
+    r.time = fromSeconds(0.01 * i);
+    const double down = std::clamp(100.0 * 0.01 * (i - 10), 0.0, 10.0);  // from 0.1 s to 0.2 s
+    r.pan = degToRad(10.0 - down);
+    r.pan_direction = i <= 10 ? 1 : -1;
+    r.moving = i > 10 && i <= 20;
+    track.push(r);
+  }
+  const auto at = [&](double t) { return radToDeg(track.platformAt(fromSeconds(t), k)->pan); };
+  EXPECT_NEAR(at(0.05), 9.45, 1e-9);   // at rest, come from below: 10 - 0.55
+  EXPECT_NEAR(at(0.102), 9.45, 1e-9);  // sent 9.8: the play not yet taken up
+  EXPECT_NEAR(at(0.15), 4.95, 1e-9);   // sent 5: the motor 0.3 ahead, the output 0.25 behind it
+  EXPECT_NEAR(at(0.197), 0.55, 1e-9);  // sent 0.3: stopped where it rests
+  EXPECT_NEAR(at(0.35), 0.55, 1e-9);   // at rest, come from above: 0 + 0.55
+  // With the whole hysteresis taken as backlash (the model before the servo-lag step measured
+  // the shortfall) the platform is believed half the hysteresis behind all the way: 5.55.
+  k.pan.shortfall = 0.0;
+  EXPECT_NEAR(at(0.15), 5.55, 1e-9);
+}
+
 TEST(ServoModel, ItsFieldsAreChecked) {
   MotorAxis a = MotorAxis::pure(Eigen::Vector3d(0, -1, 0));
   a.hysteresis = degToRad(1.1);
@@ -193,6 +227,10 @@ TEST(ServoModel, ItsFieldsAreChecked) {
   a.lag_s = 0.0;
   a.wobble = degToRad(6.0);
   EXPECT_NE(a.invalidReason().find("wobble"), std::string::npos);
+  a.wobble = 0.0;
+  a.hysteresis = degToRad(1.0);
+  a.shortfall = degToRad(0.6);  // twice the shortfall is more than the hysteresis
+  EXPECT_NE(a.invalidReason().find("shortfall"), std::string::npos);
 }
 
 TEST(ServoModel, AWobblingAxisTiltsTheLinkBySinOfTheAngle) {
@@ -215,9 +253,8 @@ TEST(ServoModel, AWobblingAxisTiltsTheLinkBySinOfTheAngle) {
       EXPECT_LT(std::abs(tilt.axis().dot(a.direction)), 1e-6);
     }
   }
-  EXPECT_TRUE(line.motion(0.7).isApprox(rotationAboutLine(line.direction, line.point,
-                                                          line.trueAngle(0.7)),
-                                        1e-15));
+  EXPECT_TRUE(line.motion(0.7).isApprox(
+      rotationAboutLine(line.direction, line.point, line.trueAngle(0.7)), 1e-15));
 }
 
 }  // namespace

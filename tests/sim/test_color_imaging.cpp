@@ -284,8 +284,8 @@ TEST(ColorImaging, TheFrontImageSmearsWhileThePlatformPans) {
   setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0);
   SceneDescription scene = loadScene("calibration");
   scene.initial_pan = degToRad(-15.0);
-  EXPECT_EQ(scene.front_sensor.color.exposure_s, 0.0);  // off by default for now (scene.hpp)
-  scene.front_sensor.color.exposure_s = 0.02;           // indoor auto-exposure at 30 Hz
+  EXPECT_EQ(scene.front_sensor.color.exposure_s, 0.02);  // on by default: indoor auto-exposure
+  EXPECT_EQ(scene.rear_sensor.color.exposure_s, 0.02);   // at 30 Hz (scene.hpp)
   const cv::Mat smeared = frameWhilePanning(scene);
   scene.front_sensor.color.exposure_s = 0.0;
   const cv::Mat sharp = frameWhilePanning(scene);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "geometry/pose.hpp"
 #include "sim/virtual_rig.hpp"
@@ -57,6 +58,42 @@ TEST(VirtualServo, RampsASlowMoveAtTheSpeedAskedAndTheMotorFollowsIt) {
   EXPECT_NEAR(toSeconds(servo.arrivalTime()) - 2.0, 30.0 / 300.0, 1e-8);
   servo.command(degToRad(30.0), fromSeconds(3.0), 0.0);
   EXPECT_NEAR(toSeconds(servo.arrivalTime()) - 3.0, 30.0 / 300.0, 1e-8);
+}
+
+// The live loop's servo model (MotorAxis, MotorTrack::platformAt) against the virtual servo
+// itself through full-speed moves with three reversals: with the servo's own figures (hysteresis
+// = backlash + 0.8 dead band, shortfall 0.4 dead band, its lag) the belief is within what the
+// dead band's draw per command leaves (where in the band it stops: +-0.075 deg uniform, 0.043
+// deg RMS; measured 0.039 with readings at 1 kHz) and the readings' 10 ms cut across the ramps'
+// corners (0.068 at 100 Hz); with the whole hysteresis taken as backlash (no shortfall) the moves
+// that reverse are believed 2 x 0.3 deg off (0.31), with no lag 9 deg.
+TEST(VirtualServo, TheServoModelFollowsItThroughReversals) {
+  ServoConfig c = config();  // backlash 0.5, dead band 0.75 deg, lag 60 ms (the defaults)
+  MotorAxis model;
+  model.hysteresis = c.backlash + 0.8 * c.dead_band;
+  model.shortfall = 0.4 * c.dead_band;
+  model.lag_s = c.lag_s;
+  const double right = believedAngleErrorDeg(c, model);
+  MotorAxis backlash_only = model;
+  backlash_only.shortfall = 0.0;
+  const double wrong = believedAngleErrorDeg(c, backlash_only);
+  MotorAxis no_lag = model;
+  no_lag.lag_s = 0.0;
+  const double lagless = believedAngleErrorDeg(c, no_lag);
+  const double fine = believedAngleErrorDeg(c, model, 25.0, 1, 0.001);
+  ServoConfig steady = c;
+  steady.quantization = 0.0;
+  const double exact_stops = believedAngleErrorDeg(steady, model, 25.0, 1, 0.001);
+  std::printf(
+      "[ figures  ] believed angle at full speed: %.3f deg RMS with the servo's model, "
+      "%.3f with no shortfall, %.3f with no lag; %.3f with readings at 1 kHz, %.3f "
+      "without command steps as well\n",
+      right, wrong, lagless, fine, exact_stops);
+  EXPECT_LT(right, 0.1);
+  EXPECT_LT(fine, 0.06);
+  EXPECT_NEAR(exact_stops, fine, 0.01);  // the command steps (0.1 deg) add nothing worth the name
+  EXPECT_GT(wrong, 3.0 * right);
+  EXPECT_GT(lagless, 10.0 * right);
 }
 
 TEST(VirtualServo, QuantizesCommandsToItsStep) {

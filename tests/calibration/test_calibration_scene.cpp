@@ -87,7 +87,6 @@ TEST(CalibrationScene, GrayCodeBoardPosesAreLitAndSeen) {
   EXPECT_LT(worst_blur, 0.9);
 }
 
-
 // The shipped intrinsics board's print (board_print) and bow (board_warp) at the calibration
 // scene's 22 poses, seen by the true front colour camera (its thin-prism lens) with corners of
 // 0.03 px noise (the rendered corners' figure): by geometry alone, what the print does to the

@@ -151,10 +151,11 @@ TEST(Intrinsics, ReleasingThePrintCostsAnExactBoardSomeScatter) {
     f1 += std::pow(b.camera.fx - truth.fx, 2);
     f2 += std::pow(c.camera.fx - truth.fx, 2);
   }
-  std::printf("[ figures  ] exact board, 12 seeds: principal point %.3f px RMS taken as exact, "
-              "%.3f released, %.3f released with the smooth part held; fx %.3f / %.3f / %.3f px\n",
-              std::sqrt(e0 / 12), std::sqrt(e1 / 12), std::sqrt(e2 / 12), std::sqrt(f0 / 12),
-              std::sqrt(f1 / 12), std::sqrt(f2 / 12));
+  std::printf(
+      "[ figures  ] exact board, 12 seeds: principal point %.3f px RMS taken as exact, "
+      "%.3f released, %.3f released with the smooth part held; fx %.3f / %.3f / %.3f px\n",
+      std::sqrt(e0 / 12), std::sqrt(e1 / 12), std::sqrt(e2 / 12), std::sqrt(f0 / 12),
+      std::sqrt(f1 / 12), std::sqrt(f2 / 12));
   EXPECT_LT(e1, 1.4 * 1.4 * e0);
   EXPECT_LT(f1, 1.35 * 1.35 * f0);
   EXPECT_LT(e2, e1);  // what holding the smooth part buys on an exact board
@@ -277,10 +278,11 @@ TEST(Intrinsics, ABowedBoardIsEstimatedNotAbsorbed) {
   EXPECT_NEAR(shaped.camera.fx, truth.fx, 1.0);
   EXPECT_NEAR(shaped.camera.cx, truth.cx, 1.0);
   EXPECT_NEAR(shaped.camera.cy, truth.cy, 1.0);
-  std::printf("[ figures  ] bowed board, released: cx %+.2f cy %+.2f px; shape only: cx %+.2f cy "
-              "%+.2f px\n",
-              released.camera.cx - truth.cx, released.camera.cy - truth.cy,
-              shaped.camera.cx - truth.cx, shaped.camera.cy - truth.cy);
+  std::printf(
+      "[ figures  ] bowed board, released: cx %+.2f cy %+.2f px; shape only: cx %+.2f cy "
+      "%+.2f px\n",
+      released.camera.cx - truth.cx, released.camera.cy - truth.cy, shaped.camera.cx - truth.cx,
+      shaped.camera.cy - truth.cy);
   EXPECT_NEAR(released.camera.fx, truth.fx, 1.0);
   EXPECT_NEAR(released.camera.cx, truth.cx, 1.5);
   EXPECT_NEAR(released.camera.cy, truth.cy, 1.5);

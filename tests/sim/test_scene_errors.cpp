@@ -182,8 +182,8 @@ TEST_F(SceneErrors, APrintSharedByBoardsOfAnotherGridNamesTheField) {
   expectNames(e, path, "boards[1].print");
   EXPECT_NE(std::string(e.what()).find("'b'"), std::string::npos) << e.what();
   // The same grid is fine, and shares the print's errors.
-  const auto scene = loadScene(write(replaced(std::string(kGood) + second, "cols: 6", "cols: 5"),
-                                     "same.yaml"));
+  const auto scene =
+      loadScene(write(replaced(std::string(kGood) + second, "cols: 6", "cols: 5"), "same.yaml"));
   ASSERT_EQ(scene.boards.size(), 2u);
   EXPECT_EQ(scene.boards[1].print_offsets, scene.boards[0].print_offsets);
   EXPECT_FALSE(scene.boards[1].print_offsets.empty());

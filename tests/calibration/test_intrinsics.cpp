@@ -45,6 +45,24 @@ Eigen::VectorXd withoutSmoothPart(const std::vector<cv::Point3f>& grid,
   return b - a * sol;
 }
 
+// Board points, placed by `pose` in the camera's frame, projected by `cam` with Gaussian noise on
+// each pixel coordinate (x then y per point); false when one falls behind or outside the image.
+bool projectWithNoise(const PinholeCamera& cam, const Eigen::Isometry3d& pose,
+                      const std::vector<Eigen::Vector3d>& points,
+                      std::normal_distribution<double>& noise, std::mt19937& rng,
+                      std::vector<cv::Point2f>* image) {
+  bool inside = true;
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d c = pose * p;
+    const Eigen::Vector2d px = cam.project(c);
+    inside = inside && c.z() > 0.1 && px.x() > 0 && px.y() > 0 && px.x() < cam.width &&
+             px.y() < cam.height;
+    image->emplace_back(static_cast<float>(px.x() + noise(rng)),
+                        static_cast<float>(px.y() + noise(rng)));
+  }
+  return inside;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
@@ -226,16 +244,9 @@ TEST(Intrinsics, ABowedBoardIsEstimatedNotAbsorbed) {
     BoardView view;
     view.name = "view" + std::to_string(v.size());
     view.object_points = board.objectPoints();
-    bool inside = true;
-    for (const cv::Point3f& p : view.object_points) {
-      const Eigen::Vector3d c = pose * bowed(p);
-      const Eigen::Vector2d px = truth.project(c);
-      inside = inside && c.z() > 0.1 && px.x() > 0 && px.y() > 0 && px.x() < truth.width &&
-               px.y() < truth.height;
-      view.image_points.emplace_back(static_cast<float>(px.x() + noise(rng)),
-                                     static_cast<float>(px.y() + noise(rng)));
-    }
-    if (inside) v.push_back(view);
+    std::vector<Eigen::Vector3d> surface;
+    for (const cv::Point3f& p : view.object_points) surface.push_back(bowed(p));
+    if (projectWithNoise(truth, pose, surface, noise, rng, &view.image_points)) v.push_back(view);
   }
   ASSERT_EQ(v.size(), 20u);
   IntrinsicsOptions flat;
@@ -313,16 +324,9 @@ TEST(Intrinsics, AnInexactPrintIsReleasedNotAbsorbed) {
     BoardView view;
     view.name = "view" + std::to_string(v.size());
     view.object_points = nominal;
-    bool inside = true;
-    for (const cv::Point3f& p : printed) {
-      const Eigen::Vector3d c = pose * Eigen::Vector3d(p.x, p.y, p.z);
-      const Eigen::Vector2d px = truth.project(c);
-      inside = inside && c.z() > 0.1 && px.x() > 0 && px.y() > 0 && px.x() < truth.width &&
-               px.y() < truth.height;
-      view.image_points.emplace_back(static_cast<float>(px.x() + noise(rng)),
-                                     static_cast<float>(px.y() + noise(rng)));
-    }
-    if (inside) v.push_back(view);
+    std::vector<Eigen::Vector3d> surface;
+    for (const cv::Point3f& p : printed) surface.emplace_back(p.x, p.y, p.z);
+    if (projectWithNoise(truth, pose, surface, noise, rng, &view.image_points)) v.push_back(view);
   }
   ASSERT_EQ(v.size(), 20u);
   IntrinsicsOptions exact;
@@ -394,14 +398,7 @@ TEST(Intrinsics, ABoardsGeometryIsEstimatedByACalibratedCamera) {
         poseFromRotationVector({0.5 * u(rng), 0.5 * u(rng), 0.2 * u(rng)},
                                {-0.3 + 0.6 * u(rng), -0.2 + 0.3 * u(rng), 1.6 + 0.5 * u(rng)});
     std::vector<cv::Point2f> pts;
-    bool inside = true;
-    for (const Eigen::Vector3d& p : printed) {
-      const Eigen::Vector2d px = truth.project(pose * p);
-      inside = inside && px.x() > 0 && px.y() > 0 && px.x() < truth.width && px.y() < truth.height;
-      pts.emplace_back(static_cast<float>(px.x() + noise(rng)),
-                       static_cast<float>(px.y() + noise(rng)));
-    }
-    if (inside) image.push_back(pts);
+    if (projectWithNoise(truth, pose, printed, noise, rng, &pts)) image.push_back(pts);
   }
   ASSERT_EQ(image.size(), 12u);
   std::vector<CameraBoardView> views;

@@ -166,6 +166,7 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
   {
     VirtualRig rig(base_scene, options.seed);
     rig.setColorEnabled(false, false);
+    rig.setInfraredEnabled(false, false);
     FramePipeline pipeline(rig.truth(), fit_options, makeCorrectionRenderer(false));
     MotorTrack motors;
     motors.push(rig.motors().read());
@@ -237,6 +238,7 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
 
         VirtualRig rig(scene, options.seed);
         rig.setColorEnabled(false, false);
+        rig.setInfraredEnabled(false, false);
         rig.setObserver(world_from_eye, observer);
         FramePipeline pipeline(*believed, po, makeCorrectionRenderer(false));
         MotorTrack motors;
@@ -259,6 +261,7 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
           // The background is learned from the same room without the user.
           VirtualRig empty(scene_file, options.seed + 1);
           empty.setColorEnabled(false, false);
+          empty.setInfraredEnabled(false, false);
           for (int k = 0; k < pipeline.options().head.background.learning_frames + 2; ++k)
             pipeline.learnBackground(*empty.rear().grab());
         }

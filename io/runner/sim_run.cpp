@@ -130,6 +130,7 @@ SimRunReport runSimulation(const SimRunOptions& options) {
   VirtualRig rig(loadScene(options.scene), options.seed);
   // The loop needs depth only; the observer renders its own colour image.
   rig.setColorEnabled(false, options.pipeline.head.face.enabled);
+  rig.setInfraredEnabled(false, false);
   const RigCalibration believed = options.rig ? *options.rig : rig.truth();
   FramePipeline pipeline(believed, options.pipeline, makeCorrectionRenderer(options.opengl),
                          options.assets);

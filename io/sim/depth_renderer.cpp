@@ -35,6 +35,7 @@ enum Draw : unsigned {
   // The unit's draws (NoiseStream of kUnitFrame).
   kPixelOffset = 7,
   kWigglingPhase = 8,
+  kInfrared = 9,
 };
 
 // Multipath: z̄ of DepthErrors is taken in inverse depth, 1 / mean(1 / z), over pairs of
@@ -200,8 +201,20 @@ float DepthRenderer::angular(const std::vector<float>& table, float cosine) cons
          table[static_cast<std::size_t>(i) + 1] * f;
 }
 
+double DepthRenderer::infraredLevel(double albedo, double range, double cosine,
+                                    double off_axis_cos) {
+  if (!(range > 0.0)) return 0.0;
+  const double white_at_1m = 200.0 / 0.85;
+  return white_at_1m * std::clamp(albedo, 0.0, 1.0) * std::max(0.0, cosine) * off_axis_cos *
+         off_axis_cos / (range * range);
+}
+
+double DepthRenderer::infraredSigma(double level) {
+  return std::sqrt(0.5 * std::max(0.0, level) + 1.0);
+}
+
 cv::Mat DepthRenderer::render(const World& world, const Eigen::Isometry3d& world_from_camera,
-                              const NoiseStream& noise, double time_s) const {
+                              const NoiseStream& noise, double time_s, cv::Mat* infrared) const {
   const PinholeCamera& cam = rays_.camera();
   const int width = cam.width;
   const int height = cam.height;
@@ -213,8 +226,11 @@ cv::Mat DepthRenderer::render(const World& world, const Eigen::Isometry3d& world
   std::vector<float> cos_incidence(n, 1.0f);
   const DepthErrors& errors = m.errors;
   const bool tof = m.timeOfFlight();
-  // The albedo only where a time-of-flight camera's bias depends on it (materials cost time).
-  const bool with_albedo = tof && errors.albedo_bias_mm > 0.0;
+  // The albedo only where a time-of-flight camera's bias or its infrared image depends on it
+  // (materials cost time).
+  const bool want_ir = infrared != nullptr && tof;
+  if (infrared != nullptr) infrared->release();
+  const bool with_albedo = tof && (errors.albedo_bias_mm > 0.0 || want_ir);
   std::vector<float> albedo(with_albedo ? n : 0, 0.0f);
   const float spread = rays_.pixelSpread();
   const Eigen::Matrix3f rotation = world_from_camera.rotation().cast<float>();
@@ -291,6 +307,26 @@ cv::Mat DepthRenderer::render(const World& world, const Eigen::Isometry3d& world
         if (blocked[s]) z_clean[shadow_of[s]] = 0.0f;
     }
   });
+
+  // Time of flight, the amplitude image: from the clean geometry, every pixel with a return.
+  if (want_ir) {
+    *infrared = cv::Mat(height, width, CV_8UC1, cv::Scalar(0));
+    std::uint8_t* ir = infrared->ptr<std::uint8_t>();
+    parallelChunks(n, kChunk, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) {
+        if (!(z_clean[i] > 0.0f)) continue;
+        const int u = static_cast<int>(i % static_cast<std::size_t>(width));
+        const int v = static_cast<int>(i / static_cast<std::size_t>(width));
+        const double norm = static_cast<double>(rays_.direction(u, v).norm());  // its z is 1
+        const double level =
+            infraredLevel(static_cast<double>(albedo[i]), static_cast<double>(z_clean[i]) * norm,
+                          static_cast<double>(cos_incidence[i]), 1.0 / norm);
+        const double noisy =
+            level + infraredSigma(level) * static_cast<double>(noise.gaussian(i, kInfrared));
+        ir[i] = static_cast<std::uint8_t>(std::clamp(std::lround(noisy), 0L, 255L));
+      }
+    });
+  }
 
   // Structured light, edge fattening: the block matcher's window straddling a depth edge matches
   // the nearer surface, so a pixel within edge_fattening_px of a surface nearer by more than

@@ -34,8 +34,22 @@ class DepthRenderer {
   /// Depth image (CV_32FC1, z in metres, 0 = invalid) at the camera's size, seen from
   /// `world_from_camera` at the rig's simulated time `time_s` (the warm-up drift is that of a
   /// camera on for model.errors.warmup_elapsed_s + time_s). Deterministic for a NoiseStream.
+  /// `infrared`, where given and the model is a time-of-flight camera's, receives its amplitude
+  /// image (CV_8UC1, at the depth image's pixels; see infraredLevel), else is left empty.
   cv::Mat render(const World& world, const Eigen::Isometry3d& world_from_camera,
-                 const NoiseStream& noise, double time_s = 0.0) const;
+                 const NoiseStream& noise, double time_s = 0.0,
+                 cv::Mat* infrared = nullptr) const;
+
+  /// A time-of-flight camera's infrared amplitude (8-bit grey levels, before noise) of a surface
+  /// of albedo `albedo` (standing in for its near-infrared reflectance, as the albedo bias's) at
+  /// `range` metres from the camera, seen at cos(incidence) `cosine` on a ray `off_axis_cos` off
+  /// the optical axis: the camera's own illumination, falling with the square of the range, with
+  /// Lambert's cosine and its emitter's spread (cos² off axis); a white (0.85) surface square on at
+  /// 1 m gives 200 levels, saturating nearer than 0.9 m (a Kinect v2's amplitude image, scaled to
+  /// 8 bits as its viewers do).
+  static double infraredLevel(double albedo, double range, double cosine, double off_axis_cos);
+  /// The amplitude's noise (grey levels): shot noise of sqrt(level / 2) and a read noise of 1.
+  static double infraredSigma(double level);
 
   const DepthSensorModel& model() const { return model_; }
   /// The model with its random figures multiplied by the noise scale: what render() applies.

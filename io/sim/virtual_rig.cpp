@@ -133,7 +133,8 @@ class VirtualRig::Impl::Camera final : public RgbdSource {
     frame.depth_time = t;
     frame.color_time = t;
     frame.depth = depth_.render(rig_.world, world_from_depth,
-                                NoiseStream(rig_.seed, depth_stream_, sequence_), toSeconds(t));
+                                NoiseStream(rig_.seed, depth_stream_, sequence_), toSeconds(t),
+                                ir_enabled_ ? &frame.ir : nullptr);
     if (color_ && color_enabled_) {
       const NoiseStream noise(rig_.seed, color_stream_, sequence_);
       ColorRenderOptions options;
@@ -193,6 +194,7 @@ class VirtualRig::Impl::Camera final : public RgbdSource {
 
  public:
   bool color_enabled_ = true;  ///< guarded by rig_.mutex
+  bool ir_enabled_ = true;     ///< guarded by rig_.mutex
 };
 
 class VirtualRig::Impl::Drive final : public PanTiltDrive {
@@ -353,6 +355,12 @@ void VirtualRig::setColorEnabled(bool front_color, bool rear_color) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->front->color_enabled_ = front_color;
   impl_->rear->color_enabled_ = rear_color;
+}
+
+void VirtualRig::setInfraredEnabled(bool front, bool rear) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->front->ir_enabled_ = front;
+  impl_->rear->ir_enabled_ = rear;
 }
 
 RgbdSource& VirtualRig::front() {

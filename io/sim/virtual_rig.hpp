@@ -54,6 +54,10 @@ class VirtualRig {
   /// Whether the cameras render colour images (both do by default). A live loop that only needs
   /// depth (the surface and the head stages) turns colour off: 1080p colour costs ten depth frames.
   void setColorEnabled(bool front_color, bool rear_color);
+  /// Whether a time-of-flight camera gives its infrared amplitude image with each depth image
+  /// (RgbdFrame::ir; on by default, as a Kinect v2 does; a structured-light camera has none).
+  /// The calibration's depth step finds the board in it; a live loop has no use for it.
+  void setInfraredEnabled(bool front, bool rear);
   // Device ports, owned by the rig.
   RgbdSource& front();
   RgbdSource& rear();

@@ -237,9 +237,18 @@ class DepthColorStep final : public WizardStep {
     bv.object_points = object;
     bv.color_points = d.corners;
     bv.depth = f->depth.clone();
+    // A time-of-flight camera's infrared image shows the board too: its corners there fix the
+    // depth lens and color_from_depth whatever the depth reads (depth_color_calibration.hpp).
+    bool in_ir = false;
+    if (!f->ir.empty() && f->ir.size() == f->depth.size()) {
+      const BoardDetection ir = detectBoard(f->ir, board_);
+      in_ir = ir.found && ir.corners.size() == object.size();
+      if (in_ir) bv.ir_points = ir.corners;
+    }
     views_.push_back(std::move(bv));
     v.accepted = true;
-    v.reason = "board found in colour, depth kept";
+    v.reason = in_ir ? "board found in colour and infrared, depth kept"
+                     : "board found in colour, depth kept";
     return v;
   }
   StepProgress progress() const override {
@@ -272,6 +281,17 @@ class DepthColorStep final : public WizardStep {
                       "board's dark squares read %.1f mm farther than its light ones",
                       r.depth_rms_mm, r.start_depth_rms_mm, r.color_rms_px, r.used.size(),
                       r.samples, r.dark_offset_mm) +
+                  (r.depth_offset_estimated
+                       ? fmt("; the board's corners in %d infrared images (%.2f px RMS) fix the "
+                             "lens and color_from_depth; the depth read %.1f mm far on the light "
+                             "squares (warm-up drift and their albedo: reported, not applied)",
+                             r.ir_views, r.ir_rms_px, r.depth_offset_mm)
+                       : r.ir_views > 0
+                           ? fmt("; the board's corners in %d infrared images (%.2f px RMS), too "
+                                 "few to estimate the depth's common offset",
+                                 r.ir_views, r.ir_rms_px)
+                           : std::string("; no infrared image: the depth's common offset stays in "
+                                         "the focal length and color_from_depth")) +
                   (r.depth_correction.empty()
                        ? "; " + r.correction_note
                        : fmt("; a range bias of %.1f mm peak to peak over %.2f-%.2f m is corrected",
@@ -289,6 +309,9 @@ class DepthColorStep final : public WizardStep {
         {"depth plane RMS (mm)", r.depth_rms_mm},
         {"depth plane RMS, factory model (mm)", r.start_depth_rms_mm},
         {"dark squares' depth offset (mm)", r.dark_offset_mm},
+        {"infrared views", static_cast<double>(r.ir_views)},
+        {"infrared corner RMS (px)", r.ir_rms_px},
+        {"depth offset on the light squares (mm)", r.depth_offset_mm},
         {"depth correction, peak to peak (mm)", r.depth_correction.peakToPeakMm()},
         {"colour RMS (px)", r.color_rms_px},
         {"board print, RMS (mm)", 1e3 * board.printRms()},

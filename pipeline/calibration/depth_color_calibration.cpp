@@ -103,11 +103,65 @@ struct DepthPlaneCost {
     const T inverse[3] = {-color_from_board[0], -color_from_board[1], -color_from_board[2]};
     T pb[3];
     ceres::AngleAxisRotatePoint(inverse, pc, pb);
-    res[0] = pb[2] * T(inv_sigma);
+    // The residual in the measurement's own units: how much farther along its ray the pixel read
+    // than where the ray meets the plane (the point's distance off the plane over the rate at which
+    // it moves off the plane with its depth). The point-to-plane distance itself scales the depth's
+    // noise with the ray's slant, which the parameters change: least squares would then turn the
+    // rays to slant more (errors in variables: on 1.5 mm noise it put the common offset 0.2 mm
+    // and the depth focal 0.015 % off).
+    const T ray[3] = {x, y, T(1.0)};
+    T rc[3];
+    ceres::AngleAxisRotatePoint(color_from_depth, ray, rc);
+    T rb[3];
+    ceres::AngleAxisRotatePoint(inverse, rc, rb);
+    T slope = rb[2];
+    if (ceres::abs(slope) < T(0.05)) slope = slope < T(0.0) ? T(-0.05) : T(0.05);
+    res[0] = pb[2] / slope * T(inv_sigma);
     return true;
   }
   double u, v, z, p1, p2, k3, inv_sigma;
   double w[4];
+};
+
+/// A board corner seen in the depth camera's infrared image: through color_from_depth and the
+/// depth lens (k = fx fy cx cy, d = k1 k2, prism = s1..s4; p1 p2 k3 kept as started), the board
+/// pose the colour corners share.
+struct IrCornerCost {
+  IrCornerCost(const cv::Point2f& uv, const cv::Point3f& obj, double p1_, double p2_, double k3_,
+               double sigma)
+      : u(static_cast<double>(uv.x)),
+        v(static_cast<double>(uv.y)),
+        o{static_cast<double>(obj.x), static_cast<double>(obj.y), static_cast<double>(obj.z)},
+        p1(p1_),
+        p2(p2_),
+        k3(k3_),
+        inv_sigma(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* k, const T* d, const T* prism, const T* color_from_depth,
+                  const T* color_from_board, T* res) const {
+    const T xb[3] = {T(o[0]), T(o[1]), T(o[2])};
+    T xc[3];
+    ceres::AngleAxisRotatePoint(color_from_board, xb, xc);
+    for (int i = 0; i < 3; ++i) xc[i] += color_from_board[3 + i] - color_from_depth[3 + i];
+    // Into the depth frame: the inverse rotation of color_from_depth.
+    const T inverse[3] = {-color_from_depth[0], -color_from_depth[1], -color_from_depth[2]};
+    T xd[3];
+    ceres::AngleAxisRotatePoint(inverse, xc, xd);
+    const T x = xd[0] / xd[2];
+    const T y = xd[1] / xd[2];
+    const T r2 = x * x + y * y;
+    const T radial = T(1.0) + d[0] * r2 + d[1] * r2 * r2 + T(k3) * r2 * r2 * r2;
+    const T xx = x * radial + T(2.0 * p1) * x * y + T(p2) * (r2 + T(2.0) * x * x) +
+                 prism[0] * r2 + prism[1] * r2 * r2;
+    const T yy = y * radial + T(p1) * (r2 + T(2.0) * y * y) + T(2.0 * p2) * x * y +
+                 prism[2] * r2 + prism[3] * r2 * r2;
+    res[0] = (k[0] * xx + k[2] - T(u)) * T(inv_sigma);
+    res[1] = (k[1] * yy + k[3] - T(v)) * T(inv_sigma);
+    return true;
+  }
+  double u, v;
+  double o[3];
+  double p1, p2, k3, inv_sigma;
 };
 
 /// The thin-prism terms' Gaussian prior (in the residuals' units, sigmas).
@@ -317,6 +371,14 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   for (const Eigen::Isometry3d& b : boards) board_params.push_back(toParams(b));
   // Depth offsets of the two square colours (metres), parity 0 and 1.
   std::array<double, 2> offsets = {0.0, 0.0};
+  // The views whose infrared corners join the fit; with enough of them the offset common to both
+  // colours is free too (the light one's, else held at 0 as the reference).
+  std::vector<bool> with_ir(used.size(), false);
+  for (size_t v = 0; v < used.size(); ++v)
+    with_ir[v] = !used[v]->ir_points.empty() &&
+                 used[v]->ir_points.size() == used[v]->object_points.size();
+  out.ir_views = static_cast<int>(std::count(with_ir.begin(), with_ir.end(), true));
+  const bool free_common = o.min_ir_views > 0 && out.ir_views >= o.min_ir_views;
 
   // The range bias: a Fourier series in depth over the period the options give (none when the
   // boards' depths span less than half of it: one distance says nothing of how the bias changes).
@@ -374,6 +436,14 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
             new ceres::AutoDiffCostFunction<ColorCornerCost, 2, 6>(new ColorCornerCost(
                 used[v]->color_points[i], used[v]->cornerPoints()[i], &color, o.color_sigma_px)),
             nullptr, board_params[v].data());
+      if (with_ir[v])
+        for (size_t i = 0; i < used[v]->object_points.size(); ++i)
+          problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<IrCornerCost, 2, 4, 2, 4, 6, 6>(
+                  new IrCornerCost(used[v]->ir_points[i], used[v]->cornerPoints()[i], dist[2],
+                                   dist[3], dist[4], o.ir_sigma_px)),
+              new ceres::HuberLoss(3.0), k.data(), d.data(), prism.data(), cfd.data(),
+              board_params[v].data());
       for (const Sample& s : samples[v]) {
         double w[4];
         weightsOf(s.z, w);
@@ -397,9 +467,11 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
                                nullptr, prism.data());
     else
       problem.SetParameterBlockConstant(prism.data());
-    for (std::size_t p = 0; p < offsets.size(); ++p)
-      if (problem.HasParameterBlock(&offsets[p]) && (!o.estimate_print_offsets || p != free_parity))
+    for (std::size_t p = 0; p < offsets.size(); ++p) {
+      const bool free = p == free_parity ? o.estimate_print_offsets : free_common;
+      if (problem.HasParameterBlock(&offsets[p]) && !free)
         problem.SetParameterBlockConstant(&offsets[p]);
+    }
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_SCHUR;
     so.max_num_iterations = 100;
@@ -426,7 +498,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   solve(1);
   // Parity 1 read nearer than parity 0: it is the light one, the reference; solve again so.
   std::size_t dark = 1;
-  if (o.estimate_print_offsets && offsets[1] < 0.0) solve(dark = 0);
+  if (o.estimate_print_offsets && offsets[1] < offsets[0]) solve(dark = 0);
   if (o.estimate_print_offsets) {
     // The squares were told apart with the starting model, a few mm off at a board's far edge:
     // tell them apart again with the fitted one, and fit again from it.
@@ -467,11 +539,16 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   if (const std::string why = out.depth.invalidReason(); !why.empty())
     throw InvalidInput("depth-colour calibration gave an invalid depth camera: " + why);
   out.color_from_depth = fitted.color_from_depth;
-  out.dark_offset_mm = 1000.0 * std::max(offsets[0], offsets[1]);
+  out.dark_offset_mm =
+      o.estimate_print_offsets ? 1000.0 * (offsets[dark] - offsets[1 - dark]) : 0.0;
+  out.depth_offset_estimated = free_common;
+  out.depth_offset_mm = free_common ? 1000.0 * offsets[1 - dark] : 0.0;
 
   double ss_depth = 0.0;
   double ss_color = 0.0;
   int n_color = 0;
+  double ss_ir = 0.0;
+  int n_ir = 0;
   for (size_t v = 0; v < used.size(); ++v) {
     const Eigen::Isometry3d board = fromParams(board_params[v]);
     double ss = 0.0;
@@ -488,6 +565,17 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
     out.used.push_back(used[v]->label);
     out.per_view_depth_rms_mm.push_back(1000.0 * std::sqrt(ss / samples[v].size()));
     out.per_view_depth_bias_mm.push_back(1000.0 * sum / samples[v].size());
+    if (with_ir[v]) {
+      const Eigen::Isometry3d depth_from_board = out.color_from_depth.inverse() * board;
+      for (size_t i = 0; i < used[v]->object_points.size(); ++i) {
+        const cv::Point3f& o3 = used[v]->cornerPoints()[i];
+        const Eigen::Vector2d px =
+            out.depth.project(depth_from_board * Eigen::Vector3f(o3.x, o3.y, o3.z).cast<double>());
+        const cv::Point2f& m = used[v]->ir_points[i];
+        ss_ir += (px - Eigen::Vector2f(m.x, m.y).cast<double>()).squaredNorm();
+        ++n_ir;
+      }
+    }
     for (size_t i = 0; i < used[v]->object_points.size(); ++i) {
       const cv::Point3f& o3 = used[v]->cornerPoints()[i];
       const Eigen::Vector2d px =
@@ -526,6 +614,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
     }
   }
   out.color_rms_px = std::sqrt(ss_color / std::max(1, n_color));
+  out.ir_rms_px = n_ir > 0 ? std::sqrt(ss_ir / n_ir) : 0.0;
   return out;
 }
 

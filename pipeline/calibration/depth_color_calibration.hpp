@@ -14,10 +14,15 @@
 // it lies on (from the board pose the colour camera gives; samples near a square's edge, where the
 // depth pixel sees both, are left out), and the dark squares have a depth offset of their own
 // against the light ones. A depth offset common to the whole image (warm-up drift, the light
-// squares' own share) is not estimated: over boards 0.8-2.2 m away it is all but the same as a
-// change of the depth focal length with a shift of color_from_depth along the axis (free, it
-// drifted to -3.6 mm on unbiased synthetic views), so it stays in those two, as in any board
-// calibration.
+// squares' own share) cannot be told from depth planes alone: over boards 0.8-2.2 m away it is all
+// but the same as a change of the depth focal length with a shift of color_from_depth along the
+// axis (free, it drifted to -3.6 mm on unbiased synthetic views), so without more it stays in
+// those two, as in any board calibration (on the virtual rig: 1.9 mm of color_from_depth, 0.4 %
+// of the depth focal length). A time-of-flight camera gives more: its infrared amplitude image,
+// at the depth image's own pixels, shows the chessboard, and its corners there fix the depth lens
+// and color_from_depth as a stereo pair's corners do (the usual Kinect v2 calibration, e.g.
+// Wiedemeyer's iai_kinect2), whatever the depth reads; then the offset is estimated with the rest
+// (DepthBoardView::ir_points, DepthColorResult::depth_offset_mm).
 //
 // The depth camera's range bias: a time-of-flight camera's depth error oscillates with distance
 // by a few mm ("wiggling"). Over boards at several distances it shows as a depth residual that
@@ -50,6 +55,9 @@ struct DepthBoardView {
   /// board_geometry.hpp), parallel to object_points, for the colour camera's view of them; empty:
   /// object_points. The depth samples keep the nominal layout (which square a pixel is on).
   std::vector<cv::Point3f> board_points;
+  /// The same corners in the depth camera's infrared image (RgbdFrame::ir; depth pixels, as
+  /// detected, distorted), parallel to object_points; empty where that image gives none.
+  std::vector<cv::Point2f> ir_points;
   const std::vector<cv::Point3f>& cornerPoints() const {
     return board_points.size() == object_points.size() ? board_points : object_points;
   }
@@ -92,6 +100,14 @@ struct DepthColorOptions {
   int correction_harmonics = 2;
   /// A fitted bias of less than this peak to peak over the boards' depths is noise, not kept.
   double min_correction_mm = 0.5;
+  /// Weight of a corner in the depth camera's infrared image (depth pixels): a 512 x 424
+  /// time-of-flight amplitude image's corners are found to about 0.1-0.2 px.
+  double ir_sigma_px = 0.2;
+  /// With the board's corners found in the infrared image of at least this many views, the depth
+  /// offset common to every pixel is estimated too (DepthColorResult::depth_offset_mm): the
+  /// corners fix the depth lens and color_from_depth through the camera's own pixels, which
+  /// depth planes alone cannot tell from that offset (the header's note). 0: never.
+  int min_ir_views = 6;
   int min_views = 6;
   int min_samples_per_view = 60;
   /// Boards must face at least this spread of orientations: parallel boards leave the depth
@@ -111,6 +127,17 @@ struct DepthColorResult {
   /// How much farther the board's dark squares read than its light ones (mm; the square parity
   /// that reads nearer is the light one); 0 when not estimated.
   double dark_offset_mm = 0.0;
+  /// The views whose infrared image gave the board's corners, and their reprojection RMS (depth
+  /// pixels; 0 without).
+  int ir_views = 0;
+  double ir_rms_px = 0.0;
+  /// How much farther than the truth the depth read on the board's light squares, common to every
+  /// pixel (mm): the camera's warm-up drift at the time plus the light squares' own albedo bias.
+  /// Estimated only with infrared corners (depth_offset_estimated); it is not a property of the
+  /// lens (it changes as the camera warms and with every surface's reflectance), so it is
+  /// reported and not applied.
+  double depth_offset_mm = 0.0;
+  bool depth_offset_estimated = false;
   int samples = 0;
   std::vector<std::string> used;
   std::vector<double> per_view_depth_rms_mm;   ///< parallel to `used`

@@ -27,6 +27,11 @@ struct RgbdFrame {
   Timestamp color_time = 0;    ///< capture time of the color image
   cv::Mat depth;               ///< CV_32FC1, metres along z; 0 where invalid; may be empty
   cv::Mat color;               ///< CV_8UC3, BGR; may be empty
+  /// The depth camera's own near-infrared amplitude image, at the depth image's pixels (CV_8UC1);
+  /// empty where the device gives none with its depth (a structured-light camera's infrared is
+  /// its dot pattern). A time-of-flight camera's is what calibrates its lens: a chessboard shows
+  /// in it (calibration/depth_color_calibration.hpp).
+  cv::Mat ir;
 };
 
 /// Commanded pan and tilt (radians) at a time. Hobby servos give no feedback: this is what was

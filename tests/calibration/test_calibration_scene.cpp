@@ -9,11 +9,14 @@
 #include <cstdlib>
 #include <random>
 
+#include "calibration/chessboard.hpp"
 #include "calibration/intrinsics_calibration.hpp"
 
 #include "geometry/pose.hpp"
 #include "sim/projector_light.hpp"
+#include "sim/depth_renderer.hpp"
 #include "sim/scene.hpp"
+#include "sim/virtual_rig.hpp"
 #include "sim/world.hpp"
 
 namespace air {
@@ -155,6 +158,73 @@ TEST(CalibrationScene, TheIntrinsicsBoardsPrintIsReleased) {
   EXPECT_LT(released.rms, 1.1 * perfect.rms);  // the print's share of the residual is gone
   EXPECT_GT(assumed.rms, 2.0 * perfect.rms);   // and it is most of the nominal grid's
   EXPECT_NEAR(released.rms_nominal, assumed.rms, 0.01);  // OpenCV's figure, the print in it
+}
+
+// The front camera (a Kinect v2) gives its infrared amplitude image with each depth image; the
+// intrinsics and depth boards show in it, and their corners are found where the true depth lens
+// sees the printed corners (the depth-colour step's use of it). The rear camera (a Kinect 360,
+// whose infrared is its dot pattern) gives none; the key turns it off. Seed 1, the intrinsics
+// board's nearest, farthest and most tilted poses and the depth board's farthest, fixed before the
+// figures were seen.
+TEST(CalibrationScene, TheFrontCamerasInfraredImageShowsTheBoardWhereItsLensSeesIt) {
+  setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0);
+  const sim::SceneDescription scene = sim::loadScene("calibration");
+  const auto index = [&](const char* name) {
+    const auto it = std::find_if(scene.boards.begin(), scene.boards.end(),
+                                 [&](const sim::Board& b) { return b.name == name; });
+    EXPECT_NE(it, scene.boards.end()) << name;
+    return static_cast<int>(it - scene.boards.begin());
+  };
+  const int axis = index("axis_board");
+  const int near_board = index("intrinsics_board");
+  const int far_board = index("depth_board");
+  sim::VirtualRig rig(scene, 1);
+  rig.setColorEnabled(false, false);
+  rig.setBoardPose(axis, -1);  // a second 9x6 board in view would be found instead
+  const PinholeCamera& depth = rig.truth().front.depth;
+  struct Case {
+    int board, pose;
+  };
+  for (const Case c : {Case{near_board, 5}, Case{near_board, 6}, Case{near_board, 7},
+                       Case{far_board, static_cast<int>(scene.boards[far_board].poses.size()) - 1}}) {
+    SCOPED_TRACE(scene.boards[static_cast<size_t>(c.board)].name + " pose " +
+                 std::to_string(c.pose));
+    rig.setBoardPose(near_board, -1);
+    rig.setBoardPose(far_board, -1);
+    rig.setBoardPose(c.board, c.pose);
+    const std::optional<RgbdFrame> f = rig.front().grab();
+    ASSERT_TRUE(f.has_value());
+    ASSERT_EQ(f->ir.type(), CV_8UC1);
+    ASSERT_EQ(f->ir.size(), f->depth.size());
+    const sim::Board& b = scene.boards[static_cast<size_t>(c.board)];
+    BoardSpec spec;
+    spec.cols = b.cols;
+    spec.rows = b.rows;
+    spec.square = b.square;
+    const BoardDetection d = detectBoard(f->ir, spec);
+    ASSERT_TRUE(d.found) << d.reason;
+    const Eigen::Isometry3d depth_from_world = rig.trueWorldFromFront().inverse();
+    const std::vector<Eigen::Vector3d> printed = b.printedCornerPoints();
+    ASSERT_EQ(d.corners.size(), printed.size());
+    double ss = 0.0;
+    for (size_t i = 0; i < printed.size(); ++i) {
+      const Eigen::Vector2d truth = depth.project(depth_from_world * b.poses[static_cast<size_t>(
+                                                                         c.pose)] *
+                                                  printed[i]);
+      ss += (truth - Eigen::Vector2d(d.corners[i].x, d.corners[i].y)).squaredNorm();
+    }
+    const double rms = std::sqrt(ss / static_cast<double>(printed.size()));
+    std::printf("infrared corners against the true depth lens: %.3f px RMS\n", rms);
+    // The amplitude's noise and a 512 x 424 image's 8-20 px squares: corners to a few tenths.
+    EXPECT_LT(rms, 0.3);
+  }
+  // The amplitude's model: a white surface square on at 1 m gives 200 levels, a quarter at 2 m.
+  EXPECT_NEAR(sim::DepthRenderer::infraredLevel(0.85, 1.0, 1.0, 1.0), 200.0, 1e-9);
+  EXPECT_NEAR(sim::DepthRenderer::infraredLevel(0.85, 2.0, 1.0, 1.0), 50.0, 1e-9);
+  EXPECT_NEAR(sim::DepthRenderer::infraredLevel(0.04, 1.0, 0.5, 1.0), 200.0 / 0.85 * 0.02, 1e-9);
+  EXPECT_TRUE(rig.rear().grab()->ir.empty());
+  rig.setInfraredEnabled(false, false);
+  EXPECT_TRUE(rig.front().grab()->ir.empty());
 }
 
 }  // namespace

@@ -85,9 +85,11 @@ struct DepthBias {
 
 /// The view of `board` at color_from_board: corners with `corner_noise_px`, depth ray-cast on the
 /// board (a wall 2.6 m behind elsewhere) with `depth_noise_m` and `bias`.
+/// With `ir_noise_px` >= 0, also the corners in the depth camera's infrared image (through the true
+/// depth lens and color_from_depth) with that noise.
 DepthBoardView render(const Board& board, const Eigen::Isometry3d& color_from_board,
                       const RgbdIntrinsics& t, double corner_noise_px, double depth_noise_m,
-                      std::mt19937* rng, const DepthBias& bias = {}) {
+                      std::mt19937* rng, const DepthBias& bias = {}, double ir_noise_px = -1.0) {
   std::normal_distribution<double> px(0.0, corner_noise_px);
   std::normal_distribution<double> mm(0.0, depth_noise_m);
   DepthBoardView v;
@@ -98,6 +100,15 @@ DepthBoardView render(const Board& board, const Eigen::Isometry3d& color_from_bo
                                 static_cast<float>(uv.y() + px(*rng)));
   }
   const Eigen::Isometry3d board_from_depth = color_from_board.inverse() * t.color_from_depth;
+  if (ir_noise_px >= 0.0) {
+    std::normal_distribution<double> ir(0.0, ir_noise_px);
+    for (const cv::Point3f& o : v.object_points) {
+      const Eigen::Vector2d uv =
+          t.depth.project(board_from_depth.inverse() * Eigen::Vector3d(o.x, o.y, o.z));
+      v.ir_points.emplace_back(static_cast<float>(uv.x() + ir(*rng)),
+                               static_cast<float>(uv.y() + ir(*rng)));
+    }
+  }
   v.depth = cv::Mat(t.depth.height, t.depth.width, CV_32FC1, cv::Scalar(0));
   for (int r = 0; r < t.depth.height; ++r)
     for (int c = 0; c < t.depth.width; ++c) {
@@ -148,7 +159,7 @@ const std::vector<Pose> kFarPoses = {{-0.3, 0.1, 1.5, 10, -30, 0}, {0.3, -0.1, 1
 /// Poses rendered into views.
 std::vector<DepthBoardView> viewsAt(const std::vector<Pose>& poses, const RgbdIntrinsics& t,
                                     double corner_noise_px, double depth_noise_m,
-                                    const DepthBias& bias) {
+                                    const DepthBias& bias, double ir_noise_px = -1.0) {
   Board board;
   std::mt19937 rng(11);
   std::vector<DepthBoardView> out;
@@ -161,7 +172,8 @@ std::vector<DepthBoardView> viewsAt(const std::vector<Pose>& poses, const RgbdIn
                                0.5 * (board.rows - 1) * board.square, 0.0);
     color_from_board.translation() =
         Eigen::Vector3d(p[0], p[1], p[2]) - color_from_board.linear() * half;
-    out.push_back(render(board, color_from_board, t, corner_noise_px, depth_noise_m, &rng, bias));
+    out.push_back(
+        render(board, color_from_board, t, corner_noise_px, depth_noise_m, &rng, bias, ir_noise_px));
     out.back().label = "view " + std::to_string(++k);
   }
   return out;
@@ -311,6 +323,60 @@ TEST(DepthColorCalibration, TheRangeBiasIsEstimatedAsADepthCorrection) {
   const auto [plain_deg, plain_mm] = errors(p);
   EXPECT_GT(plain_mm, 2.0 * translation_mm) << "the correction made no difference";
   EXPECT_GT(p.depth_rms_mm, r.depth_rms_mm);
+}
+
+// A depth offset common to every pixel (the virtual rig's Kinect v2 during its calibration: 1.1 mm
+// of warm-up drift and 0.75 mm of the white squares' albedo bias) looks to depth planes like a
+// change of the depth focal length and color_from_depth along the axis: it moves them. The board's
+// corners in the infrared image (0.15 px, as found in a 512 x 424 amplitude image) fix the lens
+// and color_from_depth, and the offset is found. The targets: depth focal 0.3 %,
+// color_from_depth 1 mm.
+TEST(DepthColorCalibration, InfraredCornersTellTheDepthsCommonOffsetFromTheLens) {
+  const RgbdIntrinsics truth = truthModel();
+  const RgbdIntrinsics factory = factoryOf(truth);
+  DepthBias bias;
+  bias.offset = 0.00185;
+  bias.dark = 0.00405;
+  std::vector<Pose> poses = kIntrinsicsPoses;
+  poses.insert(poses.end(), kFarPoses.begin(), kFarPoses.end());
+  const auto translationMm = [&](const DepthColorResult& x) {
+    return 1000.0 *
+           (x.color_from_depth.translation() - truth.color_from_depth.translation()).norm();
+  };
+  const DepthColorResult planes =
+      calibrateDepthToColor(viewsAt(poses, truth, 0.1, 0.0015, bias), truth.color, factory);
+  EXPECT_EQ(planes.ir_views, 0);
+  EXPECT_FALSE(planes.depth_offset_estimated);
+  const DepthColorResult r =
+      calibrateDepthToColor(viewsAt(poses, truth, 0.1, 0.0015, bias, 0.15), truth.color, factory);
+  std::printf(
+      "planes alone: color_from_depth %.2f mm, depth fy %.3f %%; with infrared corners: %.2f mm, "
+      "fy %.3f %%, offset %.2f mm (true 1.85), dark %.2f mm, infrared RMS %.3f px\n",
+      translationMm(planes), 100.0 * (planes.depth.fy / truth.depth.fy - 1.0), translationMm(r),
+      100.0 * (r.depth.fy / truth.depth.fy - 1.0), r.depth_offset_mm, r.dark_offset_mm,
+      r.ir_rms_px);
+  // Planes alone: the offset is in color_from_depth (over its 1 mm target).
+  EXPECT_GT(translationMm(planes), 1.0);
+  ASSERT_EQ(r.ir_views, 22);
+  ASSERT_TRUE(r.depth_offset_estimated);
+  // 22 views of 54 corners at 0.15 px fix the stereo pair's baseline to a few tenths of a mm
+  // (0.38 mm here; 0.19-0.66 over four other draws of the noise, measured once): the target.
+  EXPECT_LT(translationMm(r), 1.0);
+  EXPECT_LT(
+      radToDeg(rotationAngleBetween(r.color_from_depth.linear(), truth.color_from_depth.linear())),
+      0.05);
+  EXPECT_LT(std::abs(r.depth.fx / truth.depth.fx - 1.0), 0.001);
+  EXPECT_LT(std::abs(r.depth.fy / truth.depth.fy - 1.0), 0.001);
+  EXPECT_LT(std::abs(r.depth.cx - truth.depth.cx), 0.3);
+  EXPECT_LT(std::abs(r.depth.cy - truth.depth.cy), 0.3);
+  // The offset: thousands of light samples at 1.5 mm, but it trades with the depth focal length
+  // as the boards' range does (a focal 0.04 % off at 1.2 m is 0.5 mm), which the corners fix only
+  // so far: 1.45 mm here, 1.20-2.40 over four other draws of the noise (measured once, after a
+  // first guess of 0.25 mm had ignored the trade). With exact corners it is 1.76-1.85.
+  EXPECT_NEAR(r.depth_offset_mm, 1.85, 0.8);
+  EXPECT_NEAR(r.dark_offset_mm, 4.05, 0.1);
+  // The corners' residual is their noise (0.15 px per coordinate: 0.21 px per corner).
+  EXPECT_NEAR(r.ir_rms_px, 0.15 * std::sqrt(2.0), 0.04);
 }
 
 // Boards all at one distance say nothing of how the bias changes with range: no correction, and

@@ -376,7 +376,7 @@ cv::Mat DepthRenderer::render(const World& world, const Eigen::Isometry3d& world
   const bool edges = m.flying_probability > 0.0 || m.edge_invalid_probability > 0.0;
   parallelChunks(n, kChunk, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      double z = z_clean[i];
+      double z = static_cast<double>(z_clean[i]);
       if (z <= 0.0) continue;
       const float cosine = cos_incidence[i];
       if (edges) {
@@ -387,8 +387,9 @@ cv::Mat DepthRenderer::render(const World& world, const Eigen::Isometry3d& world
         double step = m.flying_edge_threshold;
         auto consider = [&](int uu, int vv) {
           if (uu < 0 || vv < 0 || uu >= width || vv >= height) return;
-          const double zn = z_clean[static_cast<std::size_t>(vv) * static_cast<std::size_t>(width) +
-                                    static_cast<std::size_t>(uu)];
+          const auto zn = static_cast<double>(
+              z_clean[static_cast<std::size_t>(vv) * static_cast<std::size_t>(width) +
+                      static_cast<std::size_t>(uu)]);
           if (zn > 0.0 && std::abs(zn - z) > step) {
             step = std::abs(zn - z);
             other = zn;

@@ -37,8 +37,7 @@ class DepthRenderer {
   /// `infrared`, where given and the model is a time-of-flight camera's, receives its amplitude
   /// image (CV_8UC1, at the depth image's pixels; see infraredLevel), else is left empty.
   cv::Mat render(const World& world, const Eigen::Isometry3d& world_from_camera,
-                 const NoiseStream& noise, double time_s = 0.0,
-                 cv::Mat* infrared = nullptr) const;
+                 const NoiseStream& noise, double time_s = 0.0, cv::Mat* infrared = nullptr) const;
 
   /// A time-of-flight camera's infrared amplitude (8-bit grey levels, before noise) of a surface
   /// of albedo `albedo` (standing in for its near-infrared reflectance, as the albedo bias's) at

@@ -275,29 +275,29 @@ class DepthColorStep final : public WizardStep {
     // A board's depth scatters by the sensor's noise (1-2 mm at 1 m); a model that fits worse
     // than 5 mm RMS has not found the depth camera.
     rep.passed = r.depth_rms_mm < 5.0 && r.color_rms_px < 1.0;
-    rep.verdict = title() +
-                  fmt(": depth on the boards' planes %.2f mm RMS (%.2f mm with the factory "
-                      "model), colour %.3f px, over %zu views and %d depth pixels; the "
-                      "board's dark squares read %.1f mm farther than its light ones",
-                      r.depth_rms_mm, r.start_depth_rms_mm, r.color_rms_px, r.used.size(),
-                      r.samples, r.dark_offset_mm) +
-                  (r.depth_offset_estimated
-                       ? fmt("; the board's corners in %d infrared images (%.2f px RMS) fix the "
-                             "lens and color_from_depth; the depth read %.1f mm far on the light "
-                             "squares (warm-up drift and their albedo: reported, not applied)",
-                             r.ir_views, r.ir_rms_px, r.depth_offset_mm)
-                       : r.ir_views > 0
-                           ? fmt("; the board's corners in %d infrared images (%.2f px RMS), too "
-                                 "few to estimate the depth's common offset",
-                                 r.ir_views, r.ir_rms_px)
-                           : std::string("; no infrared image: the depth's common offset stays in "
-                                         "the focal length and color_from_depth")) +
-                  (r.depth_correction.empty()
-                       ? "; " + r.correction_note
-                       : fmt("; a range bias of %.1f mm peak to peak over %.2f-%.2f m is corrected",
-                             r.depth_correction.peakToPeakMm(), r.depth_correction.z_min,
-                             r.depth_correction.z_max)) +
-                  "; " + board.summary();
+    rep.verdict =
+        title() +
+        fmt(": depth on the boards' planes %.2f mm RMS (%.2f mm with the factory "
+            "model), colour %.3f px, over %zu views and %d depth pixels; the "
+            "board's dark squares read %.1f mm farther than its light ones",
+            r.depth_rms_mm, r.start_depth_rms_mm, r.color_rms_px, r.used.size(), r.samples,
+            r.dark_offset_mm) +
+        (r.depth_offset_estimated
+             ? fmt("; the board's corners in %d infrared images (%.2f px RMS) fix the "
+                   "lens and color_from_depth; the depth read %.1f mm far on the light "
+                   "squares (warm-up drift and their albedo: reported, not applied)",
+                   r.ir_views, r.ir_rms_px, r.depth_offset_mm)
+         : r.ir_views > 0 ? fmt("; the board's corners in %d infrared images (%.2f px RMS), too "
+                                "few to estimate the depth's common offset",
+                                r.ir_views, r.ir_rms_px)
+                          : std::string("; no infrared image: the depth's common offset stays in "
+                                        "the focal length and color_from_depth")) +
+        (r.depth_correction.empty()
+             ? "; " + r.correction_note
+             : fmt("; a range bias of %.1f mm peak to peak over %.2f-%.2f m is corrected",
+                   r.depth_correction.peakToPeakMm(), r.depth_correction.z_min,
+                   r.depth_correction.z_max)) +
+        "; " + board.summary();
     const Eigen::Isometry3d change = r.color_from_depth * before.color_from_depth.inverse();
     rep.figures = {
         {"depth fx (px)", r.depth.fx},

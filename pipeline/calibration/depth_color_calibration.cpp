@@ -151,10 +151,10 @@ struct IrCornerCost {
     const T y = xd[1] / xd[2];
     const T r2 = x * x + y * y;
     const T radial = T(1.0) + d[0] * r2 + d[1] * r2 * r2 + T(k3) * r2 * r2 * r2;
-    const T xx = x * radial + T(2.0 * p1) * x * y + T(p2) * (r2 + T(2.0) * x * x) +
-                 prism[0] * r2 + prism[1] * r2 * r2;
-    const T yy = y * radial + T(p1) * (r2 + T(2.0) * y * y) + T(2.0 * p2) * x * y +
-                 prism[2] * r2 + prism[3] * r2 * r2;
+    const T xx = x * radial + T(2.0 * p1) * x * y + T(p2) * (r2 + T(2.0) * x * x) + prism[0] * r2 +
+                 prism[1] * r2 * r2;
+    const T yy = y * radial + T(p1) * (r2 + T(2.0) * y * y) + T(2.0 * p2) * x * y + prism[2] * r2 +
+                 prism[3] * r2 * r2;
     res[0] = (k[0] * xx + k[2] - T(u)) * T(inv_sigma);
     res[1] = (k[1] * yy + k[3] - T(v)) * T(inv_sigma);
     return true;
@@ -375,8 +375,8 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   // colours is free too (the light one's, else held at 0 as the reference).
   std::vector<bool> with_ir(used.size(), false);
   for (size_t v = 0; v < used.size(); ++v)
-    with_ir[v] = !used[v]->ir_points.empty() &&
-                 used[v]->ir_points.size() == used[v]->object_points.size();
+    with_ir[v] =
+        !used[v]->ir_points.empty() && used[v]->ir_points.size() == used[v]->object_points.size();
   out.ir_views = static_cast<int>(std::count(with_ir.begin(), with_ir.end(), true));
   const bool free_common = o.min_ir_views > 0 && out.ir_views >= o.min_ir_views;
 

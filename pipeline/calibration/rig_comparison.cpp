@@ -127,6 +127,40 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
   e.front_color_rays_px =
       projectorRaysPx(est.front.color, est.front.color_from_depth.linear().transpose(),
                       truth.front.color, truth.front.color_from_depth.linear().transpose());
+  {
+    double ss_color = 0.0;
+    double ss_projector = 0.0;
+    int n_color = 0;
+    int n_projector = 0;
+    const PinholeCamera& td = truth.front.depth;
+    const Eigen::Isometry3d est_projector_from_depth = est.front_from_projector.inverse();
+    const Eigen::Isometry3d true_projector_from_depth = truth.front_from_projector.inverse();
+    for (const double z : {1.0, 2.0, 3.0})
+      for (double v = 0.025; v < 1.0; v += 0.05)
+        for (double u = 0.025; u < 1.0; u += 0.05) {
+          const Eigen::Vector2d pix(u * (td.width - 1), v * (td.height - 1));
+          const auto reading = static_cast<float>(z);
+          const Eigen::Vector3d pe = est.front.depth.unproject(
+              pix, static_cast<double>(est.front.depth_correction.corrected(reading)));
+          const Eigen::Vector3d pt = td.unproject(
+              pix, static_cast<double>(truth.front.depth_correction.corrected(reading)));
+          ss_color += (est.front.color.project(est.front.color_from_depth * pe) -
+                       truth.front.color.project(truth.front.color_from_depth * pt))
+                          .squaredNorm();
+          ++n_color;
+          const Eigen::Vector3d qt = true_projector_from_depth * pt;
+          if (qt.z() <= 0.0) continue;
+          const Eigen::Vector2d lit = truth.projector.project(qt);
+          if (lit.x() < 0.0 || lit.y() < 0.0 || lit.x() > truth.projector.width - 1 ||
+              lit.y() > truth.projector.height - 1)
+            continue;
+          ss_projector +=
+              (est.projector.project(est_projector_from_depth * pe) - lit).squaredNorm();
+          ++n_projector;
+        }
+    e.front_registration_px = std::sqrt(ss_color / std::max(1, n_color));
+    e.projector_registration_px = std::sqrt(ss_projector / std::max(1, n_projector));
+  }
   e.front_depth_correction_mm = depthCorrectionDifferenceMm(est.front.depth_correction,
                                                             truth.front.depth_correction, 0.9, 2.3);
   e.rear_color_fx_pct = pct(est.rear.color.fx, truth.rear.color.fx);
@@ -217,6 +251,8 @@ std::vector<std::pair<std::string, double>> RigErrors::table() const {
       {"front_color_from_depth_rotation_deg", front_cfd_rotation_deg},
       {"front_color_from_depth_translation_mm", front_cfd_translation_mm},
       {"front_color_rays_px", front_color_rays_px},
+      {"front_registration_px", front_registration_px},
+      {"projector_registration_px", projector_registration_px},
       {"front_depth_correction_mm", front_depth_correction_mm},
       {"rear_color_fx_pct", rear_color_fx_pct},
       {"rear_color_fy_pct", rear_color_fy_pct},

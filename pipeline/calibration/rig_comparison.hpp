@@ -49,6 +49,17 @@ struct RigErrors {
   /// projector's corners) inherits. A colour principal-point error that color_from_depth's
   /// rotation takes up (the two were fitted from the same colour images) cancels in it.
   double front_color_rays_px = 0;
+  /// Registration, which no choice of frame can flatter: a depth reading (a pixel of the front
+  /// depth image and its depth, 1, 2 and 3 m over the whole image, each rig's depth correction
+  /// applied) mapped by each rig into the front colour image (its depth lens, color_from_depth
+  /// and colour lens) and into the projector (its depth lens, front_from_projector and projector
+  /// lens); RMS of the two rigs' pixels' distance (colour px; projector px, readings the projector
+  /// lights). The rays figures above compare directions in each rig's own depth frame, so a depth
+  /// lens whose principal point is off (its frame turned a little, every part calibrated in it
+  /// turned alike, nothing wrong on any surface) counts there and not here: what the live loop
+  /// draws on a sensed surface depends on these.
+  double front_registration_px = 0;
+  double projector_registration_px = 0;
   /// The front depth correction against the true range bias, RMS over 0.9-2.3 m (the
   /// calibration's boards), less the least-squares line of the difference (a constant and a
   /// slope stay in the intrinsics and color_from_depth by design). No correction counts as zero.

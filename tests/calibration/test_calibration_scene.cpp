@@ -13,8 +13,8 @@
 #include "calibration/intrinsics_calibration.hpp"
 
 #include "geometry/pose.hpp"
-#include "sim/projector_light.hpp"
 #include "sim/depth_renderer.hpp"
+#include "sim/projector_light.hpp"
 #include "sim/scene.hpp"
 #include "sim/virtual_rig.hpp"
 #include "sim/world.hpp"
@@ -185,8 +185,9 @@ TEST(CalibrationScene, TheFrontCamerasInfraredImageShowsTheBoardWhereItsLensSees
   struct Case {
     int board, pose;
   };
-  for (const Case c : {Case{near_board, 5}, Case{near_board, 6}, Case{near_board, 7},
-                       Case{far_board, static_cast<int>(scene.boards[far_board].poses.size()) - 1}}) {
+  for (const Case c :
+       {Case{near_board, 5}, Case{near_board, 6}, Case{near_board, 7},
+        Case{far_board, static_cast<int>(scene.boards[far_board].poses.size()) - 1}}) {
     SCOPED_TRACE(scene.boards[static_cast<size_t>(c.board)].name + " pose " +
                  std::to_string(c.pose));
     rig.setBoardPose(near_board, -1);
@@ -208,9 +209,8 @@ TEST(CalibrationScene, TheFrontCamerasInfraredImageShowsTheBoardWhereItsLensSees
     ASSERT_EQ(d.corners.size(), printed.size());
     double ss = 0.0;
     for (size_t i = 0; i < printed.size(); ++i) {
-      const Eigen::Vector2d truth = depth.project(depth_from_world * b.poses[static_cast<size_t>(
-                                                                         c.pose)] *
-                                                  printed[i]);
+      const Eigen::Vector2d truth =
+          depth.project(depth_from_world * b.poses[static_cast<size_t>(c.pose)] * printed[i]);
       ss += (truth - Eigen::Vector2d(d.corners[i].x, d.corners[i].y)).squaredNorm();
     }
     const double rms = std::sqrt(ss / static_cast<double>(printed.size()));

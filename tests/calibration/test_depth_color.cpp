@@ -172,8 +172,8 @@ std::vector<DepthBoardView> viewsAt(const std::vector<Pose>& poses, const RgbdIn
                                0.5 * (board.rows - 1) * board.square, 0.0);
     color_from_board.translation() =
         Eigen::Vector3d(p[0], p[1], p[2]) - color_from_board.linear() * half;
-    out.push_back(
-        render(board, color_from_board, t, corner_noise_px, depth_noise_m, &rng, bias, ir_noise_px));
+    out.push_back(render(board, color_from_board, t, corner_noise_px, depth_noise_m, &rng, bias,
+                         ir_noise_px));
     out.back().label = "view " + std::to_string(++k);
   }
   return out;

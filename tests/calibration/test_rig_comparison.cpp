@@ -24,6 +24,41 @@ RigCalibration aRig() {
   return r;
 }
 
+// A depth lens whose principal point is 0.2 px off sees its rays turned by 0.2 / fx (0.03 deg)
+// about its y axis (paraxially): a calibration that carried color_from_depth and the projector's
+// pose into that turned frame alike draws nearly the same on every surface. The registration sees
+// little of it (what is left grows with the square of the angle off axis), the rays figures, which
+// compare directions in each rig's own depth frame, count the turn (0.56 colour px). A projector
+// principal point 1 px off is 1 projector px of registration wherever it lights, and nothing of the
+// colour camera's.
+TEST(RigComparison, RegistrationSeesLittleOfATurnedDepthFrameAndAllOfTheProjector) {
+  const RigCalibration truth = aRig();
+  RigCalibration turned = truth;
+  const double theta = 0.2 / truth.front.depth.fx;
+  turned.front.depth.cx += 0.2;
+  // Est rays are the true ones turned by -theta about y: points in the turned frame are
+  // turn * (points in the true frame).
+  const Eigen::Isometry3d turn =
+      poseFromRotationVector(Eigen::Vector3d(0.0, -theta, 0.0), Eigen::Vector3d::Zero());
+  turned.front.color_from_depth = truth.front.color_from_depth * turn.inverse();
+  turned.front_from_projector = turn * truth.front_from_projector;
+  const RigErrors g = compareRigs(turned, truth);
+  EXPECT_GT(g.front_color_rays_px, 0.4);
+  // What is left: a shifted principal point turns a ray at tan(angle) x off axis by theta (1 + x²),
+  // not theta, so ~0.5 theta more at the 512 px image's edges (x ~ 0.7), 0.29 colour px there.
+  EXPECT_LT(g.front_registration_px, 0.2);
+  EXPECT_LT(g.front_registration_px, 0.4 * g.front_color_rays_px);
+  EXPECT_LT(g.projector_registration_px, 0.15);
+  RigCalibration off = truth;
+  off.projector.cx += 1.0;
+  const RigErrors p = compareRigs(off, truth);
+  EXPECT_NEAR(p.projector_registration_px, 1.0, 1e-6);
+  EXPECT_LT(p.front_registration_px, 1e-9);
+  const RigErrors same = compareRigs(truth, truth);
+  EXPECT_LT(same.front_registration_px, 1e-9);
+  EXPECT_LT(same.projector_registration_px, 1e-9);
+}
+
 TEST(RigComparison, AnIdenticalRigHasNoError) {
   const RigErrors e = compareRigs(aRig(), aRig());
   EXPECT_LT(e.end_to_end_max_px, 1e-6);

@@ -207,22 +207,21 @@ TEST_F(ConsoleGui, TheHandsFreeWizardSavesARigThatMeetsTheCalibrationTargets) {
   // says which of the truthful-rig issue's figures are not met yet and why: those are guarded at
   // what they are there, and here alike).
   EXPECT_LE(e.front_depth_fx_pct, 0.3);
+  EXPECT_LE(e.front_depth_fy_pct, 0.3);
   EXPECT_LE(e.front_cfd_rotation_deg, 0.1);
-  EXPECT_LE(e.front_cfd_translation_mm, 2.5);
-  EXPECT_LE(e.pan_point_mm, 3.5);
+  EXPECT_LE(e.front_cfd_translation_mm, 1.0);
+  EXPECT_LE(e.pan_point_mm, 2.0);
   EXPECT_LE(e.pan_gain_pct, 0.2);
   EXPECT_LE(e.tilt_gain_pct, 0.2);
   EXPECT_LE(e.pan_hysteresis_deg, 0.1);
   EXPECT_LE(e.pan_lag_ms, 3.0);
-  // The translation was within its target in session 14 (1.36 mm); with the boards' print on
-  // (board_print, since session 15: each corner 0.1 mm off, released by the steps) it is 2.04 mm
-  // here (1.87 from `air calibrate all` at seed 1), the colour camera's rays in the depth frame
-  // 0.375 px (0.31 with exact prints) and the projector's 0.74 (0.61): the print's smooth part
-  // the release cannot fully take back. Missed by a little and reported; guarded at 2.4 mm,
-  // 0.42 px and 0.85 px, regression guards.
-  expectProjectorTargets(e, 0.1, 2.4);
-  EXPECT_LE(e.front_color_rays_px, 0.42);
-  EXPECT_LE(e.projector_rays_px, 0.85);
+  // The projector within its targets again since the depth-colour step uses the board's corners
+  // in the Kinect v2's infrared image (session 16: translation 0.50 mm from `air calibrate all`
+  // at seed 1, 2.04 before); the registration of a depth reading into the colour image and the
+  // projector as tests/app/test_cli.cpp holds it (0.32 and 0.22 px there).
+  expectProjectorTargets(e, 0.1, 2.0);
+  EXPECT_LE(e.front_registration_px, 0.5);
+  EXPECT_LE(e.projector_registration_px, 0.35);
   EXPECT_NE(log().find("calibration saved to rig.yaml"), std::string::npos);
   // The wizard page: the side view shows the camera with the detection, the chart its residuals.
   const cv::Mat w = shot("wizard-console.png");

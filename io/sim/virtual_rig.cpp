@@ -276,7 +276,11 @@ VirtualRig::Impl::Impl(SceneDescription s, std::uint64_t seed_value)
            {"truth.rear.depth", &scene.truth.rear.depth},
            {"truth.projector", &scene.truth.projector}}) {
     const std::string reason = camera->invalidReason();
-    if (!reason.empty()) throw InvalidInput(tag + field + ": " + reason);
+    if (!reason.empty()) {
+      std::string message = tag;
+      message.append(field).append(": ").append(reason);
+      throw InvalidInput(message);
+    }
   }
   limits.pan_min = -kPanLimit;
   limits.pan_max = kPanLimit;

@@ -369,8 +369,12 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   std::vector<Pose6> board_params;
   board_params.reserve(boards.size());
   for (const Eigen::Isometry3d& b : boards) board_params.push_back(toParams(b));
-  // Depth offsets of the two square colours (metres), parity 0 and 1.
+  // Depth offsets of the two square colours (metres), parity 0 and 1; one for both (the first)
+  // when the squares' offsets are not estimated.
   std::array<double, 2> offsets = {0.0, 0.0};
+  const auto offsetOf = [&o](const Sample& smp) {
+    return o.estimate_print_offsets ? static_cast<std::size_t>(smp.parity) : std::size_t{0};
+  };
   // The views whose infrared corners join the fit; with enough of them the offset common to both
   // colours is free too (the light one's, else held at 0 as the reference).
   std::vector<bool> with_ir(used.size(), false);
@@ -452,8 +456,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
             new ceres::AutoDiffCostFunction<DepthPlaneCost, 1, 4, 2, 4, 6, 6, 1, 1, 1, 1, 1>(
                 new DepthPlaneCost(s.u, s.v, s.z, dist[2], dist[3], dist[4], o.depth_sigma_m, w)),
             new ceres::HuberLoss(o.huber_sigmas), k.data(), d.data(), prism.data(), cfd.data(),
-            board_params[v].data(), &offsets[static_cast<std::size_t>(s.parity)], c, c + 1, c + 2,
-            c + 3);
+            board_params[v].data(), &offsets[offsetOf(s)], c, c + 1, c + 2, c + 3);
       }
     }
     for (std::size_t j = 0; j < control.size(); ++j)
@@ -554,9 +557,8 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
     double ss = 0.0;
     double sum = 0.0;
     for (const Sample& s : samples[v]) {
-      const double e =
-          planeDistance(s, out.depth, out.color_from_depth, board,
-                        offsets[static_cast<std::size_t>(s.parity)] + correction.biasAt(s.z));
+      const double e = planeDistance(s, out.depth, out.color_from_depth, board,
+                                     offsets[offsetOf(s)] + correction.biasAt(s.z));
       ss += e * e;
       sum += e;
     }
@@ -599,7 +601,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
         const Eigen::Vector3d& origin = board_from_depth.translation();
         if (std::abs(ray.z()) < 1e-9) continue;
         const double z_board = -origin.z() / ray.z();  // the ray has z = 1 in the depth frame
-        const double measured = s.z - offsets[static_cast<std::size_t>(s.parity)] - z_board;
+        const double measured = s.z - offsets[offsetOf(s)] - z_board;
         auto& b = bins[static_cast<long>(std::floor(s.z / bin))];
         b.first += measured;
         ++b.second;

@@ -343,6 +343,15 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
       factory_off = std::abs(m.at("factory").get<double>() - m.at("truth").get<double>()) > 0.5;
   EXPECT_TRUE(factory_off);
   EXPECT_LE(j.at("steps").at("projector").at("figures").at("RMS (px)").get<double>(), 0.3);
+  // The front Kinect v2's infrared image showed the board in most of the depth step's views (24 of
+  // 28 at seed 1; the farthest boards' 6 px squares are not always found), its corners there at
+  // their noise (0.08 px), and the depth's common offset was found (1.7 mm at seed 1; truth 1.1
+  // mm of warm-up drift and 0.75 of the light squares' albedo); the rear Kinect 360 has none.
+  const auto& front_depth = j.at("steps").at("front_depth").at("figures");
+  EXPECT_GE(front_depth.at("infrared views").get<double>(), 20.0);
+  EXPECT_LE(front_depth.at("infrared corner RMS (px)").get<double>(), 0.2);
+  EXPECT_NEAR(front_depth.at("depth offset on the light squares (mm)").get<double>(), 1.85, 0.8);
+  EXPECT_EQ(j.at("steps").at("rear_depth").at("figures").at("infrared views").get<double>(), 0.0);
   // The paper's model is reported beside the full one, with its larger error.
   const auto& axes = j.at("steps").at("motor_axes").at("figures");
   EXPECT_GT(axes.at("paper model RMS (px)").get<double>(),

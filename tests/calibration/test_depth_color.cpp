@@ -377,6 +377,18 @@ TEST(DepthColorCalibration, InfraredCornersTellTheDepthsCommonOffsetFromTheLens)
   EXPECT_NEAR(r.dark_offset_mm, 4.05, 0.1);
   // The corners' residual is their noise (0.15 px per coordinate: 0.21 px per corner).
   EXPECT_NEAR(r.ir_rms_px, 0.15 * std::sqrt(2.0), 0.04);
+  // A board whose squares read alike (no dark offset), fitted without the squares' offsets: one
+  // common offset for every sample, found as well.
+  DepthBias plain_bias;
+  plain_bias.offset = 0.00185;
+  DepthColorOptions one_offset;
+  one_offset.estimate_print_offsets = false;
+  const DepthColorResult p = calibrateDepthToColor(
+      viewsAt(poses, truth, 0.1, 0.0015, plain_bias, 0.15), truth.color, factory, one_offset);
+  ASSERT_TRUE(p.depth_offset_estimated);
+  EXPECT_EQ(p.dark_offset_mm, 0.0);
+  EXPECT_NEAR(p.depth_offset_mm, 1.85, 0.8);
+  EXPECT_LT(translationMm(p), 1.0);
 }
 
 // Boards all at one distance say nothing of how the bias changes with range: no correction, and

@@ -286,6 +286,8 @@ std::string DepthColorOptions::invalidReason() const {
   if (!(color_sigma_px > 0.0)) return "color_sigma_px: must be positive";
   if (!(depth_sigma_m > 0.0)) return "depth_sigma_m: must be positive";
   if (!(huber_sigmas > 0.0)) return "huber_sigmas: must be positive";
+  if (!(ir_sigma_px > 0.0)) return "ir_sigma_px: must be positive";
+  if (!(max_ir_start_error_px > 0.0)) return "max_ir_start_error_px: must be positive";
   if (!(correction_period_m >= 0.0)) return "correction_period_m: must not be negative";
   if (correction_harmonics < 1 || correction_harmonics > 2) return "correction_harmonics: 1 or 2";
   if (!(min_correction_mm >= 0.0)) return "min_correction_mm: must not be negative";
@@ -377,10 +379,40 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
   };
   // The views whose infrared corners join the fit; with enough of them the offset common to both
   // colours is free too (the light one's, else held at 0 as the reference).
+  // Each view's infrared corners as its colour corners number them: a board whose corner order
+  // the detector cannot fix (both counts even: a half turn looks alike) may come reversed, so
+  // the order nearer to where the starting model puts them is taken, and corners farther than
+  // any factory model's error from both orders are left out.
   std::vector<bool> with_ir(used.size(), false);
-  for (size_t v = 0; v < used.size(); ++v)
-    with_ir[v] =
-        !used[v]->ir_points.empty() && used[v]->ir_points.size() == used[v]->object_points.size();
+  std::vector<std::vector<cv::Point2f>> ir_points(used.size());
+  for (size_t v = 0; v < used.size(); ++v) {
+    const std::vector<cv::Point2f>& found = used[v]->ir_points;
+    const std::vector<cv::Point3f>& corners = used[v]->cornerPoints();
+    if (found.empty() || found.size() != corners.size()) continue;
+    const Eigen::Isometry3d depth_from_board = start.color_from_depth.inverse() * boards[v];
+    double straight = 0.0;
+    double reversed = 0.0;
+    const std::size_t n = found.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const cv::Point3f& c = corners[i];
+      const Eigen::Vector2d px =
+          start.depth.project(depth_from_board * Eigen::Vector3f(c.x, c.y, c.z).cast<double>());
+      straight += std::hypot(px.x() - static_cast<double>(found[i].x),
+                             px.y() - static_cast<double>(found[i].y));
+      reversed += std::hypot(px.x() - static_cast<double>(found[n - 1 - i].x),
+                             px.y() - static_cast<double>(found[n - 1 - i].y));
+    }
+    const double best = std::min(straight, reversed) / static_cast<double>(n);
+    if (best > o.max_ir_start_error_px) {
+      out.rejected.push_back(
+          used[v]->label + ": its infrared corners lie " + f2(best) +
+          " px from where the starting model puts them: left out, its depth kept");
+      continue;
+    }
+    ir_points[v] = found;
+    if (reversed < straight) std::reverse(ir_points[v].begin(), ir_points[v].end());
+    with_ir[v] = true;
+  }
   out.ir_views = static_cast<int>(std::count(with_ir.begin(), with_ir.end(), true));
   const bool free_common = o.min_ir_views > 0 && out.ir_views >= o.min_ir_views;
 
@@ -442,12 +474,11 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
             nullptr, board_params[v].data());
       if (with_ir[v])
         for (size_t i = 0; i < used[v]->object_points.size(); ++i)
-          problem.AddResidualBlock(
-              new ceres::AutoDiffCostFunction<IrCornerCost, 2, 4, 2, 4, 6, 6>(
-                  new IrCornerCost(used[v]->ir_points[i], used[v]->cornerPoints()[i], dist[2],
-                                   dist[3], dist[4], o.ir_sigma_px)),
-              new ceres::HuberLoss(3.0), k.data(), d.data(), prism.data(), cfd.data(),
-              board_params[v].data());
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<IrCornerCost, 2, 4, 2, 4, 6, 6>(
+                                       new IrCornerCost(ir_points[v][i], used[v]->cornerPoints()[i],
+                                                        dist[2], dist[3], dist[4], o.ir_sigma_px)),
+                                   new ceres::HuberLoss(3.0), k.data(), d.data(), prism.data(),
+                                   cfd.data(), board_params[v].data());
       for (const Sample& s : samples[v]) {
         double w[4];
         weightsOf(s.z, w);
@@ -573,7 +604,7 @@ DepthColorResult calibrateDepthToColor(const std::vector<DepthBoardView>& views,
         const cv::Point3f& o3 = used[v]->cornerPoints()[i];
         const Eigen::Vector2d px =
             out.depth.project(depth_from_board * Eigen::Vector3f(o3.x, o3.y, o3.z).cast<double>());
-        const cv::Point2f& m = used[v]->ir_points[i];
+        const cv::Point2f& m = ir_points[v][i];
         ss_ir += (px - Eigen::Vector2f(m.x, m.y).cast<double>()).squaredNorm();
         ++n_ir;
       }

@@ -108,6 +108,10 @@ struct DepthColorOptions {
   /// corners fix the depth lens and color_from_depth through the camera's own pixels, which
   /// depth planes alone cannot tell from that offset (the header's note). 0: never.
   int min_ir_views = 6;
+  /// A view's infrared corners farther than this (mean, depth pixels) from where the starting
+  /// model puts them are not the board's (or not in its order): left out. A factory model is a
+  /// few pixels off; 15 px is five times that.
+  double max_ir_start_error_px = 15.0;
   int min_views = 6;
   int min_samples_per_view = 60;
   /// Boards must face at least this spread of orientations: parallel boards leave the depth

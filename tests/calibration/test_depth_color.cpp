@@ -5,6 +5,7 @@
 // color_from_depth within 0.1 deg and 1 mm.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -347,8 +348,15 @@ TEST(DepthColorCalibration, InfraredCornersTellTheDepthsCommonOffsetFromTheLens)
       calibrateDepthToColor(viewsAt(poses, truth, 0.1, 0.0015, bias), truth.color, factory);
   EXPECT_EQ(planes.ir_views, 0);
   EXPECT_FALSE(planes.depth_offset_estimated);
-  const DepthColorResult r =
-      calibrateDepthToColor(viewsAt(poses, truth, 0.1, 0.0015, bias, 0.15), truth.color, factory);
+  std::vector<DepthBoardView> seen = viewsAt(poses, truth, 0.1, 0.0015, bias, 0.15);
+  // Two views whose infrared corners a detector got wrong: one in the reversed order (a board
+  // with both counts even looks alike turned half round), one not the board's (40 px off).
+  std::reverse(seen[2].ir_points.begin(), seen[2].ir_points.end());
+  for (cv::Point2f& p : seen[5].ir_points) p.x += 40.0f;
+  const DepthColorResult r = calibrateDepthToColor(seen, truth.color, factory);
+  // The reversed one is put back in order and used, the other left out and named.
+  ASSERT_EQ(r.rejected.size(), 1u);
+  EXPECT_NE(r.rejected[0].find("view 6: its infrared corners"), std::string::npos) << r.rejected[0];
   std::printf(
       "planes alone: color_from_depth %.2f mm, depth fy %.3f %%; with infrared corners: %.2f mm, "
       "fy %.3f %%, offset %.2f mm (true 1.85), dark %.2f mm, infrared RMS %.3f px\n",
@@ -357,7 +365,7 @@ TEST(DepthColorCalibration, InfraredCornersTellTheDepthsCommonOffsetFromTheLens)
       r.ir_rms_px);
   // Planes alone: the offset is in color_from_depth (over its 1 mm target).
   EXPECT_GT(translationMm(planes), 1.0);
-  ASSERT_EQ(r.ir_views, 22);
+  ASSERT_EQ(r.ir_views, 21);
   ASSERT_TRUE(r.depth_offset_estimated);
   // 22 views of 54 corners at 0.15 px fix the stereo pair's baseline to a few tenths of a mm
   // (0.38 mm here; 0.19-0.66 over four other draws of the noise, measured once): the target.

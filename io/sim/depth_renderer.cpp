@@ -32,10 +32,10 @@ enum Draw : unsigned {
   kMix = 4,
   kJitter = 5,
   kCorrelated = 6,
+  kInfrared = 9,
   // The unit's draws (NoiseStream of kUnitFrame).
   kPixelOffset = 7,
   kWigglingPhase = 8,
-  kInfrared = 9,
 };
 
 // Multipath: z̄ of DepthErrors is taken in inverse depth, 1 / mean(1 / z), over pairs of

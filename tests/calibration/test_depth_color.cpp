@@ -157,6 +157,14 @@ const std::vector<Pose> kFarPoses = {{-0.3, 0.1, 1.5, 10, -30, 0}, {0.3, -0.1, 1
                                      {0.4, 0.0, 2.0, 0, 30, 0},    {0.0, -0.3, 2.1, 30, 0, 0},
                                      {0.0, 0.3, 2.25, -30, 0, 0},  {0.2, 0.2, 2.4, -20, 20, 0}};
 
+/// The intrinsics-board poses (0.8-1.3 m) and the farther ones to 2.4 m: the calibration scene's
+/// depth step.
+std::vector<Pose> nearAndFarPoses() {
+  std::vector<Pose> poses = kIntrinsicsPoses;
+  poses.insert(poses.end(), kFarPoses.begin(), kFarPoses.end());
+  return poses;
+}
+
 /// Poses rendered into views.
 std::vector<DepthBoardView> viewsAt(const std::vector<Pose>& poses, const RgbdIntrinsics& t,
                                     double corner_noise_px, double depth_noise_m,
@@ -257,8 +265,7 @@ TEST(DepthColorCalibration, TheRangeBiasIsEstimatedAsADepthCorrection) {
   bias.phase = 1.3;  // chosen once; any unit's phase
   // The intrinsics-board poses (0.8-1.3 m) and eight farther ones to 2.4 m, as the calibration
   // scene's depth board holds the same print farther.
-  std::vector<Pose> poses = kIntrinsicsPoses;
-  poses.insert(poses.end(), kFarPoses.begin(), kFarPoses.end());
+  const std::vector<Pose> poses = nearAndFarPoses();
   const std::vector<DepthBoardView> v = viewsAt(poses, truth, 0.1, 0.0015, bias);
   const DepthColorResult r = calibrateDepthToColor(v, truth.color, factory);
   ASSERT_EQ(r.used.size(), 22u);
@@ -338,8 +345,7 @@ TEST(DepthColorCalibration, InfraredCornersTellTheDepthsCommonOffsetFromTheLens)
   DepthBias bias;
   bias.offset = 0.00185;
   bias.dark = 0.00405;
-  std::vector<Pose> poses = kIntrinsicsPoses;
-  poses.insert(poses.end(), kFarPoses.begin(), kFarPoses.end());
+  const std::vector<Pose> poses = nearAndFarPoses();
   const auto translationMm = [&](const DepthColorResult& x) {
     return 1000.0 *
            (x.color_from_depth.translation() - truth.color_from_depth.translation()).norm();
@@ -368,7 +374,8 @@ TEST(DepthColorCalibration, InfraredCornersTellTheDepthsCommonOffsetFromTheLens)
   ASSERT_EQ(r.ir_views, 21);
   ASSERT_TRUE(r.depth_offset_estimated);
   // 22 views of 54 corners at 0.15 px fix the stereo pair's baseline to a few tenths of a mm
-  // (0.38 mm here; 0.19-0.66 over four other draws of the noise, measured once): the target.
+  // (0.40 mm here, 0.38 with every view's corners right; 0.19-0.66 over four other draws of the
+  // noise, measured once): the target.
   EXPECT_LT(translationMm(r), 1.0);
   EXPECT_LT(
       radToDeg(rotationAngleBetween(r.color_from_depth.linear(), truth.color_from_depth.linear())),
@@ -379,7 +386,7 @@ TEST(DepthColorCalibration, InfraredCornersTellTheDepthsCommonOffsetFromTheLens)
   EXPECT_LT(std::abs(r.depth.cy - truth.depth.cy), 0.3);
   // The offset: thousands of light samples at 1.5 mm, but it trades with the depth focal length
   // as the boards' range does (a focal 0.04 % off at 1.2 m is 0.5 mm), which the corners fix only
-  // so far: 1.45 mm here, 1.20-2.40 over four other draws of the noise (measured once, after a
+  // so far: 1.41 mm here, 1.20-2.40 over four other draws of the noise (measured once, after a
   // first guess of 0.25 mm had ignored the trade). With exact corners it is 1.76-1.85.
   EXPECT_NEAR(r.depth_offset_mm, 1.85, 0.8);
   EXPECT_NEAR(r.dark_offset_mm, 4.05, 0.1);
@@ -427,8 +434,7 @@ TEST(DepthColorCalibration, ADepthLensWithThinPrismTermsIsFitted) {
   RgbdIntrinsics truth = truthModel();
   truth.depth.dist = {0.09, -0.27, 0.0, 0.0, 0.09, 0.0, 0.0, 0.0, -6e-4, 2e-4, 9e-4, -3e-4};
   const RgbdIntrinsics factory = factoryOf(truthModel());  // 5 terms, no prism
-  std::vector<Pose> poses = kIntrinsicsPoses;
-  poses.insert(poses.end(), kFarPoses.begin(), kFarPoses.end());
+  const std::vector<Pose> poses = nearAndFarPoses();
   const std::vector<DepthBoardView> v = viewsAt(poses, truth, 0.03, 0.0015, {});
   const DepthColorResult fitted = calibrateDepthToColor(v, truth.color, factory);
   DepthColorOptions held;

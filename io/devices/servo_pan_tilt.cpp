@@ -208,6 +208,8 @@ MotorReading ServoPanTilt::read() {
   r.moving = !lost_ && (sent_pan_ != target_pan_ || sent_tilt_ != target_tilt_);
   r.pan_direction = pan_direction_;
   r.tilt_direction = tilt_direction_;
+  r.pan_moves = pan_moves_;
+  r.tilt_moves = tilt_moves_;
   return r;
 }
 
@@ -243,8 +245,14 @@ void ServoPanTilt::step() {
     }
     sendLocked(pan, tilt);
     // The side each axis comes from: what a servo's dead band and backlash depend on.
-    if (pan != sent_pan_) pan_direction_ = pan > sent_pan_ ? 1 : -1;
-    if (tilt != sent_tilt_) tilt_direction_ = tilt > sent_tilt_ ? 1 : -1;
+    if (pan != sent_pan_) {
+      pan_direction_ = pan > sent_pan_ ? 1 : -1;
+      ++pan_moves_;
+    }
+    if (tilt != sent_tilt_) {
+      tilt_direction_ = tilt > sent_tilt_ ? 1 : -1;
+      ++tilt_moves_;
+    }
     sent_pan_ = pan;
     sent_tilt_ = tilt;
   } catch (const DeviceError& e) {

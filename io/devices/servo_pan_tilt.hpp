@@ -105,6 +105,8 @@ class ServoPanTilt final : public PanTiltDrive {
   double speed_ = 0.0;     ///< rad/s the angles sent ramp at (the last command's; full at park)
   int pan_direction_ = 0;  ///< sign of the last change sent (0: none since the park)
   int tilt_direction_ = 0;
+  int pan_moves_ = 0;  ///< changes sent (MotorReading::pan_moves)
+  int tilt_moves_ = 0;
   Timestamp last_step_ = 0;
   bool lost_ = false;
   std::string lost_reason_;

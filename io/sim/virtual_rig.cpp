@@ -222,6 +222,8 @@ class VirtualRig::Impl::Drive final : public PanTiltDrive {
     r.moving = rig_.pan.moving(r.time) || rig_.tilt.moving(r.time);
     r.pan_direction = rig_.pan.direction(r.time);
     r.tilt_direction = rig_.tilt.direction(r.time);
+    r.pan_moves = rig_.pan.moves(r.time);
+    r.tilt_moves = rig_.tilt.moves(r.time);
     return r;
   }
 

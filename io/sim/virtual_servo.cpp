@@ -70,6 +70,7 @@ double VirtualServo::command(double target, Timestamp when, double speed) {
   s.direction = s.target > s.sent_from   ? 1
                 : s.target < s.sent_from ? -1
                                          : segments_.back().direction;
+  s.moves = segments_.back().moves + (s.target != segments_.back().target ? 1 : 0);
   // The platform, in effective time: where its motor and output are when it sees this command.
   const Segment& before = segmentAt(s.when);
   s.motor_from = motorAt(before, s.when);

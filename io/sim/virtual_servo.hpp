@@ -38,6 +38,8 @@ class VirtualServo {
   /// The sign of the last motion sent at or before t (+1, -1; 0 before any): the side the
   /// platform comes from, as the driver knows it.
   int direction(Timestamp t) const { return segmentAt(t).direction; }
+  /// Commands up to time t that changed the target (MotorReading::pan_moves).
+  int moves(Timestamp t) const { return segmentAt(t).moves; }
   /// Still ramping, or within settle_time of the ramp's arrival, at time t (the driver's view).
   bool moving(Timestamp t) const;
   /// When the ramp reaches its target (before settling).
@@ -64,6 +66,7 @@ class VirtualServo {
     double out_from = 0.0;
     double stop = 0.0;
     int direction = 0;  // of this ramp, or the last one that moved
+    int moves = 0;      // commands so far that changed the target (MotorReading::pan_moves)
   };
   const Segment& segmentAt(Timestamp t) const;
   double motorAt(const Segment& s, Timestamp tau) const;

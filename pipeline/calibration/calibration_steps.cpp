@@ -402,6 +402,8 @@ class MotorAxesStep final : public WizardStep {
     s.commanded = p.pose;
     s.pan_direction = in.motors.pan_direction;
     s.tilt_direction = in.motors.tilt_direction;
+    s.pan_stop = in.motors.pan_moves;  // captures at one stop share where it stopped
+    s.tilt_stop = in.motors.tilt_moves;
     // Poses visited twice (the return pass) are told apart by the side they were reached from.
     const int came = p.kind == Kind::Pan ? s.pan_direction : s.tilt_direction;
     if (p.kind != Kind::Extra && came < 0) s.label += ", from above";

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <opencv2/calib3d.hpp>
 
 #include "calibration/camera_projection.hpp"
@@ -34,9 +35,10 @@ void rotateAboutLine(const T* dir, const T* q, const T& angle, const T* p, T* ou
 struct CornerCost {
   CornerCost(const cv::Point2f& observed, const cv::Point3f& object, const AxisSample& sample,
              const PinholeCamera* cam, const Eigen::Isometry3d* color_front, ChainOrder chain)
-      : u(observed.x),
-        v(observed.y),
-        obj{object.x, object.y, object.z},
+      : u(static_cast<double>(observed.x)),
+        v(static_cast<double>(observed.y)),
+        obj{static_cast<double>(object.x), static_cast<double>(object.y),
+            static_cast<double>(object.z)},
         cmd(sample.commanded),
         pan_dir_sign(sample.pan_direction > 0   ? 1.0
                      : sample.pan_direction < 0 ? -1.0
@@ -51,18 +53,20 @@ struct CornerCost {
   template <typename T>
   bool operator()(const T* pan_dir, const T* pan_pt, const T* pan_gain, const T* tilt_dir,
                   const T* tilt_pt, const T* tilt_gain, const T* board, const T* intr,
-                  const T* dist, const T* hysteresis, const T* deviation, T* res) const {
+                  const T* dist, const T* hysteresis, const T* pan_deviation,
+                  const T* tilt_deviation, T* res) const {
     const T xb[3] = {T(obj[0]), T(obj[1]), T(obj[2])};
     T xw[3];
     ceres::AngleAxisRotatePoint(board, xb, xw);
     for (int i = 0; i < 3; ++i) xw[i] += board[3 + i];
     // front_from_world = F^-1; F = M_outer(a) M_inner(b), so F^-1 = M_inner(-b) M_outer(-a).
     // Where the servos rest: half the hysteresis short of the command, on the side they came from.
-    // `deviation`: this capture's own stop, off the servo model (MotorCalibrationOptions).
+    // `*_deviation`: where this capture's stop of each axis is, off the servo model
+    // (MotorCalibrationOptions); captures of one stop share it (AxisSample::pan_stop).
     const T pan_angle =
-        -pan_gain[0] * (cmd.pan - 0.5 * pan_dir_sign * hysteresis[0] + deviation[0]);
+        -pan_gain[0] * (cmd.pan - 0.5 * pan_dir_sign * hysteresis[0] + pan_deviation[0]);
     const T tilt_angle =
-        -tilt_gain[0] * (cmd.tilt - 0.5 * tilt_dir_sign * hysteresis[1] + deviation[1]);
+        -tilt_gain[0] * (cmd.tilt - 0.5 * tilt_dir_sign * hysteresis[1] + tilt_deviation[0]);
     T tmp[3];
     T xf[3];
     if (order == ChainOrder::PanOuter) {
@@ -92,13 +96,13 @@ struct CornerCost {
   ChainOrder order;
 };
 
-// Holds a capture's deviation from the servo model to the servos' repeatability.
+// Holds a stop's deviation from the servo model to the servos' repeatability, in the corners'
+// units: `*weight` is the corners' noise (px) over the repeatability (radians).
 struct DeviationPrior {
-  double inv_sigma;
+  const double* weight;
   template <typename T>
   bool operator()(const T* deviation, T* res) const {
-    res[0] = deviation[0] * inv_sigma;
-    res[1] = deviation[1] * inv_sigma;
+    res[0] = deviation[0] * *weight;
     return true;
   }
 };
@@ -199,24 +203,51 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   p.from(start, board_start, camera_start);
   ceres::Problem problem;
   const auto samples = allSamples(in);
-  std::vector<std::array<double, 2>> deviations(samples.size(), {0.0, 0.0});
+  // One deviation per servo stop and axis: captures that share a stop (AxisSample::pan_stop,
+  // tilt_stop) share it; a capture without an id has its own. A held axis does not move, so its
+  // one deviation over a whole sweep keeps the other axis's direction from trading against a
+  // deviation that grows with the swept angle.
+  std::vector<double> deviations;
+  deviations.reserve(2 * samples.size());
+  std::map<int, std::size_t> pan_stops;
+  std::map<int, std::size_t> tilt_stops;
+  auto stopBlock = [&](std::map<int, std::size_t>* stops, int id) {
+    if (id >= 0) {
+      const auto it = stops->find(id);
+      if (it != stops->end()) return it->second;
+    }
+    deviations.push_back(0.0);
+    if (id >= 0) (*stops)[id] = deviations.size() - 1;
+    return deviations.size() - 1;
+  };
+  std::vector<std::array<std::size_t, 2>> blocks(samples.size());
+  for (size_t i = 0; i < samples.size(); ++i)
+    blocks[i] = {stopBlock(&pan_stops, samples[i]->pan_stop),
+                 stopBlock(&tilt_stops, samples[i]->tilt_stop)};
+  std::vector<ceres::ResidualBlockId> corner_blocks;
   for (size_t i = 0; i < samples.size(); ++i) {
     const AxisSample* s = samples[i];
     for (size_t j = 0; j < s->image_points.size(); ++j) {
       auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6, 4,
-                                                   kDistortionTerms, 2, 2>(new CornerCost(
+                                                   kDistortionTerms, 2, 1, 1>(new CornerCost(
           s->image_points[j], s->object_points[j], *s, &in.camera, &in.color_from_front, in.order));
-      problem.AddResidualBlock(cost, new ceres::HuberLoss(2.0), p.pan_dir, p.pan_pt, p.pan_gain,
-                               p.tilt_dir, p.tilt_pt, p.tilt_gain, p.board, p.intr, p.dist,
-                               p.hysteresis, deviations[i].data());
+      corner_blocks.push_back(problem.AddResidualBlock(
+          cost, new ceres::HuberLoss(2.0), p.pan_dir, p.pan_pt, p.pan_gain, p.tilt_dir, p.tilt_pt,
+          p.tilt_gain, p.board, p.intr, p.dist, p.hysteresis, &deviations[blocks[i][0]],
+          &deviations[blocks[i][1]]));
     }
-    if (paper_model || !(opt.servo_repeatability_deg > 0.0)) {
-      problem.SetParameterBlockConstant(deviations[i].data());
+  }
+  // The prior's weight against the corners needs their noise: 1 px to start with, then what the
+  // first solve leaves (below).
+  const bool with_deviations = !paper_model && opt.servo_repeatability_deg > 0.0;
+  double prior_weight = with_deviations ? 1.0 / degToRad(opt.servo_repeatability_deg) : 0.0;
+  for (double& d : deviations) {
+    if (!with_deviations) {
+      problem.SetParameterBlockConstant(&d);
     } else {
-      // Weighted as one more observation per capture against its ~108 corner coordinates.
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DeviationPrior, 2, 2>(
-                                   new DeviationPrior{1.0 / degToRad(opt.servo_repeatability_deg)}),
-                               nullptr, deviations[i].data());
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<DeviationPrior, 1, 1>(new DeviationPrior{&prior_weight}),
+          nullptr, &d);
     }
   }
   if (!refine_intrinsics) {
@@ -264,6 +295,25 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   options.num_threads = 2;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
+  if (with_deviations && opt.corner_sigma_px > 0.0) {
+    prior_weight *= opt.corner_sigma_px;
+    ceres::Solve(options, &problem, &summary);
+  } else if (with_deviations && !corner_blocks.empty()) {
+    // Weighted against corners taken as 1 px, the prior holds the stops too tightly when the
+    // corners are better than that (0.1-0.3 px): it then bends the axes and gains towards the
+    // commands. Once more with the corners' noise as this fit leaves it (model mismatch
+    // included), floored at 0.02 px.
+    ceres::Problem::EvaluateOptions eo;
+    eo.residual_blocks = corner_blocks;
+    eo.apply_loss_function = false;
+    std::vector<double> r;
+    problem.Evaluate(eo, nullptr, &r, nullptr, nullptr);
+    double ss = 0.0;
+    for (double x : r) ss += x * x;
+    const double corner_sigma = std::max(0.02, std::sqrt(ss / std::max<size_t>(1, r.size())));
+    prior_weight *= corner_sigma;
+    ceres::Solve(options, &problem, &summary);
+  }
 
   MotorModelFit out;
   out.kinematics = p.kinematics(in.order);
@@ -284,10 +334,12 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
         in.color_from_front * out.kinematics.worldFromFront(resting(out.kinematics, *s)).inverse();
     double ss = 0.0;
     for (size_t j = 0; j < s->image_points.size(); ++j) {
-      const cv::Point3f& o = s->object_points[j];
-      const Eigen::Vector2d uv = out.camera.project(color_from_world * out.world_from_board *
-                                                    Eigen::Vector3d(o.x, o.y, o.z));
-      ss += (uv - Eigen::Vector2d(s->image_points[j].x, s->image_points[j].y)).squaredNorm();
+      const Eigen::Vector3d o =
+          Eigen::Vector3f(s->object_points[j].x, s->object_points[j].y, s->object_points[j].z)
+              .cast<double>();
+      const Eigen::Vector2d uv = out.camera.project(color_from_world * out.world_from_board * o);
+      ss += (uv - Eigen::Vector2f(s->image_points[j].x, s->image_points[j].y).cast<double>())
+                .squaredNorm();
     }
     sum += ss;
     n += s->image_points.size();

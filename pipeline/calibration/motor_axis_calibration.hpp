@@ -33,6 +33,12 @@ struct AxisSample {
   /// platform rests short of the command on that side.
   int pan_direction = 0;
   int tilt_direction = 0;
+  /// Which stop of each servo the capture saw: captures with one id (>= 0) were taken while that
+  /// axis rested where one command left it (it was not commanded anew in between), so they share
+  /// where in its dead band it stopped; -1: a stop of its own. The capture step numbers them
+  /// from the readings (a new id whenever the axis's command or direction changes).
+  int pan_stop = -1;
+  int tilt_stop = -1;
   std::vector<cv::Point2f> image_points;   ///< board corners in the front color image
   std::vector<cv::Point3f> object_points;  ///< the same corners in the board frame (metres)
 };
@@ -57,10 +63,13 @@ struct MotorCalibrationOptions {
   bool refine_intrinsics = false;
   /// How repeatably a servo stops where it is commanded (standard deviation, commanded degrees):
   /// a hobby servo stops anywhere in part of its dead band, a few hundredths of a degree from
-  /// command to command. The full model gives every capture its own small deviation of each axis
-  /// from the servo model, held to this by a prior, so the images alone place the axes (a servo
-  /// that stops 0.05 deg off would otherwise bend them to fit).
+  /// command to command. The full model gives every stop of each axis (AxisSample::pan_stop) its
+  /// own small deviation from the servo model, held to this by a prior, so the images alone place
+  /// the axes (a servo that stops 0.05 deg off would otherwise bend them to fit).
   double servo_repeatability_deg = 0.05;
+  /// The corners' noise (px per coordinate) that weighs the repeatability's prior against them;
+  /// 0: what a first fit leaves.
+  double corner_sigma_px = 0.0;
 };
 
 struct SampleResidual {

@@ -46,6 +46,11 @@ struct MotorReading {
   /// and a dead band comes to rest (MotorAxis::hysteresis).
   int pan_direction = 0;
   int tilt_direction = 0;
+  /// How many moves the driver has sent each axis (a command that changed its target): while
+  /// the count stands, the axis rests at one stop, wherever in its dead band that stopped it.
+  /// -1 where the source does not count them (a recording).
+  int pan_moves = -1;
+  int tilt_moves = -1;
 };
 
 }  // namespace air

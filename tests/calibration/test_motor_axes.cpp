@@ -61,6 +61,18 @@ Captures makeCaptures(const PanTiltKinematics& truth, double pan_span_deg, doubl
   for (double d = -20.0; d <= 20.0 + 1e-9; d += 4.0) add(&in.tilt_sweep, 0.0, degToRad(d));
   for (double p : {-20.0, 20.0})
     for (double t : {-12.0, 12.0}) add(&in.extra, degToRad(p), degToRad(t));
+  // Which servo stop each capture saw, numbered as the drivers count moves
+  // (MotorReading::pan_moves): a new stop whenever that axis's command changes.
+  int pan_stop = 0, tilt_stop = 0;
+  PanTilt at{0.0, 0.0};
+  for (auto* list : {&in.pan_sweep, &in.tilt_sweep, &in.extra})
+    for (AxisSample& s : *list) {
+      if (s.commanded.pan != at.pan) ++pan_stop;
+      if (s.commanded.tilt != at.tilt) ++tilt_stop;
+      at = s.commanded;
+      s.pan_stop = pan_stop;
+      s.tilt_stop = tilt_stop;
+    }
   return c;
 }
 
@@ -95,7 +107,13 @@ TEST(MotorAxisCalibration, FullModelRecoversTheTrueAxes) {
   const Captures c = makeCaptures(trueRig(), 60.0, 0.1, 5);
   ASSERT_GE(c.input.pan_sweep.size(), 10u);
   ASSERT_GE(c.input.tilt_sweep.size(), 8u);
-  const MotorCalibrationResult r = calibrateMotorAxes(c.input);  // the intrinsics are exact here
+  // These servos stop exactly where commanded, and the model is told so (repeatability 0): a
+  // stop free within the default 0.05 deg costs information that only the commands give here
+  // (the tilt point then 1.03 mm off, 0.70 mm exact).
+  MotorCalibrationOptions exact_servos;
+  exact_servos.servo_repeatability_deg = 0.0;
+  // The intrinsics are exact here.
+  const MotorCalibrationResult r = calibrateMotorAxes(c.input, exact_servos);
   const PanTiltKinematics& k = r.full.kinematics;
   EXPECT_LT(angleDeg(k.pan.direction, truth.pan.direction), 0.05);
   EXPECT_LT(angleDeg(k.tilt.direction, truth.tilt.direction), 0.05);
@@ -117,11 +135,9 @@ TEST(MotorAxisCalibration, FullModelRecoversTheTrueAxes) {
 // Hobby servos (design.md §6, sensors.md): the platform rests short of each command on the side
 // it came from (hysteresis: backlash 0.5 deg + dead band), and where in the dead band it stops
 // scatters from command to command (here uniform +-0.075 deg, as the virtual rig's servos). The
-// sweeps go up, then back through every other pose; the full model fits the hysteresis, and
-// each capture's own deviation (held to the servos' repeatability by a prior) keeps the scatter
-// out of the axes. The truthful-rig issue's targets: points within 2 mm, gains within 0.2 %.
-TEST(MotorAxisCalibration, FullModelFitsTheServosHysteresisDespiteTheirScatter) {
-  PanTiltKinematics truth = trueRig();
+// sweeps go up, then back through every other pose. Captures of one stop of an axis (the held
+// axis through a whole sweep) say so, as the drivers' move counts do.
+MotorCalibrationInput scatteredServoCaptures(const PanTiltKinematics& truth, unsigned seed) {
   const double hysteresis = degToRad(1.1);
   MotorCalibrationInput in = makeCaptures(truth, 60.0, 0.1, 5).input;  // for camera and order
   in.pan_sweep.clear();
@@ -133,19 +149,22 @@ TEST(MotorAxisCalibration, FullModelFitsTheServosHysteresisDespiteTheirScatter) 
   board.square = 0.06;
   const Eigen::Isometry3d world_from_board =
       poseFromRotationVector({0.05, 0.15, 0.02}, {-0.24, -0.15, 1.6});
-  std::mt19937 rng(9);
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> scatter(-degToRad(0.075), degToRad(0.075));
   PanTilt at{0.0, 0.0};
   int pan_dir = 0, tilt_dir = 0;
   double pan_scatter = 0.0, tilt_scatter = 0.0;  // an axis not commanded anew stays put
+  int pan_stop = 0, tilt_stop = 0;               // and the captures say so
   auto visit = [&](std::vector<AxisSample>* list, double pan, double tilt) {
     if (pan != at.pan) {
       pan_dir = pan > at.pan ? 1 : -1;
       pan_scatter = scatter(rng);
+      ++pan_stop;
     }
     if (tilt != at.tilt) {
       tilt_dir = tilt > at.tilt ? 1 : -1;
       tilt_scatter = scatter(rng);
+      ++tilt_stop;
     }
     at = {pan, tilt};
     // Where the platform really rests (commanded units).
@@ -156,6 +175,8 @@ TEST(MotorAxisCalibration, FullModelFitsTheServosHysteresisDespiteTheirScatter) 
     s.commanded = {pan, tilt};
     s.pan_direction = pan_dir;
     s.tilt_direction = tilt_dir;
+    s.pan_stop = pan_stop;
+    s.tilt_stop = tilt_stop;
     const Eigen::Isometry3d color_from_board =
         in.color_from_front * truth.worldFromFront(rest).inverse() * world_from_board;
     if (testing::synthesizeCorners(in.camera, color_from_board, board, 0.1, rng, &s.image_points,
@@ -168,31 +189,64 @@ TEST(MotorAxisCalibration, FullModelFitsTheServosHysteresisDespiteTheirScatter) 
   for (int i = 11; i >= 1; i -= 2) visit(&in.tilt_sweep, 0.0, degToRad(-18.0 + 3.0 * i));
   for (double p : {-20.0, 20.0})
     for (double t : {-12.0, 12.0}) visit(&in.extra, degToRad(p), degToRad(t));
-  ASSERT_GE(in.pan_sweep.size(), 17u);
-  const MotorCalibrationResult r = calibrateMotorAxes(in);
+  return in;
+}
+
+// The full model fits the hysteresis, and each stop's own deviation (held to the servos'
+// repeatability by a prior weighed against the corners' noise) keeps the scatter out of the
+// axes. Over twelve draws of the scatter and the noise (one draw is a poor figure: the tilt
+// axis's point, seen over a 36 deg sweep from 1.6 m, moves 0.9 mm RMS between draws, up to
+// 2.2 mm), against the truthful-rig issue's targets: points within 2 mm RMS, every gain within
+// 0.2 %.
+TEST(MotorAxisCalibration, FullModelFitsTheServosHysteresisDespiteTheirScatter) {
+  const PanTiltKinematics truth = trueRig();
   // The truth in the gauge: world at commanded (0, 0) before any motion (direction 0).
   const PanTiltKinematics g = toCommandedZeroGauge(truth);
-  const PanTiltKinematics& k = r.full.kinematics;
-  EXPECT_NEAR(radToDeg(k.pan.hysteresis), 1.1, 0.05);
-  EXPECT_NEAR(radToDeg(k.tilt.hysteresis), 1.1, 0.05);
-  EXPECT_LT(lineDistanceMm(k.pan, g.pan), 2.0);
-  EXPECT_LT(lineDistanceMm(k.tilt, g.tilt), 2.0);
-  EXPECT_LT(std::abs(k.pan.gain / g.pan.gain - 1.0), 0.002);
-  EXPECT_LT(std::abs(k.tilt.gain / g.tilt.gain - 1.0), 0.002);
-  // The pan stands still through the tilt sweep at one stop, somewhere in its +-0.075 deg
-  // scatter; that stop turns the tilt axis about the pan axis by as much, which images cannot
-  // tell from the axis itself (nor can the live loop, at that stop): the directions are known to
-  // the scatter and the noise.
-  EXPECT_LT(angleDeg(k.pan.direction, g.pan.direction), 0.075 + 0.025);
-  EXPECT_LT(angleDeg(k.tilt.direction, g.tilt.direction), 0.075 + 0.025);
-  // Without the per-capture deviations the scatter bends the axes: the servo model must not be
-  // fitted as if the servos stopped exactly where the model says.
   MotorCalibrationOptions rigid;
   rigid.servo_repeatability_deg = 0.0;
-  const MotorCalibrationResult bent = calibrateMotorAxes(in, rigid);
-  EXPECT_GT(lineDistanceMm(bent.full.kinematics.tilt, g.tilt) +
-                lineDistanceMm(bent.full.kinematics.pan, g.pan),
-            lineDistanceMm(k.tilt, g.tilt) + lineDistanceMm(k.pan, g.pan));
+  double ss_point = 0.0, ss_direction = 0.0, ss_direction_own = 0.0, ss_hysteresis = 0.0;
+  double point_sum = 0.0, point_sum_rigid = 0.0;
+  const int draws = 12;
+  for (int seed = 1; seed <= draws; ++seed) {
+    SCOPED_TRACE("draw " + std::to_string(seed));
+    MotorCalibrationInput in = scatteredServoCaptures(truth, static_cast<unsigned>(seed));
+    ASSERT_GE(in.pan_sweep.size(), 17u);
+    const PanTiltKinematics k = calibrateMotorAxes(in).full.kinematics;
+    // The hysteresis is the difference of the stops from above and below: 13 and 6 of them, each
+    // +-0.075 deg uniform (0.043 RMS), know it to 0.042 deg RMS; 0.15 is 3.5 of those.
+    EXPECT_NEAR(radToDeg(k.pan.hysteresis), 1.1, 0.15);
+    EXPECT_NEAR(radToDeg(k.tilt.hysteresis), 1.1, 0.15);
+    ss_hysteresis += std::pow(radToDeg(k.pan.hysteresis) - 1.1, 2) +
+                     std::pow(radToDeg(k.tilt.hysteresis) - 1.1, 2);
+    EXPECT_LT(std::abs(k.pan.gain / g.pan.gain - 1.0), 0.002);
+    EXPECT_LT(std::abs(k.tilt.gain / g.tilt.gain - 1.0), 0.002);
+    ss_point +=
+        std::pow(lineDistanceMm(k.pan, g.pan), 2) + std::pow(lineDistanceMm(k.tilt, g.tilt), 2);
+    ss_direction += std::pow(angleDeg(k.pan.direction, g.pan.direction), 2) +
+                    std::pow(angleDeg(k.tilt.direction, g.tilt.direction), 2);
+    point_sum += lineDistanceMm(k.pan, g.pan) + lineDistanceMm(k.tilt, g.tilt);
+    // Without the deviations the scatter bends the axes: the servo model must not be fitted as
+    // if the servos stopped exactly where the model says.
+    const PanTiltKinematics bent = calibrateMotorAxes(in, rigid).full.kinematics;
+    point_sum_rigid += lineDistanceMm(bent.pan, g.pan) + lineDistanceMm(bent.tilt, g.tilt);
+    // A deviation of its own for every capture lets the held axis's deviations grow with the
+    // swept angle, which turns the held axis's direction (only the prior holds them back).
+    for (auto* list : {&in.pan_sweep, &in.tilt_sweep, &in.extra})
+      for (AxisSample& s : *list) s.pan_stop = s.tilt_stop = -1;
+    const PanTiltKinematics own = calibrateMotorAxes(in).full.kinematics;
+    ss_direction_own += std::pow(angleDeg(own.pan.direction, g.pan.direction), 2) +
+                        std::pow(angleDeg(own.tilt.direction, g.tilt.direction), 2);
+  }
+  const double point_rms = std::sqrt(ss_point / (2 * draws));
+  const double direction_rms = std::sqrt(ss_direction / (2 * draws));
+  const double direction_rms_own = std::sqrt(ss_direction_own / (2 * draws));
+  // Measured: points 0.76 mm RMS; directions 0.008 deg RMS with shared stops, 0.022 with a stop
+  // per capture (issue 3's target 0.05 deg); hysteresis 0.019 deg RMS.
+  EXPECT_LT(point_rms, 2.0);
+  EXPECT_LT(std::sqrt(ss_hysteresis / (2 * draws)), 0.042);
+  EXPECT_LT(direction_rms, 0.05);
+  EXPECT_LT(direction_rms, 0.5 * direction_rms_own);
+  EXPECT_GT(point_sum_rigid, point_sum);
 }
 
 // A lens model from a few hand-held views is off at the image edges, where the sweeps put the

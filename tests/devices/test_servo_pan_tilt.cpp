@@ -30,7 +30,7 @@ struct Rig {
   std::shared_ptr<BusLog> log = std::make_shared<BusLog>();
   ManualClock clock{1'000'000'000};
   std::unique_ptr<ServoPanTilt> drive;
-  explicit Rig(ServoPanTiltOptions o = manualOptions()) {
+  explicit Rig(const ServoPanTiltOptions& o = manualOptions()) {
     drive = std::make_unique<ServoPanTilt>(std::make_unique<RecordingServoBus>(log), o, clock);
   }
   void tick(double seconds = 0.02) {
@@ -75,6 +75,29 @@ TEST(ServoPanTilt, MovesAtTheSpeedLimitAndNoFaster) {
   EXPECT_NEAR(p.back().us, pulseAt(-0.2), 1e-9);
   for (std::size_t i = 2; i + 2 < p.size(); i += 2)
     EXPECT_LE(std::abs(p[i + 2].us - p[i].us), 0.02 * 1000.0 / kPi + 1e-9);
+}
+
+// The moves it sent each axis are counted (MotorReading::pan_moves): a held axis, or one sent
+// the angle it has, does not count, so captures at one count share one stop of that servo.
+TEST(ServoPanTilt, CountsTheMovesSentEachAxis) {
+  Rig rig;
+  EXPECT_EQ(rig.drive->read().pan_moves, 0);
+  rig.drive->command(0.1, 0.0);
+  for (int i = 0; i < 10; ++i) rig.tick();  // 5 steps of 0.02 rad, then idle
+  MotorReading r = rig.drive->read();
+  EXPECT_FALSE(r.moving);
+  EXPECT_EQ(r.pan_moves, 5);
+  EXPECT_EQ(r.tilt_moves, 0);
+  rig.drive->command(0.1, 0.0);  // the same angles again: nothing sent, nothing counted
+  for (int i = 0; i < 5; ++i) rig.tick();
+  r = rig.drive->read();
+  EXPECT_EQ(r.pan_moves, 5);
+  EXPECT_EQ(r.tilt_moves, 0);
+  rig.drive->command(0.1, -0.02);
+  rig.tick();
+  r = rig.drive->read();
+  EXPECT_EQ(r.pan_moves, 5);
+  EXPECT_EQ(r.tilt_moves, 1);
 }
 
 TEST(ServoPanTilt, RampsASlowMoveAtTheSpeedAskedAndParksAtFullSpeed) {

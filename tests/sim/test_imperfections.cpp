@@ -283,5 +283,35 @@ TEST(ServoImperfections, TheVirtualDriveReportsOnlyWhatItSent) {
   EXPECT_NEAR(rig.truth().motors.pan.lag_s, scene.servos.lag_s, 1e-12);
 }
 
+// The drive counts the moves it sent each axis (MotorReading::pan_moves): while an axis's count
+// stands it rests at one stop, however often the same angle is sent again, and the motor-axis
+// fit gives the captures of that stop one deviation (AxisSample::pan_stop).
+TEST(ServoImperfections, TheDriveCountsEachAxissMovesAndARepeatedCommandDoesNotMoveIt) {
+  VirtualRig rig(calibrationScene(), 1);
+  rig.motors().command(degToRad(10.0), degToRad(-5.0));
+  rig.advance(1.0);
+  MotorReading r = rig.motors().read();
+  EXPECT_EQ(r.pan_moves, 1);
+  EXPECT_EQ(r.tilt_moves, 1);
+  const PanTilt rest = rig.servoPosition();
+  // Pan on, tilt sent its angle again: only the pan's count moves, and the tilt stays put.
+  rig.motors().command(degToRad(15.0), degToRad(-5.0));
+  rig.advance(1.0);
+  r = rig.motors().read();
+  EXPECT_EQ(r.pan_moves, 2);
+  EXPECT_EQ(r.tilt_moves, 1);
+  EXPECT_EQ(rig.servoPosition().tilt, rest.tilt);
+  EXPECT_GT(rig.servoPosition().pan, rest.pan + degToRad(4.0));
+  // Both sent again as they are: nothing counts, nothing moves.
+  const PanTilt second = rig.servoPosition();
+  rig.motors().command(degToRad(15.0), degToRad(-5.0));
+  rig.advance(1.0);
+  r = rig.motors().read();
+  EXPECT_EQ(r.pan_moves, 2);
+  EXPECT_EQ(r.tilt_moves, 1);
+  EXPECT_EQ(rig.servoPosition().pan, second.pan);
+  EXPECT_EQ(rig.servoPosition().tilt, second.tilt);
+}
+
 }  // namespace
 }  // namespace air::sim

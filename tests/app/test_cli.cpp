@@ -279,8 +279,8 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   // the pan axis point (2.17 mm at seed 1 against 2 mm, guarded at 2.5). Since session 17 the
   // captures of one servo stop share its deviation (the held axis through a whole sweep), which
   // took the tilt point from 5.2 to 1.28 mm at seed 1 (0.79-1.28 over seeds 1-5) and leaves the
-  // pan point at 1.87-2.33 on every seed: a bias no draw of the scatter moves (1.84 with the axes'
-  // wobble off, 1.52 with the true front camera as well; not found yet).
+  // pan point at 1.87-2.33 on every seed: a bias along the camera's axis that a board 2 m away
+  // sees almost as a turn (README, session 17).
   // Session 9's rig (colour image formation, the depth cameras' pixel offsets, albedo bias,
   // multipath and drift, wobbling axes) had put three more past the targets by a depth offset
   // depth planes cannot see (the warm-up drift left at calibration time, 1.1 mm, and the light

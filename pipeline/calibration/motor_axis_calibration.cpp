@@ -237,10 +237,13 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
           &deviations[blocks[i][1]]));
     }
   }
-  // The prior's weight against the corners needs their noise: 1 px to start with, then what the
-  // first solve leaves (below).
+  // The prior's weight against the corners needs their noise: the one given, else 1 px to start
+  // with and then what the first solve leaves (below).
   const bool with_deviations = !paper_model && opt.servo_repeatability_deg > 0.0;
-  double prior_weight = with_deviations ? 1.0 / degToRad(opt.servo_repeatability_deg) : 0.0;
+  const bool measure_noise = with_deviations && !(opt.corner_sigma_px > 0.0);
+  double prior_weight = with_deviations ? (measure_noise ? 1.0 : opt.corner_sigma_px) /
+                                              degToRad(opt.servo_repeatability_deg)
+                                        : 0.0;
   for (double& d : deviations) {
     if (!with_deviations) {
       problem.SetParameterBlockConstant(&d);
@@ -295,10 +298,7 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   options.num_threads = 2;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
-  if (with_deviations && opt.corner_sigma_px > 0.0) {
-    prior_weight *= opt.corner_sigma_px;
-    ceres::Solve(options, &problem, &summary);
-  } else if (with_deviations && !corner_blocks.empty()) {
+  if (measure_noise && !corner_blocks.empty()) {
     // Weighted against corners taken as 1 px, the prior holds the stops too tightly when the
     // corners are better than that (0.1-0.3 px): it then bends the axes and gains towards the
     // commands. Once more with the corners' noise as this fit leaves it (model mismatch

@@ -288,25 +288,24 @@ TEST(ServoImperfections, TheVirtualDriveReportsOnlyWhatItSent) {
 // fit gives the captures of that stop one deviation (AxisSample::pan_stop).
 TEST(ServoImperfections, TheDriveCountsEachAxissMovesAndARepeatedCommandDoesNotMoveIt) {
   VirtualRig rig(calibrationScene(), 1);
-  rig.motors().command(degToRad(10.0), degToRad(-5.0));
-  rig.advance(1.0);
-  MotorReading r = rig.motors().read();
+  const auto settleAt = [&](double pan_deg, double tilt_deg) {
+    rig.motors().command(degToRad(pan_deg), degToRad(tilt_deg));
+    rig.advance(1.0);
+    return rig.motors().read();
+  };
+  MotorReading r = settleAt(10.0, -5.0);
   EXPECT_EQ(r.pan_moves, 1);
   EXPECT_EQ(r.tilt_moves, 1);
   const PanTilt rest = rig.servoPosition();
   // Pan on, tilt sent its angle again: only the pan's count moves, and the tilt stays put.
-  rig.motors().command(degToRad(15.0), degToRad(-5.0));
-  rig.advance(1.0);
-  r = rig.motors().read();
+  r = settleAt(15.0, -5.0);
   EXPECT_EQ(r.pan_moves, 2);
   EXPECT_EQ(r.tilt_moves, 1);
   EXPECT_EQ(rig.servoPosition().tilt, rest.tilt);
   EXPECT_GT(rig.servoPosition().pan, rest.pan + degToRad(4.0));
   // Both sent again as they are: nothing counts, nothing moves.
   const PanTilt second = rig.servoPosition();
-  rig.motors().command(degToRad(15.0), degToRad(-5.0));
-  rig.advance(1.0);
-  r = rig.motors().read();
+  r = settleAt(15.0, -5.0);
   EXPECT_EQ(r.pan_moves, 2);
   EXPECT_EQ(r.tilt_moves, 1);
   EXPECT_EQ(rig.servoPosition().pan, second.pan);

@@ -29,7 +29,7 @@ foreach(group ${air_console_gui_groups})
   string(SUBSTRING "${group}" ${colon} -1 filter)
   if(AIR_XVFB_RUN_CONSOLE)
     add_test(NAME air_test_console_gui_${name}
-      COMMAND "${AIR_XVFB_RUN_CONSOLE}" -a -s "-screen 0 1920x1080x24"
+      COMMAND sh ${PROJECT_SOURCE_DIR}/tests/xvfb_test.sh "${AIR_XVFB_RUN_CONSOLE}" 1920x1080x24
         $<TARGET_FILE:air_test_console_gui> --gtest_filter=${filter})
   else()
     add_test(NAME air_test_console_gui_${name}

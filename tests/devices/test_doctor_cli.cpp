@@ -32,18 +32,34 @@ bool haveXvfb() {
   return std::system("command -v xvfb-run >/dev/null 2>&1") == 0;
 }
 
-// Runs `air ARGS` (under xvfb-run when `xvfb`) from a scratch folder without a rig.yaml.
+// Runs `air ARGS` (under xvfb-run when `xvfb`) from a scratch folder without a rig.yaml. The
+// status and the streams are `air`'s own, written inside the X session: xvfb-run adds its own
+// (a CI run once failed on xvfb-run's "problem while cleaning up temporary directory", exit 5,
+// with air's output correct), and neither is what these tests are about.
 Result air(const std::string& args, bool xvfb) {
   static const fs::path dir =
       fs::temp_directory_path() / ("air_doctor_cli_" + std::to_string(getpid()));
   fs::create_directories(dir);
-  const std::string cmd = "cd '" + dir.string() + "' && " + (xvfb ? "xvfb-run -a " : "") + "'" +
-                          AIR_BINARY + "' " + args + " >out.txt 2>err.txt";
+  fs::remove(dir / "rc.txt");
+  const std::string inner =
+      "'" + std::string(AIR_BINARY) + "' " + args + " >out.txt 2>err.txt; echo $? >rc.txt";
+  std::string escaped;  // `inner` inside double quotes for sh -c
+  for (const char c : inner) {
+    if (c == '"' || c == '$' || c == '\\' || c == '`') escaped += '\\';
+    escaped += c;
+  }
+  const std::string cmd = "cd '" + dir.string() + "' && " + (xvfb ? "xvfb-run -a " : "") +
+                          "sh -c \"" + escaped + "\" 2>xvfb_err.txt";
   const int status = std::system(cmd.c_str());
   Result r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const std::string rc = slurp(dir / "rc.txt");
+  r.rc = rc.empty() ? -1 : std::atoi(rc.c_str());
+  if (rc.empty())  // air never ran: say what the wrapper said
+    r.err = "no status from air (wrapper status " + std::to_string(status) +
+            "): " + slurp(dir / "xvfb_err.txt");
+  else
+    r.err = slurp(dir / "err.txt");
   r.out = slurp(dir / "out.txt");
-  r.err = slurp(dir / "err.txt");
   return r;
 }
 

@@ -27,7 +27,8 @@ target_link_libraries(air_test_projection_gl PRIVATE air_warnings GTest::gtest G
 find_program(AIR_XVFB_RUN xvfb-run)
 if(AIR_XVFB_RUN)
   add_test(NAME air_test_projection_gl
-    COMMAND "${AIR_XVFB_RUN}" -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:air_test_projection_gl>)
+    COMMAND sh ${PROJECT_SOURCE_DIR}/tests/xvfb_test.sh "${AIR_XVFB_RUN}" 1280x1024x24
+      $<TARGET_FILE:air_test_projection_gl>)
 else()
   add_test(NAME air_test_projection_gl COMMAND air_test_projection_gl)
 endif()

@@ -347,35 +347,15 @@ class MotorAxesStep final : public WizardStep {
  public:
   MotorAxesStep(const BoardSpec& board, const SweepPlan& plan, const CaptureQuality& q)
       : board_(board), q_(q) {
-    // Angles on a 0.5 deg grid, so hobby-servo command quantization adds no error.
-    auto grid = [](double deg) { return degToRad(std::round(deg * 2.0) / 2.0); };
-    // Each sweep up through its poses, then (return_pass) back down through every other one:
-    // the servos come at those from the other side, which is what their hysteresis shows in.
-    for (const Kind kind : {Kind::Pan, Kind::Tilt}) {
-      const double span = kind == Kind::Pan ? plan.pan_span_deg : plan.tilt_span_deg;
-      auto pose = [&](int i) {
-        const double f = plan.steps > 1 ? double(i) / (plan.steps - 1) - 0.5 : 0.0;
-        const double a = grid(f * span);
-        return kind == Kind::Pan ? PanTilt{a, 0.0} : PanTilt{0.0, a};
-      };
-      for (int i = 0; i < plan.steps; ++i) plan_.push_back({kind, pose(i)});
-      if (plan.return_pass)
-        for (int i = plan.steps - 2; i >= 1; i -= 2) plan_.push_back({kind, pose(i)});
-    }
-    if (plan.extra_corners)
-      for (double f : {1.0 / 3.0, 2.0 / 3.0})
-        for (double sp : {-1.0, 1.0})
-          for (double st : {-1.0, 1.0})
-            plan_.push_back(
-                {Kind::Extra,
-                 {grid(sp * f * plan.pan_span_deg / 2), grid(st * f * plan.tilt_span_deg / 2)}});
+    plan_ = plan.poses();
   }
   std::string id() const override { return "motor_axes"; }
   std::string title() const override { return "Motor axes"; }
   std::string instructions() const override {
     if (next_ >= plan_.size()) return "All sweep captures taken: solve";
-    return "Keep the board fixed where the front camera sees it, turned 20-30 deg from square on "
-           "(a frontal board hides where the axes are); the platform turns to " +
+    return "Keep the board fixed about 1.5 m away where the front camera sees it, turned 20-30 "
+           "deg from square on (a frontal or far board hides where the axes are); the platform "
+           "turns to " +
            angles(plan_[next_].pose) + " (" + std::to_string(next_ + 1) + " of " +
            std::to_string(plan_.size()) + ")";
   }
@@ -389,7 +369,7 @@ class MotorAxesStep final : public WizardStep {
       v.reason = "the sweep is complete";
       return v;
     }
-    const Planned& p = plan_[next_];
+    const SweepPose& p = plan_[next_];
     BoardDetection d;
     if (!in.front || !atPose(in.motors, p.pose, &v) ||
         !detectChecked(in.front->color, board_, q_, "front", &d, &v)) {
@@ -405,13 +385,13 @@ class MotorAxesStep final : public WizardStep {
     s.pan_stop = in.motors.pan_moves;  // captures at one stop share where it stopped
     s.tilt_stop = in.motors.tilt_moves;
     // Poses visited twice (the return pass) are told apart by the side they were reached from.
-    const int came = p.kind == Kind::Pan ? s.pan_direction : s.tilt_direction;
-    if (p.kind != Kind::Extra && came < 0) s.label += ", from above";
+    const int came = p.sweep == Kind::Pan ? s.pan_direction : s.tilt_direction;
+    if (p.sweep != Kind::Extra && came < 0) s.label += ", from above";
     s.image_points = d.corners;
     s.object_points = board_.objectPoints();
-    (p.kind == Kind::Pan    ? input_.pan_sweep
-     : p.kind == Kind::Tilt ? input_.tilt_sweep
-                            : input_.extra)
+    (p.sweep == Kind::Pan    ? input_.pan_sweep
+     : p.sweep == Kind::Tilt ? input_.tilt_sweep
+                             : input_.extra)
         .push_back(s);
     ++next_;
     v.accepted = true;
@@ -481,14 +461,10 @@ class MotorAxesStep final : public WizardStep {
   }
 
  private:
-  enum class Kind { Pan, Tilt, Extra };
-  struct Planned {
-    Kind kind;
-    PanTilt pose;
-  };
+  using Kind = SweepPose::Sweep;
   BoardSpec board_;
   CaptureQuality q_;
-  std::vector<Planned> plan_;
+  std::vector<SweepPose> plan_;
   size_t next_ = 0;
   int rejected_ = 0;
   MotorCalibrationInput input_;
@@ -1195,6 +1171,33 @@ std::unique_ptr<WizardStep> makeDepthColorStep(WhichCamera camera, const BoardSp
     throw InvalidInput(fmt("depth-to-colour step: %d views planned, at least %d needed",
                            views_needed, options.min_views));
   return std::make_unique<DepthColorStep>(camera, board, views_needed, quality, options);
+}
+
+std::vector<SweepPose> SweepPlan::poses() const {
+  // Angles on a 0.5 deg grid, so hobby-servo command quantization adds no error.
+  auto grid = [](double deg) { return degToRad(std::round(deg * 2.0) / 2.0); };
+  std::vector<SweepPose> out;
+  // Each sweep up through its poses, then (return_pass) back down through every other one: the
+  // servos come at those from the other side, which is what their hysteresis shows in.
+  for (const SweepPose::Sweep sweep : {SweepPose::Sweep::Pan, SweepPose::Sweep::Tilt}) {
+    const bool pan = sweep == SweepPose::Sweep::Pan;
+    const double span = pan ? pan_span_deg : tilt_span_deg;
+    auto pose = [&](int i) {
+      const double f = steps > 1 ? double(i) / (steps - 1) - 0.5 : 0.0;
+      const double a = grid(f * span);
+      return pan ? PanTilt{a, 0.0} : PanTilt{0.0, a};
+    };
+    for (int i = 0; i < steps; ++i) out.push_back({sweep, pose(i)});
+    if (return_pass)
+      for (int i = steps - 2; i >= 1; i -= 2) out.push_back({sweep, pose(i)});
+  }
+  if (extra_corners)
+    for (double f : {1.0 / 3.0, 2.0 / 3.0})
+      for (double sp : {-1.0, 1.0})
+        for (double st : {-1.0, 1.0})
+          out.push_back({SweepPose::Sweep::Extra,
+                         {grid(sp * f * pan_span_deg / 2), grid(st * f * tilt_span_deg / 2)}});
+  return out;
 }
 
 std::string SweepPlan::invalidReason(const MotorCalibrationOptions& o) const {

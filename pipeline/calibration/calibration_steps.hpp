@@ -55,6 +55,13 @@ std::unique_ptr<WizardStep> makeDepthColorStep(WhichCamera camera, const BoardSp
                                                const CaptureQuality& quality = {},
                                                const DepthColorOptions& options = {});
 
+/// One capture of a motor-axes sweep plan: the sweep it belongs to and the commanded pose.
+struct SweepPose {
+  enum class Sweep { Pan, Tilt, Extra };
+  Sweep sweep = Sweep::Pan;
+  PanTilt pose;
+};
+
 struct SweepPlan {
   double pan_span_deg = 60.0;  ///< symmetric about 0
   double tilt_span_deg = 40.0;
@@ -67,6 +74,10 @@ struct SweepPlan {
   /// Empty when the plan can determine the axes under `o` (each sweep spans at least
   /// o.min_sweep_deg with at least o.min_samples captures); otherwise why not, naming the field.
   std::string invalidReason(const MotorCalibrationOptions& o = {}) const;
+  /// The captures in the order the platform visits them, on the step's 0.5 deg grid: the pan
+  /// sweep (tilt 0) up then back, the tilt sweep (pan 0) likewise, then the combined extras. The
+  /// board must stay in view at each of these (and only these) poses.
+  std::vector<SweepPose> poses() const;
 };
 
 /// A fixed board a couple of metres away fills little of the image: the coverage check that

@@ -1,8 +1,12 @@
 # calibration: the scene the calibration wizards run in. A wall 2.6 m ahead and the floor, plus
 # four printed chessboards (cols x rows = inner corners):
-#   axis_board       9x6, 55 mm squares, fixed at 2.0 m straight ahead, turned 25 deg about the
-#                    vertical: seen by the front depth and color cameras over pan -30..30 deg and
-#                    tilt -20..20 deg (motor-axis sweeps). Turned, not square on: a frontal flat
+#   axis_board       9x6, 55 mm squares, fixed at 1.5 m straight ahead, turned 25 deg about the
+#                    vertical: seen by the front color camera at every pose the motor-axis sweeps
+#                    visit (pan -30..30 deg at tilt 0, tilt -20..20 at pan 0, combined poses up to
+#                    2/3 of both; SweepPlan::poses) and the servo-lag step's moves, by the depth
+#                    camera too within pan -20..20. At 1.5 m, not 2, its parallax tells a shift of
+#                    the pan axis along the camera's axis from a turn (pan point 2.2 -> 0.6 mm,
+#                    README, session 18). Turned, not square on: a frontal flat
 #                    board shows a small sideways shift of the camera almost exactly as a small
 #                    turn, which leaves the pan axis's position poorly determined (1.04 mm frontal,
 #                    0.41 mm turned; see the README's calibration section);
@@ -47,7 +51,7 @@ boards:
     margin: 0.02              # white border, metres
     bow_mm: 0.8               # out of flat at the centre (board_warp; printed boards: ~1 mm)
     poses:
-      - {center: [0.0, 0.0, 2.0], rotation_deg: [0, 25, 0]}
+      - {center: [0.0, 0.0, 1.5], rotation_deg: [0, 25, 0]}
   - name: intrinsics_board
     cols: 9
     rows: 6

@@ -275,12 +275,13 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   // The imperfect virtual rig (factory camera models, servos with backlash, dead band and lag):
   // the truthful-rig issue's targets for what every step estimates. Two of its figures are not
   // met yet (the closing notes report them, scripts/imperfect-rig-figures measures them): the
-  // end-to-end maximum (2.3 px at seed 1 against 1 px, the motors' share 2.2; not asserted) and
-  // the pan axis point (2.17 mm at seed 1 against 2 mm, guarded at 2.5). Since session 17 the
-  // captures of one servo stop share its deviation (the held axis through a whole sweep), which
-  // took the tilt point from 5.2 to 1.28 mm at seed 1 (0.79-1.28 over seeds 1-5) and leaves the
-  // pan point at 1.87-2.33 on every seed: a bias along the camera's axis that a board 2 m away
-  // sees almost as a turn (README, session 17).
+  // end-to-end maximum (2.3 px at seed 1 against 1 px, the motors' share 1.8; not asserted) and
+  // the axis directions (the true axes wobble 0.05 deg, which a line cannot follow). Since session
+  // 17 the captures of one servo stop share its deviation (the held axis through a whole sweep),
+  // which took the tilt point from 5.2 to 1.28 mm at seed 1; since session 18 the axis board
+  // stands at 1.5 m, not 2 m, where its parallax tells a shift of the pan axis along the camera's
+  // axis from a turn: the pan point from 2.17 to 0.56 mm at seed 1 (1.87-2.33 to 0.14-0.65 over
+  // seeds 1-5), the tilt point 0.53 (README, session 18).
   // Session 9's rig (colour image formation, the depth cameras' pixel offsets, albedo bias,
   // multipath and drift, wobbling axes) had put three more past the targets by a depth offset
   // depth planes cannot see (the warm-up drift left at calibration time, 1.1 mm, and the light
@@ -295,7 +296,7 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
                                                    {"front_depth_fx_pct", 0.3},
                                                    {"front_depth_fy_pct", 0.3},
                                                    {"front_color_from_depth_translation_mm", 1.0},
-                                                   {"pan_point_mm", 2.5},
+                                                   {"pan_point_mm", 2.0},
                                                    {"tilt_point_mm", 2.0},
                                                    {"front_color_from_depth_rotation_deg", 0.1},
                                                    {"pan_gain_pct", 0.2},

@@ -210,7 +210,7 @@ TEST_F(ConsoleGui, TheHandsFreeWizardSavesARigThatMeetsTheCalibrationTargets) {
   EXPECT_LE(e.front_depth_fy_pct, 0.3);
   EXPECT_LE(e.front_cfd_rotation_deg, 0.1);
   EXPECT_LE(e.front_cfd_translation_mm, 1.0);
-  EXPECT_LE(e.pan_point_mm, 2.5);
+  EXPECT_LE(e.pan_point_mm, 2.0);
   EXPECT_LE(e.tilt_point_mm, 2.0);
   EXPECT_LE(e.pan_gain_pct, 0.2);
   EXPECT_LE(e.tilt_gain_pct, 0.2);

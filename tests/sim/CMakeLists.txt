@@ -6,7 +6,7 @@ air_add_test(test_sim_world LABEL unit
     ${CMAKE_CURRENT_SOURCE_DIR}/test_world_rays.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/test_world_board.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/test_world_motion.cpp
-  LIBS air::sim_world opencv_calib3d opencv_imgproc)
+  LIBS air::sim_world air::calibration opencv_calib3d opencv_imgproc)
 
 # Tests of air::sim: sensor models, light transport, servos and the VirtualRig, each against
 # the figures of /work/shared/sensors.md or the scene's ground truth.

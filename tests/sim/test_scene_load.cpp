@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "calibration/calibration_steps.hpp"
 #include "geometry/pose.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
@@ -122,9 +123,14 @@ TEST(ShippedScenes, ModelDefaultsFollowTheSensorFigures) {
 }
 
 TEST(ShippedScenes, AxisBoardIsSeenOverThePanTiltSweep) {
-  // Motor-axis calibration sweeps pan -30..30 and tilt -20..20 deg (commanded): every inner corner
-  // of the axis board must stay inside the front color image (84 x 54 deg), unoccluded, over the
-  // whole sweep, and inside the depth image (70 x 60 deg, narrower) over pan -20..20.
+  // The motor-axes step visits the default SweepPlan's poses (pan -30..30 deg at tilt 0, tilt
+  // -20..20 at pan 0, combined extras up to 2/3 of both spans) and the servo-lag step moves
+  // through the default ServoLagPlan's ranges (one axis at a time, 2 deg beyond each start for
+  // the rest it sets off from): every inner corner of the axis board must stay inside the front
+  // color image (84 x 54 deg), unoccluded, at each of them, and inside the depth image (70 x 60
+  // deg, narrower) where |pan| <= 20 deg. The poses the plans never visit (pan 30 with tilt 20)
+  // need not see it: that is what lets the board stand nearer, where it tells the pan axis's
+  // position from a turn (the README's calibration section).
   const SceneDescription scene = loadScene("calibration");
   const World world(scene);
   const auto it = std::find_if(scene.boards.begin(), scene.boards.end(),
@@ -133,20 +139,31 @@ TEST(ShippedScenes, AxisBoardIsSeenOverThePanTiltSweep) {
   ASSERT_EQ(it->active_pose, 0);
   const Eigen::Isometry3d world_from_board = it->poses[0];
   const auto& rig = scene.truth;
-  for (double pan : {-30.0, -15.0, 0.0, 15.0, 30.0})
-    for (double tilt : {-20.0, 0.0, 20.0}) {
-      SCOPED_TRACE("pan " + std::to_string(pan) + " tilt " + std::to_string(tilt));
-      const Eigen::Isometry3d wf = rig.worldFromFront(degToRad(pan), degToRad(tilt));
-      const Eigen::Isometry3d wc = rig.worldFromFrontColor(degToRad(pan), degToRad(tilt));
-      for (const auto& c : it->cornerPoints()) {
-        const Eigen::Vector3d p = world_from_board * c;
-        if (std::abs(pan) <= 20.0) {
-          EXPECT_TRUE(projectsInside(rig.front.depth, wf, p));
-        }
-        EXPECT_TRUE(projectsInside(rig.front.color, wc, p));
-        EXPECT_TRUE(unoccluded(world, wf.translation(), p));
+  std::vector<air::PanTilt> poses;
+  for (const air::SweepPose& p : air::SweepPlan{}.poses()) poses.push_back(p.pose);
+  const air::ServoLagPlan lag;
+  for (double a : {lag.pan_from_deg - 2.0, lag.pan_from_deg, lag.pan_to_deg})
+    poses.push_back({degToRad(a), 0.0});
+  for (double a : {lag.tilt_from_deg - 2.0, lag.tilt_from_deg, lag.tilt_to_deg})
+    poses.push_back({0.0, degToRad(a)});
+  ASSERT_GT(poses.size(), 40u);
+  double widest = 0.0;
+  for (const air::PanTilt& pt : poses) {
+    SCOPED_TRACE("pan " + std::to_string(radToDeg(pt.pan)) + " tilt " +
+                 std::to_string(radToDeg(pt.tilt)));
+    widest = std::max(widest, std::abs(radToDeg(pt.pan)));
+    const Eigen::Isometry3d wf = rig.worldFromFront(pt.pan, pt.tilt);
+    const Eigen::Isometry3d wc = rig.worldFromFrontColor(pt.pan, pt.tilt);
+    for (const auto& c : it->cornerPoints()) {
+      const Eigen::Vector3d p = world_from_board * c;
+      if (std::abs(radToDeg(pt.pan)) <= 20.0) {
+        EXPECT_TRUE(projectsInside(rig.front.depth, wf, p));
       }
+      EXPECT_TRUE(projectsInside(rig.front.color, wc, p));
+      EXPECT_TRUE(unoccluded(world, wf.translation(), p));
     }
+  }
+  EXPECT_NEAR(widest, 30.0, 1e-9) << "the plan's pan sweep reaches 30 deg";
 }
 
 TEST(ShippedScenes, RearBoardPosesAreSeenByTheRearAndTheTurnedFrontCamera) {

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "calibration/motor_axis_calibration.hpp"
+#include "calibration/rig_comparison.hpp"
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
 #include "ports/device_ports.hpp"
@@ -211,14 +212,19 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
                                         "evaluation_user_skin"));
           scene.people.back().shaped = scene.imperfections.person_bodies;
         }
-        // A calibrated rig has its own world: the front camera's frame at commanded pan = tilt = 0
-        // (the calibration's gauge). The eye and the screen, given in the scene's world, are
-        // handed to its pipeline in that frame; the true rig's world is the scene's own.
+        // A calibrated rig has its own world: its front depth camera's frame at commanded pan =
+        // tilt = 0 (the calibration's gauge). The eye and the screen, given in the scene's world,
+        // are handed to its pipeline as it perceives that world (believedFromTrueWorld: where its
+        // depth camera, with its own lens model, puts what the true one sees; a depth principal
+        // point 0.2 px off turns it 0.03 deg, 0.9 mm at 2 m, which handing them over in the true
+        // gauge counted against the correction); the true rig's world is the scene's own.
         Eigen::Isometry3d believed_from_scene = Eigen::Isometry3d::Identity();
         if (rig_name != "true") {
           Eigen::Isometry3d scene_from_gauge = Eigen::Isometry3d::Identity();
           toCommandedZeroGauge(scene_file.truth.motors, &scene_from_gauge);
-          believed_from_scene = scene_from_gauge.inverse();
+          believed_from_scene =
+              believedFromTrueWorld(*believed, inCommandedZeroGauge(scene_file.truth)) *
+              scene_from_gauge.inverse();
         }
         VirtualScreen believed_screen = screen;
         believed_screen.lower_left = believed_from_scene * screen.lower_left;

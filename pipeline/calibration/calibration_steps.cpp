@@ -443,6 +443,8 @@ class MotorAxesStep final : public WizardStep {
                    {"tilt hysteresis: dead band + backlash (deg)", radToDeg(k.tilt.hysteresis)},
                    {"pan axis point distance (mm)", 1000.0 * k.pan.point.norm()},
                    {"tilt axis point distance (mm)", 1000.0 * k.tilt.point.norm()},
+                   {"pan wobble (deg)", radToDeg(k.pan.wobble)},
+                   {"tilt wobble (deg)", radToDeg(k.tilt.wobble)},
                    {"paper vs full pan direction (deg)",
                     radToDeg(std::acos(std::min(1.0, pk.pan.direction.dot(k.pan.direction))))}};
     for (const SampleResidual& s : r.full.samples)

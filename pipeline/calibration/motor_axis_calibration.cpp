@@ -32,9 +32,57 @@ void rotateAboutLine(const T* dir, const T* q, const T& angle, const T* p, T* ou
   out[2] = r[2] + q[2];
 }
 
+// The wobble's tilt direction square to `dir` (unit): dir x X, or dir x Z for an axis near X
+// (`near_x`, chosen once from the starting direction): MotorAxis::defaultAcross, templated.
+template <typename T>
+void defaultAcross(const T* dir, bool near_x, T* a0) {
+  if (!near_x) {
+    a0[0] = T(0.0);
+    a0[1] = dir[2];
+    a0[2] = -dir[1];
+  } else {
+    a0[0] = dir[1];
+    a0[1] = -dir[0];
+    a0[2] = T(0.0);
+  }
+  const T n = ceres::sqrt(a0[0] * a0[0] + a0[1] * a0[1] + a0[2] * a0[2]);
+  for (int i = 0; i < 3; ++i) a0[i] /= n;
+}
+
+// The wobble's rotation per unit sin(angle) from its two components along defaultAcross and
+// dir x defaultAcross.
+template <typename T>
+void wobbleVector(const T* dir, bool near_x, const T* wob, T* v) {
+  T a0[3];
+  defaultAcross(dir, near_x, a0);
+  T a1[3];
+  ceres::CrossProduct(dir, a0, a1);
+  for (int i = 0; i < 3; ++i) v[i] = wob[0] * a0[i] + wob[1] * a1[i];
+}
+
+bool nearX(const Eigen::Vector3d& dir) {
+  return dir.cross(Eigen::Vector3d::UnitX()).norm() < 0.1;
+}
+
+// p -> W^-1 p for an axis turned by `inverse_angle` (the negated true angle): the wobble's tilt,
+// sin(angle) v about the line through q, undone.
+template <typename T>
+void unwobble(const T* dir, bool near_x, const T* wob, const T* q, const T& inverse_angle,
+              const T* p, T* out) {
+  T v[3];
+  wobbleVector(dir, near_x, wob, v);
+  const T s = ceres::sin(inverse_angle);
+  const T aa[3] = {v[0] * s, v[1] * s, v[2] * s};
+  const T rel[3] = {p[0] - q[0], p[1] - q[1], p[2] - q[2]};
+  T r[3];
+  ceres::AngleAxisRotatePoint(aa, rel, r);
+  for (int i = 0; i < 3; ++i) out[i] = r[i] + q[i];
+}
+
 struct CornerCost {
   CornerCost(const cv::Point2f& observed, const cv::Point3f& object, const AxisSample& sample,
-             const PinholeCamera* cam, const Eigen::Isometry3d* color_front, ChainOrder chain)
+             const PinholeCamera* cam, const Eigen::Isometry3d* color_front, ChainOrder chain,
+             bool pan_near_x, bool tilt_near_x)
       : u(static_cast<double>(observed.x)),
         v(static_cast<double>(observed.y)),
         obj{static_cast<double>(object.x), static_cast<double>(object.y),
@@ -48,13 +96,15 @@ struct CornerCost {
                                                   : 0.0),
         camera(cam),
         color_from_front(color_front),
-        order(chain) {}
+        order(chain),
+        pan_x(pan_near_x),
+        tilt_x(tilt_near_x) {}
 
   template <typename T>
   bool operator()(const T* pan_dir, const T* pan_pt, const T* pan_gain, const T* tilt_dir,
                   const T* tilt_pt, const T* tilt_gain, const T* board, const T* intr,
                   const T* dist, const T* hysteresis, const T* pan_deviation,
-                  const T* tilt_deviation, T* res) const {
+                  const T* tilt_deviation, const T* pan_wob, const T* tilt_wob, T* res) const {
     const T xb[3] = {T(obj[0]), T(obj[1]), T(obj[2])};
     T xw[3];
     ceres::AngleAxisRotatePoint(board, xb, xw);
@@ -67,14 +117,22 @@ struct CornerCost {
         -pan_gain[0] * (cmd.pan - 0.5 * pan_dir_sign * hysteresis[0] + pan_deviation[0]);
     const T tilt_angle =
         -tilt_gain[0] * (cmd.tilt - 0.5 * tilt_dir_sign * hysteresis[1] + tilt_deviation[0]);
+    // Each link's motion is its turn after its wobble (MotorAxis::motion), so undone: the turn,
+    // then the wobble.
     T tmp[3];
+    T tmp2[3];
+    T tmp3[3];
     T xf[3];
     if (order == ChainOrder::PanOuter) {
       rotateAboutLine(pan_dir, pan_pt, pan_angle, xw, tmp);
-      rotateAboutLine(tilt_dir, tilt_pt, tilt_angle, tmp, xf);
+      unwobble(pan_dir, pan_x, pan_wob, pan_pt, pan_angle, tmp, tmp2);
+      rotateAboutLine(tilt_dir, tilt_pt, tilt_angle, tmp2, tmp3);
+      unwobble(tilt_dir, tilt_x, tilt_wob, tilt_pt, tilt_angle, tmp3, xf);
     } else {
       rotateAboutLine(tilt_dir, tilt_pt, tilt_angle, xw, tmp);
-      rotateAboutLine(pan_dir, pan_pt, pan_angle, tmp, xf);
+      unwobble(tilt_dir, tilt_x, tilt_wob, tilt_pt, tilt_angle, tmp, tmp2);
+      rotateAboutLine(pan_dir, pan_pt, pan_angle, tmp2, tmp3);
+      unwobble(pan_dir, pan_x, pan_wob, pan_pt, pan_angle, tmp3, xf);
     }
     const Eigen::Matrix3d& r = color_from_front->linear();
     const Eigen::Vector3d& t = color_from_front->translation();
@@ -94,6 +152,19 @@ struct CornerCost {
   const PinholeCamera* camera;
   const Eigen::Isometry3d* color_from_front;
   ChainOrder order;
+  bool pan_x, tilt_x;  // which default across each axis's wobble is measured from
+};
+
+// Holds a wobble component to its prior: `*weight` is the corners' noise (px) over the prior's
+// standard deviation (radians), as DeviationPrior.
+struct WobblePrior {
+  const double* weight;
+  template <typename T>
+  bool operator()(const T* wob, T* res) const {
+    res[0] = wob[0] * *weight;
+    res[1] = wob[1] * *weight;
+    return true;
+  }
 };
 
 // Holds a stop's deviation from the servo model to the servos' repeatability, in the corners'
@@ -123,6 +194,10 @@ struct Params {
   double tilt_dir[3], tilt_pt[3], tilt_gain[1];
   double board[6];
   double hysteresis[2];  // pan, tilt (commanded radians)
+  // Each axis's wobble per unit sin(angle) along its defaultAcross and dir x defaultAcross, the
+  // default across chosen once from the starting direction (near_x).
+  double pan_wob[2], tilt_wob[2];
+  bool pan_near_x = false, tilt_near_x = true;
 
   void from(const PanTiltKinematics& k, const Eigen::Isometry3d& world_from_board,
             const PinholeCamera& cam) {
@@ -143,6 +218,16 @@ struct Params {
     tilt_gain[0] = k.tilt.gain;
     hysteresis[0] = k.pan.hysteresis;
     hysteresis[1] = k.tilt.hysteresis;
+    pan_near_x = nearX(k.pan.direction);
+    tilt_near_x = nearX(k.tilt.direction);
+    auto components = [](const MotorAxis& a, double* w) {
+      const Eigen::Vector3d d = a.direction.normalized();
+      const Eigen::Vector3d a0 = MotorAxis::defaultAcross(d);
+      w[0] = a.wobbleVector().dot(a0);
+      w[1] = a.wobbleVector().dot(d.cross(a0));
+    };
+    components(k.pan, pan_wob);
+    components(k.tilt, tilt_wob);
     const Eigen::Vector3d rv = rotationVectorOf(world_from_board.linear());
     for (int i = 0; i < 3; ++i) {
       board[i] = rv(i);
@@ -162,6 +247,13 @@ struct Params {
     k.tilt.gain = tilt_gain[0];
     k.tilt.offset = 0.0;
     k.tilt.hysteresis = std::max(0.0, hysteresis[1]);
+    auto setWobble = [](MotorAxis* a, const double* dir, bool near_x, const double* w) {
+      double v[3];
+      wobbleVector(dir, near_x, w, v);
+      a->setWobbleVector(Eigen::Vector3d(v[0], v[1], v[2]));
+    };
+    setWobble(&k.pan, pan_dir, pan_near_x, pan_wob);
+    setWobble(&k.tilt, tilt_dir, tilt_near_x, tilt_wob);
     return k;
   }
   Eigen::Isometry3d worldFromBoard() const {
@@ -229,12 +321,13 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
     const AxisSample* s = samples[i];
     for (size_t j = 0; j < s->image_points.size(); ++j) {
       auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 3, 1, 3, 3, 1, 6, 4,
-                                                   kDistortionTerms, 2, 1, 1>(new CornerCost(
-          s->image_points[j], s->object_points[j], *s, &in.camera, &in.color_from_front, in.order));
+                                                   kDistortionTerms, 2, 1, 1, 2, 2>(
+          new CornerCost(s->image_points[j], s->object_points[j], *s, &in.camera,
+                         &in.color_from_front, in.order, p.pan_near_x, p.tilt_near_x));
       corner_blocks.push_back(problem.AddResidualBlock(
           cost, new ceres::HuberLoss(2.0), p.pan_dir, p.pan_pt, p.pan_gain, p.tilt_dir, p.tilt_pt,
           p.tilt_gain, p.board, p.intr, p.dist, p.hysteresis, &deviations[blocks[i][0]],
-          &deviations[blocks[i][1]]));
+          &deviations[blocks[i][1]], p.pan_wob, p.tilt_wob));
     }
   }
   // The prior's weight against the corners needs their noise: the one given, else 1 px to start
@@ -252,6 +345,21 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
           new ceres::AutoDiffCostFunction<DeviationPrior, 1, 1>(new DeviationPrior{&prior_weight}),
           nullptr, &d);
     }
+  }
+  // The wobble: fitted with the full model under its prior (weighed against the corners as the
+  // deviations are: 1 px to start with, then the noise the first solve leaves), else held.
+  const bool with_wobble = !paper_model && opt.fit_wobble && opt.wobble_prior_deg > 0.0;
+  const bool measure_noise_wobble = with_wobble && !(opt.corner_sigma_px > 0.0);
+  double wobble_weight = with_wobble ? (measure_noise_wobble ? 1.0 : opt.corner_sigma_px) /
+                                           degToRad(opt.wobble_prior_deg)
+                                     : 0.0;
+  for (double* w : {p.pan_wob, p.tilt_wob}) {
+    if (with_wobble)
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<WobblePrior, 2, 2>(new WobblePrior{&wobble_weight}),
+          nullptr, w);
+    else
+      problem.SetParameterBlockConstant(w);
   }
   if (!refine_intrinsics) {
     problem.SetParameterBlockConstant(p.intr);
@@ -298,7 +406,7 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   options.num_threads = 2;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
-  if (measure_noise && !corner_blocks.empty()) {
+  if ((measure_noise || measure_noise_wobble) && !corner_blocks.empty()) {
     // Weighted against corners taken as 1 px, the prior holds the stops too tightly when the
     // corners are better than that (0.1-0.3 px): it then bends the axes and gains towards the
     // commands. Once more with the corners' noise as this fit leaves it (model mismatch
@@ -311,7 +419,8 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
     double ss = 0.0;
     for (double x : r) ss += x * x;
     const double corner_sigma = std::max(0.02, std::sqrt(ss / std::max<size_t>(1, r.size())));
-    prior_weight *= corner_sigma;
+    if (measure_noise) prior_weight *= corner_sigma;
+    if (measure_noise_wobble) wobble_weight *= corner_sigma;
     ceres::Solve(options, &problem, &summary);
   }
 
@@ -501,10 +610,12 @@ PanTiltKinematics toCommandedZeroGauge(const PanTiltKinematics& k,
         rotationAboutLine(k.tilt.direction, k.tilt.point, -k.tilt.offset);
     out.pan.direction = back.linear() * k.pan.direction;
     out.pan.point = back * k.pan.point;
+    out.pan.setWobbleVector(back.linear() * k.pan.wobbleVector());  // the same tilt, carried
   } else {
     const Eigen::Isometry3d back = rotationAboutLine(k.pan.direction, k.pan.point, -k.pan.offset);
     out.tilt.direction = back.linear() * k.tilt.direction;
     out.tilt.point = back * k.tilt.point;
+    out.tilt.setWobbleVector(back.linear() * k.tilt.wobbleVector());
   }
   out.pan.offset = 0.0;
   out.tilt.offset = 0.0;

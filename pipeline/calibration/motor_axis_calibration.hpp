@@ -70,6 +70,16 @@ struct MotorCalibrationOptions {
   /// The corners' noise (px per coordinate) that weighs the repeatability's prior against them;
   /// 0: what a first fit leaves.
   double corner_sigma_px = 0.0;
+  /// Fit each axis's wobble (MotorAxis::wobble, wobble_phase: the rotating part tilting by an
+  /// amount proportional to sin(angle) about a fixed direction square to the axis, as a servo
+  /// bearing's play does) with the full model. A line fitted by the images to an axis wobbling
+  /// 0.05 deg leaves its direction 0.08 deg off and the platform's pose 0.02 deg off over pan
+  /// +-30 deg (0.6 projector px at 2 m), which the line cannot follow.
+  bool fit_wobble = true;
+  /// The wobble's prior (standard deviation per component, deg): a bearing's play is a few
+  /// hundredths of a degree; it keeps sweeps too short to tell a wobble from a turned axis
+  /// (sin(angle) from angle) from inventing one.
+  double wobble_prior_deg = 0.1;
 };
 
 struct SampleResidual {

@@ -1,5 +1,6 @@
 #include "calibration/rig_comparison.hpp"
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 
 #include <algorithm>
@@ -72,6 +73,34 @@ double depthCorrectionDifferenceMm(const DepthCorrection& a, const DepthCorrecti
   return std::sqrt(ss / static_cast<double>(d.size()));
 }
 
+Eigen::Isometry3d believedFromTrueWorld(const RigCalibration& est, const RigCalibration& truth) {
+  const PinholeCamera& td = truth.front.depth;
+  const Eigen::Isometry3d est_world_from_depth = est.worldFromFront(0.0, 0.0);
+  const Eigen::Isometry3d true_world_from_depth = truth.worldFromFront(0.0, 0.0);
+  std::vector<Eigen::Vector3d> from, to;
+  for (const double z : {1.0, 2.0, 3.0})
+    for (double v = 0.05; v < 1.0; v += 0.1)
+      for (double u = 0.05; u < 1.0; u += 0.1) {
+        const Eigen::Vector2d pix(u * (td.width - 1), v * (td.height - 1));
+        const auto reading = static_cast<float>(z);
+        from.push_back(true_world_from_depth *
+                       td.unproject(pix, static_cast<double>(
+                                             truth.front.depth_correction.corrected(reading))));
+        to.push_back(est_world_from_depth *
+                     est.front.depth.unproject(
+                         pix, static_cast<double>(est.front.depth_correction.corrected(reading))));
+      }
+  Eigen::Matrix3Xd a(3, static_cast<Eigen::Index>(from.size()));
+  Eigen::Matrix3Xd b(3, static_cast<Eigen::Index>(to.size()));
+  for (std::size_t i = 0; i < from.size(); ++i) {
+    a.col(static_cast<Eigen::Index>(i)) = from[i];
+    b.col(static_cast<Eigen::Index>(i)) = to[i];
+  }
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.matrix() = Eigen::umeyama(a, b, false);
+  return out;
+}
+
 RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_original,
                       const WorkingRange& range) {
   const RigCalibration truth = inCommandedZeroGauge(truth_original);
@@ -84,6 +113,10 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
       1000.0 * (closestToOrigin(est.motors.tilt) - closestToOrigin(truth.motors.tilt)).norm();
   e.pan_gain_pct = 100.0 * std::abs(est.motors.pan.gain / truth.motors.pan.gain - 1.0);
   e.tilt_gain_pct = 100.0 * std::abs(est.motors.tilt.gain / truth.motors.tilt.gain - 1.0);
+  e.pan_wobble_deg =
+      radToDeg((est.motors.pan.wobbleVector() - truth.motors.pan.wobbleVector()).norm());
+  e.tilt_wobble_deg =
+      radToDeg((est.motors.tilt.wobbleVector() - truth.motors.tilt.wobbleVector()).norm());
   e.pan_hysteresis_deg =
       radToDeg(std::abs(est.motors.pan.hysteresis - truth.motors.pan.hysteresis));
   e.tilt_hysteresis_deg =
@@ -174,8 +207,14 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
       (est.rear.color_from_depth.translation() - truth.rear.color_from_depth.translation()).norm();
 
   // End to end: for each platform pose, a grid of projector pixels of the TRUE rig hits a wall
-  // `wall_distance` ahead of (and facing) the projector; the calibrated rig maps those points back.
-  // The same with only the motors or only the projector (intrinsics and pose) calibrated.
+  // `wall_distance` ahead of (and facing) the projector; the calibrated rig maps those points back,
+  // given them as it perceives the world (believed <- true). The same with only the motors or only
+  // the projector (intrinsics and pose) calibrated: the calibrated part in the believed frames, the
+  // true part in the true ones, the front frames mapped as the worlds are at the zero pose.
+  const Eigen::Isometry3d believed_from_true = believedFromTrueWorld(est, truth);
+  const Eigen::Isometry3d true_from_believed = believed_from_true.inverse();
+  const Eigen::Isometry3d believed_front_from_true_front =
+      est.worldFromFront(0.0, 0.0).inverse() * believed_from_true * truth.worldFromFront(0.0, 0.0);
   double ss = 0.0;
   for (double pan = range.pan_min_deg; pan <= range.pan_max_deg + 1e-9; pan += range.step_deg) {
     for (double tilt = range.tilt_min_deg; tilt <= range.tilt_max_deg + 1e-9;
@@ -183,13 +222,17 @@ RigErrors compareRigs(const RigCalibration& est, const RigCalibration& truth_ori
       const double p = degToRad(pan);
       const double t = degToRad(tilt);
       const Eigen::Isometry3d world_from_proj_true = truth.worldFromProjector(p, t);
-      const Eigen::Isometry3d proj_from_world_est = est.worldFromProjector(p, t).inverse();
-      // One part calibrated, the other true (both in the gauge's depth frame, where the live
-      // loop's surfaces are).
+      const Eigen::Isometry3d proj_from_world_est =
+          est.worldFromProjector(p, t).inverse() * believed_from_true;
+      // One part calibrated, the other true.
       const Eigen::Isometry3d proj_from_world_motors =
-          (est.worldFromFront(p, t) * truth.front_from_projector).inverse();
+          (true_from_believed * est.worldFromFront(p, t) * believed_front_from_true_front *
+           truth.front_from_projector)
+              .inverse();
       const Eigen::Isometry3d proj_from_world_projector =
-          (truth.worldFromFront(p, t) * est.front_from_projector).inverse();
+          (truth.worldFromFront(p, t) * believed_front_from_true_front.inverse() *
+           est.front_from_projector)
+              .inverse();
       for (double v = 0.05; v < 1.0; v += 0.15) {
         for (double u = 0.05; u < 1.0; u += 0.15) {
           const Eigen::Vector2d pix(u * (truth.projector.width - 1),
@@ -223,6 +266,8 @@ std::vector<std::pair<std::string, double>> RigErrors::table() const {
       {"tilt_point_mm", tilt_point_mm},
       {"pan_gain_pct", pan_gain_pct},
       {"tilt_gain_pct", tilt_gain_pct},
+      {"pan_wobble_deg", pan_wobble_deg},
+      {"tilt_wobble_deg", tilt_wobble_deg},
       {"pan_hysteresis_deg", pan_hysteresis_deg},
       {"tilt_hysteresis_deg", tilt_hysteresis_deg},
       {"pan_backlash_deg", pan_backlash_deg},

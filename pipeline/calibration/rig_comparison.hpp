@@ -16,6 +16,9 @@ struct RigErrors {
   double pan_direction_deg = 0, tilt_direction_deg = 0;
   double pan_point_mm = 0, tilt_point_mm = 0;
   double pan_gain_pct = 0, tilt_gain_pct = 0;
+  /// Each axis's wobble (MotorAxis::wobbleVector: its size and tilt direction) against the
+  /// truth's: the length of the difference (deg).
+  double pan_wobble_deg = 0, tilt_wobble_deg = 0;
   /// The servo model: hysteresis (dead band and backlash) and lag.
   double pan_hysteresis_deg = 0, tilt_hysteresis_deg = 0;
   /// The gears' backlash alone (the hysteresis less the dead band's shortfall x 2).
@@ -69,7 +72,8 @@ struct RigErrors {
   double rear_depth_fx_pct = 0, rear_depth_fy_pct = 0;
   double rear_cfd_rotation_deg = 0, rear_cfd_translation_mm = 0;
   /// End to end: points on a wall `wall_distance` m ahead of the projector, at pan/tilt over the
-  /// working range, mapped into the projector image by both rigs: max and RMS pixel distance.
+  /// working range, mapped into the projector image by both rigs (the calibrated rig given them as
+  /// it perceives the world, believedFromTrueWorld): max and RMS pixel distance.
   double end_to_end_max_px = 0, end_to_end_rms_px = 0;
   int end_to_end_samples = 0;
   /// The same end to end error with one part of the chain calibrated and the rest true, to show
@@ -96,6 +100,19 @@ RigCalibration inCommandedZeroGauge(const RigCalibration& truth);
 /// line.
 double depthCorrectionDifferenceMm(const DepthCorrection& a, const DepthCorrection& b, double z0,
                                    double z1);
+
+/// Where a calibrated rig believes a point of the true world is, as a rigid map: its world is its
+/// front depth camera's frame at commanded pan = tilt = 0 (the calibration's gauge), so a point
+/// it senses there is one that camera sees. The depth readings of a grid over the depth image at
+/// 1, 2 and 3 m, unprojected by each rig's depth model (lens and depth correction), give pairs of
+/// points; the rigid transform that best maps the true ones onto the calibrated rig's (least
+/// squares, Umeyama) is returned: believed world <- true world (`truth` in the commanded-zero
+/// gauge, inCommandedZeroGauge). A depth principal point 0.2 px off turns it by 0.03 deg, which no
+/// surface shows (the rig draws what it sees, in the frame it sees it in) but which a point given
+/// in the true world and handed to the rig as it is would carry (0.9 mm at 2 m). The evaluation
+/// hands its eye and screen over through this, and the end to end below compares through it.
+Eigen::Isometry3d believedFromTrueWorld(const RigCalibration& estimate,
+                                        const RigCalibration& truth_in_gauge);
 
 RigErrors compareRigs(const RigCalibration& estimate, const RigCalibration& truth,
                       const WorkingRange& range = {});

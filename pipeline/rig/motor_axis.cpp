@@ -11,11 +11,29 @@ Eigen::Isometry3d MotorAxis::motion(double commanded) const {
   const double angle = trueAngle(commanded);
   Eigen::Isometry3d turn = rotationAboutLine(direction, point, angle);
   if (wobble == 0.0) return turn;
-  // The tilt's direction: square to the axis, in the plane of the axis and the camera's x (or z
-  // for an axis along x): fixed to the base, as a bearing's play is.
-  Eigen::Vector3d across = direction.cross(Eigen::Vector3d::UnitX());
-  if (across.norm() < 0.1) across = direction.cross(Eigen::Vector3d::UnitZ());
-  return turn * rotationAboutLine(across.normalized(), point, wobble * std::sin(angle));
+  // Fixed to the base, as a bearing's play is.
+  return turn * rotationAboutLine(wobbleAcross(), point, wobble * std::sin(angle));
+}
+
+Eigen::Vector3d MotorAxis::defaultAcross(const Eigen::Vector3d& d) {
+  Eigen::Vector3d across = d.cross(Eigen::Vector3d::UnitX());
+  if (across.norm() < 0.1) across = d.cross(Eigen::Vector3d::UnitZ());
+  return across.normalized();
+}
+
+Eigen::Vector3d MotorAxis::wobbleAcross() const {
+  const Eigen::Vector3d d = direction.normalized();
+  const Eigen::Vector3d a0 = defaultAcross(d);
+  return std::cos(wobble_phase) * a0 + std::sin(wobble_phase) * d.cross(a0);
+}
+
+void MotorAxis::setWobbleVector(const Eigen::Vector3d& v) {
+  const Eigen::Vector3d d = direction.normalized();
+  const Eigen::Vector3d a0 = defaultAcross(d);
+  const double c = v.dot(a0);
+  const double s = v.dot(d.cross(a0));
+  wobble = std::hypot(c, s);
+  wobble_phase = wobble > 0.0 ? std::atan2(s, c) : 0.0;
 }
 
 double MotorAxis::followingCommand(double sent, int moving_direction, double start, int previous,
@@ -49,6 +67,7 @@ std::string MotorAxis::invalidReason() const {
     return "shortfall must be between 0 and half the hysteresis";
   if (!std::isfinite(lag_s) || lag_s < 0.0 || lag_s > 1.0) return "lag_s must be between 0 and 1 s";
   if (!std::isfinite(wobble) || std::abs(wobble) > 0.0873) return "wobble must be within 5 deg";
+  if (!std::isfinite(wobble_phase)) return "wobble_phase must be finite";
   return {};
 }
 

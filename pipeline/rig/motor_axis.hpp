@@ -27,9 +27,23 @@ struct MotorAxis {
   /// The platform follows the angle sent this late (seconds): the servo's control loop.
   double lag_s = 0.0;
   /// Bearing play: the rotating part tilts by wobble x sin(true angle) about a direction square
-  /// to the axis (radians; 0: a perfect line axis, what AIR's estimators fit). The virtual rig's
-  /// true axes have it (a model richer than the estimators', on purpose).
+  /// to the axis, fixed to the base (wobbleAcross; radians; 0: a perfect line axis). The virtual
+  /// rig's true axes have it; the motor-axis fit estimates it (MotorCalibrationOptions::
+  /// fit_wobble): a line fitted to such an axis by its images leaves 0.02 deg over pan +-30 deg.
   double wobble = 0.0;
+  /// Which direction square to the axis the wobble tilts about: defaultAcross turned by this about
+  /// the axis (radians).
+  double wobble_phase = 0.0;
+
+  /// Square to `direction`: direction x X, or direction x Z for an axis near X (unit).
+  static Eigen::Vector3d defaultAcross(const Eigen::Vector3d& direction);
+  /// The wobble's tilt direction (unit, square to the axis).
+  Eigen::Vector3d wobbleAcross() const;
+  /// Sets wobble and wobble_phase from the tilt per unit sin(angle) as a rotation vector (its
+  /// part along the axis is dropped).
+  void setWobbleVector(const Eigen::Vector3d& rotation_per_sin);
+  /// wobble x wobbleAcross().
+  Eigen::Vector3d wobbleVector() const { return wobble * wobbleAcross(); }
 
   double trueAngle(double commanded) const { return gain * commanded + offset; }
   /// The commanded angle the platform really stands at after coming from `came_from` (the

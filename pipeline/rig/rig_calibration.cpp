@@ -42,7 +42,7 @@ void writeAxis(cv::FileStorage& fs, const std::string& key, const MotorAxis& a) 
   fs << "gain" << a.gain << "offset_rad" << a.offset;
   fs << "hysteresis_rad" << a.hysteresis << "lag_s" << a.lag_s;
   if (a.shortfall != 0.0) fs << "shortfall_rad" << a.shortfall;
-  if (a.wobble != 0.0) fs << "wobble_rad" << a.wobble;
+  if (a.wobble != 0.0) fs << "wobble_rad" << a.wobble << "wobble_phase_rad" << a.wobble_phase;
   fs << "}";
 }
 
@@ -178,6 +178,7 @@ struct Reader {
     // Optional: the dead band's share, measured by the servo-lag step (none: all backlash).
     if (!n["shortfall_rad"].empty()) a.shortfall = number(n, "shortfall_rad", p);
     if (!n["wobble_rad"].empty()) a.wobble = number(n, "wobble_rad", p);
+    if (!n["wobble_phase_rad"].empty()) a.wobble_phase = number(n, "wobble_phase_rad", p);
     const std::string why = a.invalidReason();
     if (!why.empty()) fail(prefix + key, why);
     return a;

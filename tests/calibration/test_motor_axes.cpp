@@ -202,7 +202,12 @@ TEST(MotorAxisCalibration, FullModelFitsTheServosHysteresisDespiteTheirScatter) 
   const PanTiltKinematics truth = trueRig();
   // The truth in the gauge: world at commanded (0, 0) before any motion (direction 0).
   const PanTiltKinematics g = toCommandedZeroGauge(truth);
-  MotorCalibrationOptions rigid;
+  // The truth's axes are lines here and the figures below are the directions': with the wobble
+  // fitted as well (on by default), a direction trades against its axis's wobble (0.031 deg RMS
+  // with shared stops, the pose they give as good), which is not what this test is about.
+  MotorCalibrationOptions lines;
+  lines.fit_wobble = false;
+  MotorCalibrationOptions rigid = lines;
   rigid.servo_repeatability_deg = 0.0;
   double ss_point = 0.0, ss_direction = 0.0, ss_direction_own = 0.0, ss_hysteresis = 0.0;
   double point_sum = 0.0, point_sum_rigid = 0.0;
@@ -211,7 +216,7 @@ TEST(MotorAxisCalibration, FullModelFitsTheServosHysteresisDespiteTheirScatter) 
     SCOPED_TRACE("draw " + std::to_string(seed));
     MotorCalibrationInput in = scatteredServoCaptures(truth, static_cast<unsigned>(seed));
     ASSERT_GE(in.pan_sweep.size(), 17u);
-    const PanTiltKinematics k = calibrateMotorAxes(in).full.kinematics;
+    const PanTiltKinematics k = calibrateMotorAxes(in, lines).full.kinematics;
     // The hysteresis is the difference of the stops from above and below: 13 and 6 of them, each
     // +-0.075 deg uniform (0.043 RMS), know it to 0.042 deg RMS; 0.15 is 3.5 of those.
     EXPECT_NEAR(radToDeg(k.pan.hysteresis), 1.1, 0.15);
@@ -233,7 +238,7 @@ TEST(MotorAxisCalibration, FullModelFitsTheServosHysteresisDespiteTheirScatter) 
     // swept angle, which turns the held axis's direction (only the prior holds them back).
     for (auto* list : {&in.pan_sweep, &in.tilt_sweep, &in.extra})
       for (AxisSample& s : *list) s.pan_stop = s.tilt_stop = -1;
-    const PanTiltKinematics own = calibrateMotorAxes(in).full.kinematics;
+    const PanTiltKinematics own = calibrateMotorAxes(in, lines).full.kinematics;
     ss_direction_own += std::pow(angleDeg(own.pan.direction, g.pan.direction), 2) +
                         std::pow(angleDeg(own.tilt.direction, g.tilt.direction), 2);
   }
@@ -249,6 +254,100 @@ TEST(MotorAxisCalibration, FullModelFitsTheServosHysteresisDespiteTheirScatter) 
   EXPECT_GT(point_sum_rigid, point_sum);
 }
 
+// The largest angle (deg) between two kinematics' front poses over the working range (pan
+// +-30, tilt +-20 deg): at 2 m, 0.01 deg is 0.34 projector px at fx 1920.
+double worstPoseDeg(const PanTiltKinematics& a, const PanTiltKinematics& b) {
+  double worst = 0.0;
+  for (double pan = -30.0; pan <= 30.0; pan += 5.0)
+    for (double tilt = -20.0; tilt <= 20.0; tilt += 5.0) {
+      const Eigen::Isometry3d d = a.worldFromFront(degToRad(pan), degToRad(tilt)).inverse() *
+                                  b.worldFromFront(degToRad(pan), degToRad(tilt));
+      worst =
+          std::max(worst, radToDeg(rotationAngleBetween(d.linear(), Eigen::Matrix3d::Identity())));
+    }
+  return worst;
+}
+
+// Captures of the motor-axes step's own plan (SweepPlan::poses) of the calibration scene's axis
+// board (9x6, 55 mm, 1.5 m ahead, turned 25 deg), the servos stopping where commanded.
+MotorCalibrationInput planCaptures(const PanTiltKinematics& truth, double noise_px, unsigned seed) {
+  MotorCalibrationInput in;
+  in.camera = testing::kinectV2Color();
+  in.color_from_front.translation() = Eigen::Vector3d(-0.052, 0.0, 0.0);
+  in.order = truth.order;
+  BoardSpec board;
+  board.cols = 9;
+  board.rows = 6;
+  board.square = 0.055;
+  const Eigen::Isometry3d world_from_board =
+      poseFromRotationVector({0.0, degToRad(25.0), 0.0}, {-0.15, -0.15, 1.5});
+  std::mt19937 rng(seed);
+  int pan_stop = 0, tilt_stop = 0;
+  PanTilt at{0.0, 0.0};
+  for (const SweepPose& p : SweepPlan{}.poses()) {
+    AxisSample s;
+    s.label = std::to_string(radToDeg(p.pose.pan)) + " " + std::to_string(radToDeg(p.pose.tilt));
+    s.commanded = p.pose;
+    if (p.pose.pan != at.pan) ++pan_stop;
+    if (p.pose.tilt != at.tilt) ++tilt_stop;
+    at = p.pose;
+    s.pan_stop = pan_stop;
+    s.tilt_stop = tilt_stop;
+    const Eigen::Isometry3d color_from_board =
+        in.color_from_front * truth.worldFromFront(p.pose.pan, p.pose.tilt).inverse() *
+        world_from_board;
+    if (testing::synthesizeCorners(in.camera, color_from_board, board, noise_px, rng,
+                                   &s.image_points, &s.object_points))
+      (p.sweep == SweepPose::Sweep::Pan    ? in.pan_sweep
+       : p.sweep == SweepPose::Sweep::Tilt ? in.tilt_sweep
+                                           : in.extra)
+          .push_back(s);
+  }
+  return in;
+}
+
+// Axes that wobble as the virtual rig's do (0.05 deg, each in its own direction square to the
+// axis), seen through the step's own plan: the full model estimates each wobble's size and
+// direction, and the platform's pose then follows the truth over the working range far better
+// than the best line the images allow (fit_wobble off): a wobble tilts the link by sin(angle),
+// a turned line by angle and 1 - cos(angle), and the corners weigh the two unevenly (a scratch
+// study of this plan, 0.1 px corners: 0.0248 deg off as lines, 0.0082 with the wobble; with no
+// wobble in the truth the wobble fit costs 0.0046 against 0.0030 deg). Over four draws.
+TEST(MotorAxisCalibration, FullModelEstimatesTheAxesWobble) {
+  PanTiltKinematics truth = trueRig();
+  truth.pan.wobble = degToRad(0.05);
+  truth.pan.wobble_phase = 0.4;
+  truth.tilt.wobble = degToRad(0.05);
+  truth.tilt.wobble_phase = -1.1;
+  const PanTiltKinematics g = toCommandedZeroGauge(truth);
+  MotorCalibrationOptions exact;  // the servos stop where commanded here
+  exact.servo_repeatability_deg = 0.0;
+  MotorCalibrationOptions lines = exact;
+  lines.fit_wobble = false;
+  double with = 0.0, without = 0.0, ss_wobble = 0.0;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE(seed);
+    const MotorCalibrationInput in = planCaptures(truth, 0.1, seed);
+    // This rig's axes and offsets are not the scene's: at the plan's far end one capture may
+    // lose a corner of the board (and is left out, as the step leaves it).
+    ASSERT_GE(in.pan_sweep.size() + in.tilt_sweep.size() + in.extra.size() + 2,
+              SweepPlan{}.poses().size());
+    const PanTiltKinematics k = calibrateMotorAxes(in, exact).full.kinematics;
+    const PanTiltKinematics l = calibrateMotorAxes(in, lines).full.kinematics;
+    EXPECT_EQ(l.pan.wobble, 0.0);
+    with = std::max(with, worstPoseDeg(k, g));
+    without = std::max(without, worstPoseDeg(l, g));
+    for (const auto& [fitted, true_axis] : {std::pair{k.pan, g.pan}, std::pair{k.tilt, g.tilt}})
+      ss_wobble += (fitted.wobbleVector() - true_axis.wobbleVector()).squaredNorm();
+  }
+  EXPECT_GT(without, 0.015);
+  EXPECT_LT(with, 0.5 * without);
+  // The wobble itself is known coarsely (it trades against its axis's direction, from which it
+  // differs by 1 - cos(angle): 0.031 deg RMS measured, size and direction together), but nearer
+  // the truth than a line's none (0.05).
+  EXPECT_LT(radToDeg(std::sqrt(ss_wobble / 8.0)), 0.05);
+}
+
 // A lens model from a few hand-held views is off at the image edges, where the sweeps put the
 // board; refining it with the axes recovers the gain that the wrong lens model would bias.
 TEST(MotorAxisCalibration, RefiningTheLensRemovesItsBiasFromTheAxes) {
@@ -259,9 +358,12 @@ TEST(MotorAxisCalibration, RefiningTheLensRemovesItsBiasFromTheAxes) {
   c.input.camera.dist[0] += 0.01;
   MotorCalibrationOptions fixed_lens;
   fixed_lens.refine_intrinsics = false;
+  fixed_lens.fit_wobble =
+      false;  // line axes here: a fitted wobble only adds variance (fx 0.1006 %)
   const MotorCalibrationResult biased = calibrateMotorAxes(c.input, fixed_lens);
   MotorCalibrationOptions refine_lens;
   refine_lens.refine_intrinsics = true;
+  refine_lens.fit_wobble = false;
   const MotorCalibrationResult refined = calibrateMotorAxes(c.input, refine_lens);
   const double biased_gain = std::abs(biased.full.kinematics.pan.gain / truth.pan.gain - 1.0);
   const double refined_gain = std::abs(refined.full.kinematics.pan.gain / truth.pan.gain - 1.0);

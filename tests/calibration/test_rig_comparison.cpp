@@ -59,6 +59,67 @@ TEST(RigComparison, RegistrationSeesLittleOfATurnedDepthFrameAndAllOfTheProjecto
   EXPECT_LT(same.projector_registration_px, 1e-9);
 }
 
+// `rig` re-expressed in frames turned by `b` (world <- world and front <- front alike): the same
+// rig physically, calibrated in a world its depth camera perceives turned.
+RigCalibration carriedInto(const RigCalibration& rig, const Eigen::Isometry3d& b) {
+  RigCalibration out = rig;
+  out.front.color_from_depth = rig.front.color_from_depth * b.inverse();
+  out.front_from_projector = b * rig.front_from_projector;
+  for (MotorAxis* a : {&out.motors.pan, &out.motors.tilt}) {
+    a->direction = b.linear() * a->direction;
+    a->point = b * a->point;
+  }
+  out.world_from_rear = b * rig.world_from_rear;
+  out.world_up = b.linear() * rig.world_up;
+  return out;
+}
+
+// The end to end compares where a calibrated rig draws the points of the true world as it
+// perceives them (believedFromTrueWorld). A rig whose world is turned 0.05 deg about its pan axis
+// (a pan offset: the zero pose turned) but whose depth camera is exact perceives the turn exactly
+// and draws every point right; handed the points as they are it would be 0.05 deg x fx off (1.9
+// px at this projector).
+TEST(RigComparison, TheEndToEndComparesTheWorldAsTheRigPerceivesIt) {
+  const RigCalibration truth = aRig();
+  RigCalibration turned = truth;
+  turned.motors.pan.offset = degToRad(0.05);
+  const Eigen::Isometry3d b = believedFromTrueWorld(turned, inCommandedZeroGauge(truth));
+  EXPECT_TRUE(b.isApprox(turned.worldFromFront(0.0, 0.0), 1e-9));
+  EXPECT_NEAR(radToDeg(rotationAngleBetween(b.linear(), Eigen::Matrix3d::Identity())), 0.05, 1e-9);
+  const RigErrors e = compareRigs(turned, truth);
+  EXPECT_LT(e.end_to_end_max_px, 1e-6);
+  EXPECT_LT(e.end_to_end_motors_max_px, 1e-6);
+  EXPECT_LT(e.end_to_end_projector_max_px, 1e-6);
+}
+
+// A depth principal point 0.2 px off: the rig perceives the world turned (a shifted principal
+// point is a shear, x - 0.2 z / fx: the best rigid map over the depth image at 1-3 m turns by
+// about half of 0.2 / fx and shifts), and a calibration carried into that frame, as the
+// calibration's own fits carry color_from_depth, draws the world's points within the shear's
+// non-rigid rest of where they belong: better than one carried into the paraxial turn 0.2 / fx.
+TEST(RigComparison, ARigCalibratedInItsPerceivedFrameIsRightEndToEnd) {
+  const RigCalibration truth = aRig();
+  const double theta = 0.2 / truth.front.depth.fx;
+  RigCalibration shifted = truth;
+  shifted.front.depth.cx += 0.2;
+  const Eigen::Isometry3d b = believedFromTrueWorld(shifted, inCommandedZeroGauge(truth));
+  const double turn = rotationAngleBetween(b.linear(), Eigen::Matrix3d::Identity());
+  EXPECT_GT(turn, 0.3 * theta);
+  EXPECT_LT(turn, 1.5 * theta);
+  const RigErrors e = compareRigs(carriedInto(shifted, b), truth);
+  const double paraxial = theta * truth.projector.fx;  // 0.83 px
+  EXPECT_LT(e.end_to_end_max_px, 0.25 * paraxial);
+  const Eigen::Isometry3d turned_by_theta =
+      poseFromRotationVector(Eigen::Vector3d(0.0, -theta, 0.0), Eigen::Vector3d::Zero());
+  EXPECT_LT(e.end_to_end_max_px,
+            compareRigs(carriedInto(shifted, turned_by_theta), truth).end_to_end_max_px);
+  // An error that is no turn stays: the same rig with its projector 2 mm off sideways.
+  RigCalibration off = carriedInto(shifted, b);
+  off.front_from_projector.translation().x() += 0.002;
+  const double expected = truth.projector.fx * 0.002 / 2.0;
+  EXPECT_NEAR(compareRigs(off, truth).end_to_end_max_px, expected, 0.2 * expected);
+}
+
 TEST(RigComparison, AnIdenticalRigHasNoError) {
   const RigErrors e = compareRigs(aRig(), aRig());
   EXPECT_LT(e.end_to_end_max_px, 1e-6);

@@ -257,5 +257,25 @@ TEST(ServoModel, AWobblingAxisTiltsTheLinkBySinOfTheAngle) {
       rotationAboutLine(line.direction, line.point, line.trueAngle(0.7)), 1e-15));
 }
 
+// The wobble's phase turns its tilt direction about the axis; setWobbleVector is its inverse
+// (the part along the axis dropped), so a fitted rotation vector gives back the same motion.
+TEST(ServoModel, TheWobblesPhaseTurnsItsTiltAboutTheAxis) {
+  MotorAxis a = MotorAxis::pure(Eigen::Vector3d(0.02, -1, 0.01).normalized());
+  a.wobble = degToRad(0.05);
+  const Eigen::Vector3d a0 = MotorAxis::defaultAcross(a.direction);
+  EXPECT_NEAR(a0.dot(a.direction), 0.0, 1e-12);
+  EXPECT_TRUE(a.wobbleAcross().isApprox(a0, 1e-12));
+  a.wobble_phase = 0.5 * M_PI;
+  EXPECT_TRUE(a.wobbleAcross().isApprox(a.direction.cross(a0), 1e-12));
+  a.wobble_phase = 0.8;
+  MotorAxis b = MotorAxis::pure(a.direction);
+  b.setWobbleVector(a.wobbleVector() + 0.3 * a.direction);  // along the axis: dropped
+  EXPECT_NEAR(b.wobble, a.wobble, 1e-15);
+  EXPECT_NEAR(b.wobble_phase, 0.8, 1e-12);
+  EXPECT_TRUE(b.motion(0.6).isApprox(a.motion(0.6), 1e-14));
+  a.wobble_phase = std::nan("");
+  EXPECT_NE(a.invalidReason().find("wobble_phase"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace air

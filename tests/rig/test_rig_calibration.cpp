@@ -90,12 +90,14 @@ TEST_F(RigFileTest, SaveAndLoadRoundTrip) {
   RigCalibration servo = rig;
   servo.motors.pan.hysteresis = 0.0191;
   servo.motors.tilt.lag_s = 0.058;
-  servo.motors.tilt.wobble = 0.00087;  // a true rig's (the virtual rig's axis_wobble)
+  servo.motors.tilt.wobble = 0.00087;     // a true rig's (the virtual rig's axis_wobble)
+  servo.motors.tilt.wobble_phase = -0.7;  // as the motor-axis fit estimates it
   servo.save(path("servo.yaml"));
   const RigCalibration servo_back = RigCalibration::load(path("servo.yaml"));
   EXPECT_DOUBLE_EQ(servo_back.motors.pan.hysteresis, 0.0191);
   EXPECT_DOUBLE_EQ(servo_back.motors.tilt.lag_s, 0.058);
   EXPECT_DOUBLE_EQ(servo_back.motors.tilt.wobble, 0.00087);
+  EXPECT_DOUBLE_EQ(servo_back.motors.tilt.wobble_phase, -0.7);
   EXPECT_EQ(servo_back.motors.pan.wobble, 0.0);
   // The kinematics survive the file: same pose at an arbitrary pan/tilt.
   EXPECT_LT(

@@ -57,6 +57,8 @@ nlohmann::json axisJson(const MotorAxis& a, const Eigen::Vector3d& ideal) {
           {"point_m", vec(a.point)},
           {"gain", a.gain},
           {"offset_deg", radToDeg(a.offset)},
+          {"wobble_deg", radToDeg(a.wobble)},
+          {"wobble_phase_deg", radToDeg(a.wobble_phase)},
           {"tilt_from_ideal_deg", degreesFromIdeal(a.direction, ideal)}};
 }
 
@@ -106,6 +108,12 @@ void printAxis(std::ostream& out, const char* name, const MotorAxis& a,
                 degreesFromIdeal(a.direction, ideal), a.point.x() * 1e3, a.point.y() * 1e3,
                 a.point.z() * 1e3, a.gain, radToDeg(a.offset));
   out << buf;
+  if (a.wobble != 0.0) {
+    std::snprintf(
+        buf, sizeof buf, "        wobble %.3f deg x sin(angle) about (%+.4f %+.4f %+.4f)\n",
+        radToDeg(a.wobble), a.wobbleAcross().x(), a.wobbleAcross().y(), a.wobbleAcross().z());
+    out << buf;
+  }
 }
 
 void printRig(const RigCalibration& rig, const std::string& path) {

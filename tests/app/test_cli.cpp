@@ -107,6 +107,8 @@ TEST_F(Cli, InfoReportsARigAndNamesTheBrokenField) {
   rig.projector.cy = 800.0;  // lens shift: principal point at the bottom edge
   rig.motors.pan.direction = Eigen::Vector3d(std::sin(0.02), -std::cos(0.02), 0.0);
   rig.motors.pan.gain = 1.03;
+  rig.motors.tilt.wobble = 0.0009;  // as the motor-axis fit estimates it
+  rig.motors.tilt.wobble_phase = 0.5;
   rig.residuals["projector_rms_px"] = 0.25;
   rig.source = "cli test";
   const std::string good = tmp / "rig.yaml";
@@ -121,6 +123,9 @@ TEST_F(Cli, InfoReportsARigAndNamesTheBrokenField) {
   // The axis is 0.02 rad off the ideal pan axis: 1.1459 deg (1e-9: acos/rad-to-deg rounding).
   EXPECT_NEAR(j["motors"]["pan"]["tilt_from_ideal_deg"].get<double>(), 0.02 * 180.0 / M_PI, 1e-9);
   EXPECT_NEAR(j["motors"]["tilt"]["tilt_from_ideal_deg"].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(j["motors"]["tilt"]["wobble_deg"].get<double>(), 0.0009 * 180.0 / M_PI, 1e-12);
+  EXPECT_NEAR(j["motors"]["tilt"]["wobble_phase_deg"].get<double>(), 0.5 * 180.0 / M_PI, 1e-12);
+  EXPECT_NE(ok.out.find("wobble 0.052 deg x sin(angle)"), std::string::npos) << ok.out;
   // cy = height: shifted by half the height.
   EXPECT_DOUBLE_EQ(j["projector"]["lens_shift"][1].get<double>(), 0.5);
   EXPECT_EQ(j["residuals"]["projector_rms_px"].get<double>(), 0.25);

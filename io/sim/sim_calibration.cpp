@@ -218,7 +218,9 @@ SimCalibrationSession::SimCalibrationSession(VirtualRig& rig, const SimCalibrati
                        d.hideBoards();
                        r->setBoardPose(axis, 0);
                      },
-                     [](int) {}, true, false, 60});
+                     [](int) {}, true, false,
+                     // the plan's captures and a few refused (60 for the default plan)
+                     static_cast<int>(o.sweep.poses().size()) + 14});
   w.add(makeServoLagStep(specOf(scene.boards[static_cast<size_t>(axis)]), o.servo_lag));
   const int lag_captures = 2 * (2 + 2 * o.servo_lag.frames_per_move);
   m.plans.push_back({[&d, r, axis] {

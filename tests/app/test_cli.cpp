@@ -278,15 +278,16 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   const nlohmann::json j = readJson(dir / "cal.json");
   const nlohmann::json& e = j.at("errors_vs_truth");
   // The imperfect virtual rig (factory camera models, servos with backlash, dead band and lag):
-  // the truthful-rig issue's targets for what every step estimates. Two of its figures are not
-  // met yet (the closing notes report them, scripts/imperfect-rig-figures measures them): the
-  // end-to-end maximum (2.3 px at seed 1 against 1 px, the motors' share 1.8; not asserted) and
-  // the axis directions (the true axes wobble 0.05 deg, which a line cannot follow). Since session
-  // 17 the captures of one servo stop share its deviation (the held axis through a whole sweep),
-  // which took the tilt point from 5.2 to 1.28 mm at seed 1; since session 18 the axis board
-  // stands at 1.5 m, not 2 m, where its parallax tells a shift of the pan axis along the camera's
-  // axis from a turn: the pan point from 2.17 to 0.56 mm at seed 1 (1.87-2.33 to 0.14-0.65 over
-  // seeds 1-5), the tilt point 0.53 (README, session 18).
+  // the truthful-rig issue's targets for what every step estimates. One of its figures is not
+  // met yet (the closing notes report it, scripts/imperfect-rig-figures measures it): the
+  // end-to-end maximum, 1.17 px at seed 1 against 1 px (0.64-1.57 over seeds 1-5), guarded at 1.5
+  // below. Since session 17 the captures of one servo stop share its deviation (the held axis
+  // through a whole sweep), which took the tilt point from 5.2 to 1.28 mm at seed 1; since session
+  // 18 the axis board stands at 1.5 m, not 2 m, where its parallax tells a shift of the pan axis
+  // along the camera's axis from a turn (the pan point from 2.17 to 0.56 mm at seed 1), and the
+  // motor fit estimates each axis's wobble, which took the directions from 0.085 / 0.048 to 0.014
+  // / 0.004 deg (issue 3's 0.05 now asserted) and the end to end from 2.26 to 1.17 px, with the
+  // world handed to the calibrated rig as its depth camera perceives it (README, session 18).
   // Session 9's rig (colour image formation, the depth cameras' pixel offsets, albedo bias,
   // multipath and drift, wobbling axes) had put three more past the targets by a depth offset
   // depth planes cannot see (the warm-up drift left at calibration time, 1.1 mm, and the light
@@ -302,6 +303,9 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
                                                    {"front_depth_fy_pct", 0.3},
                                                    {"front_color_from_depth_translation_mm", 1.0},
                                                    {"pan_point_mm", 2.0},
+                                                   {"pan_direction_deg", 0.05},
+                                                   {"tilt_direction_deg", 0.05},
+                                                   {"end_to_end_max_px", 1.5},
                                                    {"tilt_point_mm", 2.0},
                                                    {"front_color_from_depth_rotation_deg", 0.1},
                                                    {"pan_gain_pct", 0.2},

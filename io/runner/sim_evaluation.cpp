@@ -216,7 +216,7 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
         // tilt = 0 (the calibration's gauge). The eye and the screen, given in the scene's world,
         // are handed to its pipeline as it perceives that world (believedFromTrueWorld: where its
         // depth camera, with its own lens model, puts what the true one sees; a depth principal
-        // point 0.2 px off turns it 0.03 deg, 0.9 mm at 2 m, which handing them over in the true
+        // point off turns it, up to 0.017 deg over seeds 1-5, which handing them over in the true
         // gauge counted against the correction); the true rig's world is the scene's own.
         Eigen::Isometry3d believed_from_scene = Eigen::Isometry3d::Identity();
         if (rig_name != "true") {

@@ -220,11 +220,10 @@ struct Params {
     hysteresis[1] = k.tilt.hysteresis;
     pan_near_x = nearX(k.pan.direction);
     tilt_near_x = nearX(k.tilt.direction);
+    // nearX picks MotorAxis::defaultAcross's branch, so these are the phase's own components.
     auto components = [](const MotorAxis& a, double* w) {
-      const Eigen::Vector3d d = a.direction.normalized();
-      const Eigen::Vector3d a0 = MotorAxis::defaultAcross(d);
-      w[0] = a.wobbleVector().dot(a0);
-      w[1] = a.wobbleVector().dot(d.cross(a0));
+      w[0] = a.wobble * std::cos(a.wobble_phase);
+      w[1] = a.wobble * std::sin(a.wobble_phase);
     };
     components(k.pan, pan_wob);
     components(k.tilt, tilt_wob);

@@ -107,9 +107,10 @@ double depthCorrectionDifferenceMm(const DepthCorrection& a, const DepthCorrecti
 /// 1, 2 and 3 m, unprojected by each rig's depth model (lens and depth correction), give pairs of
 /// points; the rigid transform that best maps the true ones onto the calibrated rig's (least
 /// squares, Umeyama) is returned: believed world <- true world (`truth` in the commanded-zero
-/// gauge, inCommandedZeroGauge). A depth principal point 0.2 px off turns it by 0.03 deg, which no
-/// surface shows (the rig draws what it sees, in the frame it sees it in) but which a point given
-/// in the true world and handed to the rig as it is would carry (0.9 mm at 2 m). The evaluation
+/// gauge, inCommandedZeroGauge). A depth principal point off turns it (0.004-0.017 deg over the
+/// virtual rig's seeds 1-5, a shift of 0.1-0.5 mm with it), which no surface shows (the rig draws
+/// what it sees, in the frame it sees it in) but which a point given in the true world and handed
+/// to the rig as it is would carry (0.6 mm at 2 m for 0.017 deg). The evaluation
 /// hands its eye and screen over through this, and the end to end below compares through it.
 Eigen::Isometry3d believedFromTrueWorld(const RigCalibration& estimate,
                                         const RigCalibration& truth_in_gauge);

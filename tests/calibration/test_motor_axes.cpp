@@ -31,17 +31,31 @@ struct Captures {
   MotorCalibrationInput input;
 };
 
-Captures makeCaptures(const PanTiltKinematics& truth, double pan_span_deg, double noise_px,
-                      unsigned seed) {
-  Captures c;
-  MotorCalibrationInput& in = c.input;
+// What every synthetic sweep here starts from: the Kinect v2 colour camera 52 mm beside the front
+// (depth) frame, the truth's chain order, no captures yet.
+MotorCalibrationInput sweepInput(const PanTiltKinematics& truth) {
+  MotorCalibrationInput in;
   in.camera = testing::kinectV2Color();
   in.color_from_front.translation() = Eigen::Vector3d(-0.052, 0.0, 0.0);
   in.order = truth.order;
+  return in;
+}
+
+// A 9x6 printed board of `square` metres.
+BoardSpec nineBySix(double square) {
   BoardSpec board;
   board.cols = 9;
   board.rows = 6;
-  board.square = 0.06;
+  board.square = square;
+  return board;
+}
+
+Captures makeCaptures(const PanTiltKinematics& truth, double pan_span_deg, double noise_px,
+                      unsigned seed) {
+  Captures c;
+  c.input = sweepInput(truth);
+  MotorCalibrationInput& in = c.input;
+  const BoardSpec board = nineBySix(0.06);
   // The board hangs 1.6 m in front of the rig at its zero pose, slightly turned.
   const Eigen::Isometry3d world_from_board =
       poseFromRotationVector({0.05, 0.15, 0.02}, {-0.24, -0.15, 1.6});
@@ -139,14 +153,8 @@ TEST(MotorAxisCalibration, FullModelRecoversTheTrueAxes) {
 // axis through a whole sweep) say so, as the drivers' move counts do.
 MotorCalibrationInput scatteredServoCaptures(const PanTiltKinematics& truth, unsigned seed) {
   const double hysteresis = degToRad(1.1);
-  MotorCalibrationInput in = makeCaptures(truth, 60.0, 0.1, 5).input;  // for camera and order
-  in.pan_sweep.clear();
-  in.tilt_sweep.clear();
-  in.extra.clear();
-  BoardSpec board;
-  board.cols = 9;
-  board.rows = 6;
-  board.square = 0.06;
+  MotorCalibrationInput in = sweepInput(truth);
+  const BoardSpec board = nineBySix(0.06);
   const Eigen::Isometry3d world_from_board =
       poseFromRotationVector({0.05, 0.15, 0.02}, {-0.24, -0.15, 1.6});
   std::mt19937 rng(seed);
@@ -271,14 +279,8 @@ double worstPoseDeg(const PanTiltKinematics& a, const PanTiltKinematics& b) {
 // Captures of the motor-axes step's own plan (SweepPlan::poses) of the calibration scene's axis
 // board (9x6, 55 mm, 1.5 m ahead, turned 25 deg), the servos stopping where commanded.
 MotorCalibrationInput planCaptures(const PanTiltKinematics& truth, double noise_px, unsigned seed) {
-  MotorCalibrationInput in;
-  in.camera = testing::kinectV2Color();
-  in.color_from_front.translation() = Eigen::Vector3d(-0.052, 0.0, 0.0);
-  in.order = truth.order;
-  BoardSpec board;
-  board.cols = 9;
-  board.rows = 6;
-  board.square = 0.055;
+  MotorCalibrationInput in = sweepInput(truth);
+  const BoardSpec board = nineBySix(0.055);
   const Eigen::Isometry3d world_from_board =
       poseFromRotationVector({0.0, degToRad(25.0), 0.0}, {-0.15, -0.15, 1.5});
   std::mt19937 rng(seed);

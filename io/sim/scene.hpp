@@ -290,16 +290,16 @@ struct Imperfections {
   /// which is all AIR's motor-axis estimator fits.
   bool axis_wobble = true;
   double thin_prism = 1e-3;
-  /// The depth cameras' systematic errors (DepthErrors), each turned off by its own key. Two
-  /// are off by default until AIR withstands them (resources/scenes/README.md): the structured
-  /// light's correlated noise and edge fattening (the filtered eye 11-12.5 mm RMS with them,
-  /// against the 10 mm target). The wiggling is estimated as the depth correction.
+  /// The depth cameras' systematic errors (DepthErrors), each turned off by its own key
+  /// (resources/scenes/README.md). The wiggling is estimated as the depth correction; the
+  /// structured light's correlated noise and edge fattening are what the head tracker's learned
+  /// head shape and silhouette margin withstand.
   bool depth_wiggling = true;
   bool depth_pixel_offsets = true;
   bool depth_albedo_bias = true;
   bool depth_multipath = true;
-  bool depth_correlated_noise = false;
-  bool depth_edge_fattening = false;
+  bool depth_correlated_noise = true;
+  bool depth_edge_fattening = true;
   bool depth_warmup_drift = true;
   DepthErrors depth;
 

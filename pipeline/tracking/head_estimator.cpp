@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <utility>
 
 #include "geometry/errors.hpp"
@@ -27,6 +28,8 @@ std::string HeadOptions::invalidReason() const {
     return "head.min_radius: must be > 0 and below max_radius";
   if (!(default_radius >= min_radius && default_radius <= max_radius))
     return "head.default_radius: must lie within [min_radius, max_radius]";
+  if (silhouette_margin_px < 0 || silhouette_margin_px > 16)
+    return "head.silhouette_margin_px: must be between 0 and 16 pixels";
   if (min_head_points < 10) return "head.min_head_points: must be at least 10";
   if (!(max_residual_min > 0.0)) return "head.max_residual_min: must be > 0 metres";
   if (!(max_residual_sigmas >= 0.0)) return "head.max_residual_sigmas: must be >= 0";
@@ -93,12 +96,27 @@ double robustScale(std::vector<double>& abs_residuals) {
 // distance does not (its noise is curved around the head, which biases a cap seen at 3 m with
 // 1.4 cm noise ~1 cm small). `free`: which of (centre, radius, breadth) move; the breadth, when
 // free, has a prior (breadth_prior, breadth_sigma): the population's spread, which a head seen
-// from one side and at 3 m with centimetres of noise only narrows. Points are in the head frame
+// from one side and at 3 m with centimetres of noise only narrows; the radius, when free, may have
+// one too (a shape learned over frames). Points are in the head frame
 // (rays[i] = unit direction, ranges[i] = measured distance from o).
+struct FitModel {
+  bool free_radius = false;
+  bool free_breadth = false;
+  double height_ratio = 1.15;
+  double breadth_prior = 0.8;
+  double breadth_sigma = 0.04;
+  double radius_prior = 0.0;
+  double radius_sigma = 0.0;  // 0: no prior on the radius
+  int iterations = 6;
+};
+
 HeadFit fitHead(const std::vector<Eigen::Vector3d>& rays, const std::vector<double>& ranges,
                 const std::vector<int>& index, const Eigen::Vector3d& o, HeadParams p,
-                bool free_radius, bool free_breadth, double height_ratio, double breadth_prior,
-                double breadth_sigma, int iterations) {
+                const FitModel& model) {
+  const bool free_radius = model.free_radius;
+  const bool free_breadth = model.free_breadth;
+  const double height_ratio = model.height_ratio;
+  const int iterations = model.iterations;
   HeadFit fit;
   std::vector<double> abs_e;
   abs_e.reserve(index.size());
@@ -151,10 +169,15 @@ HeadFit fitHead(const std::vector<Eigen::Vector3d>& rays, const std::vector<doub
       h.noalias() += w * row.j * row.j.transpose();
       g.noalias() += w * row.j * row.e;
     }
-    if (free_breadth) {  // the prior, in the same chi-square units
-      const double w = 1.0 / (breadth_sigma * breadth_sigma);
+    if (free_breadth) {  // the priors, in the same chi-square units
+      const double w = 1.0 / (model.breadth_sigma * model.breadth_sigma);
       h(4, 4) += w;
-      g(4) += w * (p.breadth - breadth_prior);
+      g(4) += w * (p.breadth - model.breadth_prior);
+    }
+    if (free_radius && model.radius_sigma > 0.0) {
+      const double w = 1.0 / (model.radius_sigma * model.radius_sigma);
+      h(3, 3) += w;
+      g(3) += w * (p.radius - model.radius_prior);
     }
     // Parameters held fixed: an identity block, no step.
     if (!free_radius) {
@@ -281,9 +304,32 @@ HeadEstimator::HeadEstimator(cv::Size image_size, const Eigen::Vector3d& world_u
 }
 
 std::optional<HeadMeasurement> HeadEstimator::estimate(const PersonBlob& blob) const {
+  return estimate(blob, ShapeLookup());
+}
+
+std::optional<HeadMeasurement> HeadEstimator::estimate(const PersonBlob& blob,
+                                                       const ShapeLookup& shape_of) const {
   const std::size_t n = blob.points.size();
   if (n < static_cast<std::size_t>(options_.min_head_points)) return std::nullopt;
   const Eigen::Vector3f up = up_.cast<float>();
+
+  // The blob's inner points: those further than the margin from its silhouette (its mask eroded
+  // by a square of 2 margin + 1 pixels; outside the blob's box counts as outside the blob).
+  inner_.assign(n, 1);
+  if (const int r = options_.silhouette_margin_px; r > 0) {
+    const int w = image_size_.width;
+    const cv::Rect box = blob.bbox;
+    mask_.create(box.height + 2 * r, box.width + 2 * r, CV_8UC1);
+    mask_.setTo(0);
+    for (const int pixel : blob.pixels)
+      mask_.at<unsigned char>(pixel / w - box.y + r, pixel % w - box.x + r) = 255;
+    cv::erode(mask_, eroded_, cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1}),
+              {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    for (std::size_t i = 0; i < n; ++i) {
+      const int pixel = blob.pixels[i];
+      inner_[i] = eroded_.at<unsigned char>(pixel / w - box.y + r, pixel % w - box.x + r);
+    }
+  }
 
   // The top: a high percentile of the heights, robust to a few stray pixels.
   heights_.resize(n);
@@ -319,7 +365,7 @@ std::optional<HeadMeasurement> HeadEstimator::estimate(const PersonBlob& blob) c
   selected_.clear();
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < n; ++i) {
-    if (heights_[i] < band_floor) continue;
+    if (heights_[i] < band_floor || inner_[i] == 0) continue;
     const Eigen::Vector3f d = blob.points[i] - axis;
     if ((d - d.dot(up) * up).squaredNorm() > max_offset2) continue;
     selected_.push_back(static_cast<int>(i));
@@ -349,20 +395,26 @@ std::optional<HeadMeasurement> HeadEstimator::estimate(const PersonBlob& blob) c
   };
   for (int i : selected_) prepare(i);
   const double hr = options_.head_height_ratio;
-  const double b0 = options_.head_breadth_ratio;
-  const bool free_b = options_.fit_breadth;
-  const double sb = options_.head_breadth_sigma;
+  // The size held at first (a free fit from a poor start can shrink onto part of the cap), then
+  // free, the breadth under the population's prior.
+  FitModel held;
+  held.height_ratio = hr;
+  held.breadth_prior = options_.head_breadth_ratio;
+  held.breadth_sigma = options_.head_breadth_sigma;
+  held.iterations = 2;
+  FitModel free = held;
+  free.free_radius = true;
+  free.free_breadth = options_.fit_breadth;
+  free.iterations = options_.iterations;
 
   // Start behind the visible cap: its centroid lies about half a radius in front of the centre.
   HeadParams start;
   start.radius = options_.default_radius;
-  start.breadth = b0;
+  start.breadth = options_.head_breadth_ratio;
   start.centre = 0.5 * start.radius * (-origin).normalized();
-  const int iters = options_.iterations;
-  // The size held at first: a free fit from a poor start can shrink onto part of the cap.
-  HeadFit fit = fitHead(rays_, ranges_, selected_, origin, start, false, false, hr, b0, sb, 2);
+  HeadFit fit = fitHead(rays_, ranges_, selected_, origin, start, held);
   if (!fit.ok) return std::nullopt;
-  fit = fitHead(rays_, ranges_, selected_, origin, fit.params, true, free_b, hr, b0, sb, iters);
+  fit = fitHead(rays_, ranges_, selected_, origin, fit.params, free);
   // A head that wants a size outside a head's is not a head (shoulders, a box, an arm).
   const auto sized = [&](const HeadFit& f) {
     return f.ok && f.params.radius >= options_.min_radius && f.params.radius <= options_.max_radius;
@@ -381,7 +433,8 @@ std::optional<HeadMeasurement> HeadEstimator::estimate(const PersonBlob& blob) c
   selected_.clear();
   const auto lowest = static_cast<float>(world_centre_height - 1.5 * hr * fit.params.radius);
   for (std::size_t i = 0; i < n; ++i) {
-    if (heights_[i] < lowest) continue;  // cheap test first: most of a blob is below the head
+    // Cheap tests first: most of a blob is below the head.
+    if (heights_[i] < lowest || inner_[i] == 0) continue;
     prepare(static_cast<int>(i));
     double off2 = 0.0;
     const double t_hit = hitDistance(origin, rays_[i], fit.params, hr, &off2);
@@ -394,7 +447,7 @@ std::optional<HeadMeasurement> HeadEstimator::estimate(const PersonBlob& blob) c
   const int head_points = static_cast<int>(selected_.size());
   all_head_ = selected_;
   thin(selected_, options_.max_fit_points);
-  fit = fitHead(rays_, ranges_, selected_, origin, fit.params, true, free_b, hr, b0, sb, iters);
+  fit = fitHead(rays_, ranges_, selected_, origin, fit.params, free);
   if (!sized(fit)) return std::nullopt;
   const Eigen::Vector3d centre = pivot + basis * fit.params.centre;
   const double range = (centre - camera_position_).norm();
@@ -418,14 +471,39 @@ std::optional<HeadMeasurement> HeadEstimator::estimate(const PersonBlob& blob) c
   }
 
   HeadMeasurement m;
-  m.centre = centre;
-  m.radius = fit.params.radius;
-  m.breadth_ratio = fit.params.breadth;
-  m.top = centre + up_ * (hr * fit.params.radius);
-  Eigen::Vector3d ahead = camera_position_ - centre;
-  ahead -= ahead.dot(up_) * up_;
-  ahead = ahead.norm() > 1e-9 ? ahead.normalized() : Eigen::Vector3d::Zero();
-  m.eye = m.top - up_ * options_.eye_below_top + ahead * options_.eye_forward;
+  const auto describe = [&](const HeadFit& f) {
+    m.centre = pivot + basis * f.params.centre;
+    m.radius = f.params.radius;
+    m.breadth_ratio = f.params.breadth;
+    m.top = m.centre + up_ * (hr * f.params.radius);
+    Eigen::Vector3d ahead = camera_position_ - m.centre;
+    ahead -= ahead.dot(up_) * up_;
+    ahead = ahead.norm() > 1e-9 ? ahead.normalized() : Eigen::Vector3d::Zero();
+    m.eye = m.top - up_ * options_.eye_below_top + ahead * options_.eye_forward;
+  };
+  describe(fit);
+  m.frame_radius = m.radius;
+  m.frame_breadth_ratio = m.breadth_ratio;
+  // A learned shape for this head: the same points fitted again with it as the prior of the
+  // size and breadth (from where this frame's own fit ended).
+  if (shape_of) {
+    if (const std::optional<HeadShape> shape = shape_of(m)) {
+      if (!(shape->radius_sigma > 0.0 && shape->breadth_sigma > 0.0))
+        throw InvalidInput("head shape: radius_sigma and breadth_sigma must be > 0");
+      FitModel learned = free;
+      learned.free_breadth = true;
+      learned.breadth_prior = shape->breadth_ratio;
+      learned.breadth_sigma = shape->breadth_sigma;
+      learned.radius_prior = shape->radius;
+      learned.radius_sigma = shape->radius_sigma;
+      const HeadFit shaped = fitHead(rays_, ranges_, selected_, origin, fit.params, learned);
+      if (sized(shaped)) {
+        fit = shaped;
+        describe(fit);
+        m.shape_prior = true;
+      }
+    }
+  }
   // eye = pivot + basis c + up (hr r - eye_below_top) + ...: its covariance from the centre's
   // and the radius' (the breadth does not move it).
   Eigen::Matrix<double, 3, 5> a = Eigen::Matrix<double, 3, 5>::Zero();

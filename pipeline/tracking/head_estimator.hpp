@@ -13,6 +13,7 @@
 // filter.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -58,6 +59,13 @@ struct HeadOptions {
   /// Head points whose direction from the centre is further than this from the camera's are left
   /// out of the final fit (degrees): near the silhouette depth is biased towards the camera.
   double max_incidence_deg = 60.0;
+  /// Head points within this many pixels of the blob's silhouette are left out of the fits
+  /// (square window): a structured-light camera's block matcher fattens a foreground object's
+  /// edge, so the pixels just outside a head read the head's own depth (resources/scenes/README.md,
+  /// `depth_edge_fattening`: 2 px on a Kinect 360; Khoshelham & Oude Elberink 2012), which makes
+  /// a fitted head wider and its top higher by about those pixels' width (7 mm at 2 m). 2: that
+  /// fattening (3 tracks as well on the virtual rig's walks; 1 leaves most of the bias). 0: none.
+  int silhouette_margin_px = 2;
   /// Fewer head points than this: no measurement.
   int min_head_points = 40;
   /// Largest robust sigma of the head points' distances from the sphere: max_residual_min +
@@ -81,6 +89,18 @@ struct HeadOptions {
   std::string invalidReason() const;
 };
 
+/// A person's head shape as learned over many frames (the tracker learns one per track): a prior
+/// for one frame's fit. One frame alone tells a head's size poorly from the curvature of the cap
+/// it sees (centimetres of depth noise at 3 m, correlated over a structured-light camera's
+/// matching window), and the eye's height moves with the size (the top is 1.15 radii above the
+/// centre), while a person's head does not change size from frame to frame.
+struct HeadShape {
+  double radius = 0.1;          ///< half-length front to back, metres
+  double radius_sigma = 0.005;  ///< its uncertainty, metres (> 0)
+  double breadth_ratio = 0.8;   ///< half-breadth over radius
+  double breadth_sigma = 0.04;  ///< its uncertainty (> 0)
+};
+
 /// One head seen in one frame.
 struct HeadMeasurement {
   Eigen::Vector3d eye = Eigen::Vector3d::Zero();     ///< world, metres
@@ -88,6 +108,11 @@ struct HeadMeasurement {
   Eigen::Vector3d top = Eigen::Vector3d::Zero();     ///< top of the head, world
   double radius = 0.0;         ///< the head's half-length front to back (metres)
   double breadth_ratio = 0.0;  ///< its half-breadth over radius, as fitted
+  /// The shape this frame alone gives (its fit without a learned shape): what a tracker learns
+  /// the shape from. Equal to radius and breadth_ratio when no shape was given.
+  double frame_radius = 0.0;
+  double frame_breadth_ratio = 0.0;
+  bool shape_prior = false;  ///< fitted with a learned head shape as the prior
   /// The image area (pixels) over which the residuals are correlated: 1 for white noise.
   double noise_correlation_area = 1.0;
   Eigen::Matrix3d eye_covariance = Eigen::Matrix3d::Identity();  ///< m²
@@ -110,6 +135,12 @@ class HeadEstimator {
   /// The head of `blob`, or nothing when the blob has no usable head (too few points, a head cut
   /// by the image border, a fit that does not look like a head).
   std::optional<HeadMeasurement> estimate(const PersonBlob& blob) const;
+  /// The same, then, when `shape_of` gives a learned shape for that frame's head (it is called
+  /// with the measurement of the frame alone; a tracker answers with the shape of the track it
+  /// belongs to, or nothing), fitted again with that shape as the prior of its size and breadth.
+  using ShapeLookup = std::function<std::optional<HeadShape>(const HeadMeasurement&)>;
+  std::optional<HeadMeasurement> estimate(const PersonBlob& blob,
+                                          const ShapeLookup& shape_of) const;
 
  private:
   cv::Size image_size_;
@@ -117,6 +148,8 @@ class HeadEstimator {
   Eigen::Vector3d camera_position_;
   HeadOptions options_;
   mutable std::vector<float> heights_;
+  mutable std::vector<unsigned char> inner_;  // per blob point: not within the silhouette margin
+  mutable cv::Mat mask_, eroded_;
   mutable std::vector<int> selected_;
   mutable std::vector<Eigen::Vector3d> rays_;  // head frame, per blob point
   mutable std::vector<double> ranges_;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <utility>
 
 #include "geometry/errors.hpp"
@@ -20,6 +21,12 @@ std::string TrackOptions::invalidReason() const {
   if (!(confidence_decay > 0.0)) return "tracks.confidence_decay: must be > 0 seconds";
   if (!(reacquire_radius >= 0.0)) return "tracks.reacquire_radius: must be >= 0 metres";
   if (!(reacquire_timeout >= 0.0)) return "tracks.reacquire_timeout: must be >= 0 seconds";
+  if (shape_min_frames < 1) return "tracks.shape_min_frames: must be at least 1";
+  if (shape_memory_frames < shape_min_frames)
+    return "tracks.shape_memory_frames: must be at least shape_min_frames";
+  if (!(shape_outlier > 0.0)) return "tracks.shape_outlier: must be > 0 metres";
+  if (!(shape_radius_floor > 0.0)) return "tracks.shape_radius_floor: must be > 0 metres";
+  if (!(shape_breadth_floor > 0.0)) return "tracks.shape_breadth_floor: must be > 0";
   return {};
 }
 
@@ -51,6 +58,45 @@ std::string HeadTrackerOptions::invalidReason() const {
   return {};
 }
 
+namespace {
+
+// A track's head shape: exponentially weighted means and variances of the frames' own sizes and
+// breadths (weight 1/n, n growing to the memory).
+struct ShapeMemory {
+  int frames = 0;
+  double n = 0.0;
+  double radius = 0.0, radius_var = 0.0;
+  double breadth = 0.0, breadth_var = 0.0;
+
+  void learn(double r, double b, const TrackOptions& o) {
+    if (frames >= o.shape_min_frames &&
+        std::abs(r - radius) > std::max(3.0 * std::sqrt(radius_var), o.shape_outlier))
+      return;  // a fit that slipped (the shoulders, an arm): not this head's size
+    ++frames;
+    n = std::min(n + 1.0, static_cast<double>(o.shape_memory_frames));
+    const double w = 1.0 / n;
+    const auto add = [w](double x, double& mean, double& var) {
+      const double d = x - mean;
+      mean += w * d;
+      var = (1.0 - w) * (var + w * d * d);
+    };
+    add(r, radius, radius_var);
+    add(b, breadth, breadth_var);
+  }
+
+  std::optional<HeadShape> prior(const TrackOptions& o) const {
+    if (!o.learn_head_shape || frames < o.shape_min_frames) return std::nullopt;
+    HeadShape s;
+    s.radius = radius;
+    s.radius_sigma = std::max(std::sqrt(radius_var / n), o.shape_radius_floor);
+    s.breadth_ratio = breadth;
+    s.breadth_sigma = std::max(std::sqrt(breadth_var / n), o.shape_breadth_floor);
+    return s;
+  }
+};
+
+}  // namespace
+
 struct HeadTracker::Track {
   int id = 0;
   EyeFilter filter;
@@ -59,7 +105,7 @@ struct HeadTracker::Track {
   double confidence = 0.0;
   Timestamp last_seen = 0;
   Eigen::Vector3d last_eye = Eigen::Vector3d::Zero();  // last measured
-  double radius = 0.0;
+  ShapeMemory shape;
 };
 
 namespace {
@@ -232,7 +278,7 @@ void HeadTracker::associate(Timestamp t, std::vector<HeadMeasurement>& measureme
     tr.confidence += (1.0 - tr.confidence) * options_.tracks.hit_gain;
     tr.last_seen = t;
     tr.last_eye = m.eye;
-    tr.radius = tr.radius > 0.0 ? 0.9 * tr.radius + 0.1 * m.radius : m.radius;
+    tr.shape.learn(m.frame_radius, m.frame_breadth_ratio, options_.tracks);
   }
   // Unseen tracks lose confidence; stale ones go.
   const double dt = have_time_ ? toSeconds(t - last_time_) : 0.0;
@@ -258,14 +304,17 @@ void HeadTracker::associate(Timestamp t, std::vector<HeadMeasurement>& measureme
   // New tentative tracks for what no track took.
   for (std::size_t j = 0; j < measurements.size(); ++j) {
     if (measurement_used[j]) continue;
-    Track tr{next_id_++, EyeFilter(options_.filter)};
+    Track tr;
+    tr.id = next_id_++;
+    tr.filter = EyeFilter(options_.filter);
     tr.filter.reset(t, measurements[j].eye, measurements[j].eye_covariance);
     tr.hits = 1;
     tr.confirmed = tr.hits >= options_.tracks.confirm_hits;
     tr.confidence = options_.tracks.hit_gain;
     tr.last_seen = t;
     tr.last_eye = measurements[j].eye;
-    tr.radius = measurements[j].radius;
+    tr.shape.learn(measurements[j].frame_radius, measurements[j].frame_breadth_ratio,
+                   options_.tracks);
     tracks_.push_back(std::move(tr));
   }
 }
@@ -375,8 +424,24 @@ const HeadTrackingResult& HeadTracker::process(const RgbdFrame& frame) {
       blobs.resize(static_cast<std::size_t>(options_.max_people));
     people_.create(depth.size(), CV_8UC1);
     people_.setTo(0);
+    // The head shape a track has learned is the prior of its head's fit: the track this frame's
+    // head would join (the nearest prediction within its gate, as associate() will choose).
+    const auto shape_of = [&](const HeadMeasurement& m) -> std::optional<HeadShape> {
+      const Track* nearest = nullptr;
+      double best = std::numeric_limits<double>::infinity();
+      for (const Track& tr : tracks_) {
+        const double d = (m.eye - tr.filter.predictPosition(t)).norm();
+        const double gate =
+            options_.tracks.gate + options_.tracks.gate_growth * toSeconds(t - tr.last_seen);
+        if (d <= gate && d < best) {
+          best = d;
+          nearest = &tr;
+        }
+      }
+      return nearest != nullptr ? nearest->shape.prior(options_.tracks) : std::nullopt;
+    };
     for (std::size_t b = 0; b < blobs.size(); ++b) {
-      std::optional<HeadMeasurement> m = estimator_.estimate(blobs[b]);
+      std::optional<HeadMeasurement> m = estimator_.estimate(blobs[b], shape_of);
       if (!m) continue;
       m->blob = static_cast<int>(b);
       if (faces_ && !frame.color.empty()) refineWithFace(frame.color, *m);
@@ -401,7 +466,9 @@ const HeadTrackingResult& HeadTracker::process(const RgbdFrame& frame) {
     h.confidence = tr.confidence;
     h.hits = tr.hits;
     h.last_seen = tr.last_seen;
-    h.head_radius = tr.radius;
+    h.head_radius = tr.shape.radius;
+    h.head_breadth_ratio = tr.shape.breadth;
+    h.shape_frames = tr.shape.frames;
     result_.tracks.push_back(h);
   }
   result_.primary_id = primary_id_;

@@ -52,6 +52,18 @@ struct TrackOptions {
   double reacquire_radius = 1.0;
   /// ... or anywhere once it has been gone this long (seconds).
   double reacquire_timeout = 5.0;
+  /// Each track learns its person's head shape (size and breadth) from its measurements, and
+  /// once it has shape_min_frames of them the head fit uses it as its prior (HeadShape): one
+  /// frame tells a head's size poorly, a person's head keeps its size. The shape is the mean over
+  /// about the last shape_memory_frames (an exponential memory; a frame's size more than 3 of
+  /// its standard deviations, at least shape_outlier, from it is not learned); the prior's sigma
+  /// is that mean's standard error, at least shape_radius_floor and shape_breadth_floor.
+  bool learn_head_shape = true;
+  int shape_min_frames = 5;
+  int shape_memory_frames = 60;
+  double shape_outlier = 0.01;        ///< metres
+  double shape_radius_floor = 0.002;  ///< metres
+  double shape_breadth_floor = 0.02;
 
   std::string invalidReason() const;
 };
@@ -107,7 +119,9 @@ struct HeadTrack {
   double confidence = 0.0;                             ///< [0, 1]
   int hits = 0;
   Timestamp last_seen = 0;   ///< time of its last measurement
-  double head_radius = 0.0;  ///< metres, smoothed over its measurements
+  double head_radius = 0.0;  ///< metres: the head shape learned over its measurements
+  double head_breadth_ratio = 0.0;
+  int shape_frames = 0;  ///< measurements the shape was learned from
 };
 
 struct HeadTrackingResult {

@@ -428,10 +428,10 @@ TEST(DepthErrors, WarmUpDriftDecaysWithTheRigsTime) {
 
 // ------------------------------------------------------------------ keys
 
-// On by default: the wiggling (AIR's depth correction takes it out), the pixel offsets, the albedo
-// bias, multipath and the warm-up drift. Off by default until AIR withstands them
-// (resources/scenes/README.md, Imperfections): the structured light's correlated noise and its
-// edge fattening.
+// On by default, every one of them: the wiggling (AIR's depth correction takes it out), the pixel
+// offsets, the albedo bias, multipath, the structured light's correlated noise and its edge
+// fattening (the head tracker's learned shape and silhouette margin withstand them) and the
+// warm-up drift (resources/scenes/README.md, Imperfections).
 TEST(DepthErrors, AreAsDocumentedInEveryShippedSceneAtTheDocumentedSizes) {
   setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0);
   const std::vector<std::string> scenes = shippedScenes();
@@ -439,11 +439,7 @@ TEST(DepthErrors, AreAsDocumentedInEveryShippedSceneAtTheDocumentedSizes) {
   const DepthErrors documented;
   for (const std::string& name : scenes) {
     const SceneDescription s = loadScene(name);
-    for (Flag f : kDepthFlags) {
-      const bool pending =
-          f == &Imperfections::depth_correlated_noise || f == &Imperfections::depth_edge_fattening;
-      EXPECT_EQ(s.imperfections.*f, !pending) << name;
-    }
+    for (Flag f : kDepthFlags) EXPECT_TRUE(s.imperfections.*f) << name;
     EXPECT_EQ(s.imperfections.depth.wiggling_mm, documented.wiggling_mm) << name;
     EXPECT_EQ(s.imperfections.depth.warmup_elapsed_s, documented.warmup_elapsed_s) << name;
   }

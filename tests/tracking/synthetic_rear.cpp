@@ -133,10 +133,29 @@ cv::Mat SyntheticRear::render(std::uint64_t seed) const {
       }
       if (!std::isfinite(t)) continue;
       // z of the hit in the camera frame: t along the unit ray, ray_cam has z = 1.
-      double z = t / ray_cam.norm();
+      depth.at<float>(v, u) = static_cast<float>(t / ray_cam.norm());
+    }
+  if (fattening_px > 0) {
+    cv::Mat far = depth.clone();
+    far.setTo(1e6, depth <= 0.0f);
+    cv::Mat nearest;
+    const int size = 2 * fattening_px + 1;
+    cv::erode(far, nearest, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(size, size)),
+              cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+    for (int v = 0; v < camera.height; ++v)
+      for (int u = 0; u < camera.width; ++u) {
+        float& z = depth.at<float>(v, u);
+        if (z > 0.0f && z - nearest.at<float>(v, u) > 0.05f) z = nearest.at<float>(v, u);
+      }
+  }
+  // The noise, drawn pixel by pixel in the same order as the hits.
+  for (int v = 0; v < camera.height; ++v)
+    for (int u = 0; u < camera.width; ++u) {
+      float& z = depth.at<float>(v, u);
+      if (!(z > 0.0f)) continue;
       const double g = field.empty() ? gauss(rng) : static_cast<double>(field.at<float>(v, u));
-      z += noise_scale * noise.sigma(z) * g;
-      depth.at<float>(v, u) = static_cast<float>(z);
+      z = static_cast<float>(static_cast<double>(z) +
+                             noise_scale * noise.sigma(static_cast<double>(z)) * g);
     }
   return depth;
 }

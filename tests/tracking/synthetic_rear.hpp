@@ -48,6 +48,10 @@ struct SyntheticRear {
   /// > 1: the noise is white noise box-averaged over this many pixels square (rescaled to keep
   /// σ), as a structured-light camera's block matcher correlates it; 1: white per pixel.
   int correlation_px = 1;
+  /// > 0: a structured-light camera's edge fattening (io/sim's depth renderer does the same): a
+  /// pixel within this many pixels (square window) of a surface nearer by more than 5 cm reads
+  /// that surface's exact depth, before the noise.
+  int fattening_px = 0;
 
   SyntheticRear();
   /// Depth image (CV_32FC1, metres along z; 0 = nothing hit) for noise seed `seed`.

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <ostream>
 
 #include "geometry/errors.hpp"
@@ -146,23 +147,41 @@ INSTANTIATE_TEST_SUITE_P(Speeds, WalkAccuracy,
                            return std::string(walk.param.scene).substr(9);  // after "tracking_"
                          });
 
-// The Kinect 360's spatially correlated noise and edge fattening (resources/scenes/README.md,
-// off by default for now): the same walks with both keys on, the tracker's defaults.
-TEST(HeadTrackingSim, WalksWithTheStructuredLightCamerasCorrelatedNoiseAndFattenedEdges) {
-  for (const Walk walk : {Walk{"tracking_walk_slow", 0.5}, Walk{"tracking_walk", 1.0},
-                          Walk{"tracking_walk_fast", 1.5}}) {
-    sim::SceneDescription scene = sim::loadScene(walk.scene);
-    scene.imperfections.depth_correlated_noise = true;
-    scene.imperfections.depth_edge_fattening = true;
-    const double leg = std::hypot(0.6, 2.0) / walk.speed;
-    const int frames = static_cast<int>(std::ceil(leg * 30.0)) + 1;
-    const test::RearFrames rear = test::renderRear(scene, frames);
-    const std::vector<double> errors = defaultEyeErrors(rear, leg);
-    ASSERT_GT(errors.size(), 10u);
-    std::printf("[ figures  ] %s, correlated noise and fattened edges: eye RMS %.1f mm\n",
-                walk.scene, test::rms(errors) * 1e3);
-    EXPECT_LE(test::rms(errors), 0.015) << walk.scene;
-  }
+// The Kinect 360's spatially correlated noise and edge fattening (on in every shipped scene) are
+// what the tracker's learned head shape and silhouette margin are for: the fast walk with the
+// per-user correction, the eye at display time, with the defaults against each turned off. The
+// walks above measure the defaults; without the shape learned the same walks gave 13-18 mm, with
+// the rim taken 10-14 mm (session 19).
+TEST(HeadTrackingSim, TheLearnedShapeAndTheSilhouetteMarginWithstandTheStructuredLight) {
+  const Walk walk{"tracking_walk_fast", 1.5};
+  const double leg = std::hypot(0.6, 2.0) / walk.speed;
+  const int frames = static_cast<int>(std::ceil(leg * 30.0)) + 1;
+  const test::RearFrames& rear = test::cachedRear(walk.scene, frames);
+  ASSERT_TRUE(rear.scene.imperfections.depth_correlated_noise);
+  ASSERT_TRUE(rear.scene.imperfections.depth_edge_fattening);
+  const auto displayRms = [&](const std::function<void(HeadTrackerOptions&)>& change) {
+    HeadTrackerOptions options;
+    options.head.eye_below_top = rear.scene.people.at(0).eye_below_top;
+    options.head.eye_forward = rear.scene.people.at(0).eye_forward;
+    change(options);
+    std::vector<double> errors;
+    for (const FrameRecord& r : test::track(rear, options))
+      if (r.t >= 0.3 && r.t + options.viewer.display_latency <= leg && r.has_primary)
+        errors.push_back((r.viewer.eye - r.truth_display[0]).norm());
+    EXPECT_GT(errors.size(), 20u);
+    return test::rms(errors);
+  };
+  const double defaults = displayRms([](HeadTrackerOptions&) {});
+  const double no_shape =
+      displayRms([](HeadTrackerOptions& o) { o.tracks.learn_head_shape = false; });
+  const double rim = displayRms([](HeadTrackerOptions& o) { o.head.silhouette_margin_px = 0; });
+  std::printf(
+      "[ figures  ] %s, eye at display time: %.1f mm; without the learned shape %.1f mm, with "
+      "the silhouette's rim %.1f mm\n",
+      walk.scene, defaults * 1e3, no_shape * 1e3, rim * 1e3);
+  EXPECT_LE(defaults, 0.015);
+  EXPECT_LT(defaults, 0.8 * no_shape);
+  EXPECT_LT(defaults, 0.8 * rim);
 }
 
 TEST(HeadTrackingSim, LearnsTheBackgroundWhileThePersonWalksWithAKinectV2) {

@@ -10,6 +10,7 @@
 #include <functional>
 #include <optional>
 #include <random>
+#include <tuple>
 
 #include "geometry/errors.hpp"
 #include "synthetic_rear.hpp"
@@ -226,9 +227,10 @@ HeadOptions eyeOnTheAxis() {
 }
 
 HeadRun headOf(const SynthPerson& person, std::uint64_t seed, HeadOptions options = eyeOnTheAxis(),
-               double noise_scale = 1.0) {
+               double noise_scale = 1.0, int fattening_px = 0) {
   SyntheticRear s;
   s.noise_scale = noise_scale;
+  s.fattening_px = fattening_px;
   s.people.push_back(person);
   const Segmented seg = segmentScene(s, seed);
   HeadRun run;
@@ -371,6 +373,112 @@ TEST(HeadEstimator, CorrelatedDepthNoiseInflatesTheEyesCovariance) {
   EXPECT_LT(correlated->noise_correlation_area, 120.0);
   // The covariance follows (the default inflation, 4, is the floor).
   EXPECT_GT(correlated->eye_covariance.trace(), 4.0 * white->eye_covariance.trace());
+}
+
+// A structured-light camera fattens a head's silhouette (its block matcher's window straddling
+// the edge matches the nearer surface): the pixels just outside the head read the head's depth.
+// The estimator leaves out the points within silhouette_margin_px of the blob's edge. On this
+// plain synthetic head the fattened rim costs little even when taken (its rays miss the fitted
+// head and the incidence cut drops them: 0.6-0.8 mm over these seeds); on the virtual rig's people
+// it does cost (HeadTrackingSim.TheSilhouetteMarginWithstandsTheFattenedEdges). Here: the margin
+// leaves a fattened and a clean head unbiased and measured. Means over 8 seeds at 2.5 m with the
+// Kinect 360's 2 px (one fit's eye noise ~5 mm there, so ~2 mm on the mean).
+TEST(HeadEstimator, LeavesTheFattenedSilhouetteOut) {
+  const SynthPerson p{Eigen::Vector3d(0.1, 1.1, -2.55)};
+  struct Bias {
+    Eigen::Vector3d eye = Eigen::Vector3d::Zero();
+    double radius = 0.0;
+  };
+  const auto meanBias = [&](int fattening_px, int margin_px) {
+    HeadOptions o = eyeOnTheAxis();
+    o.silhouette_margin_px = margin_px;
+    Bias b;
+    int n = 0;
+    for (std::uint64_t seed = 0; seed < 8; ++seed) {
+      const HeadRun run = headOf(p, 700 + seed * 17, o, 1.0, fattening_px);
+      if (!run.m) continue;
+      b.eye += run.m->eye - run.truth_eye;
+      b.radius += run.m->radius - p.head_radius;
+      ++n;
+    }
+    EXPECT_GE(n, 7);
+    b.eye /= std::max(n, 1);
+    b.radius /= std::max(n, 1);
+    return b;
+  };
+  const Bias taken = meanBias(2, 0);
+  const Bias left_out = meanBias(2, 2);
+  const Bias clean = meanBias(0, 2);
+  std::printf(
+      "[ figures  ] a 2 px fattened head at 2.5 m: eye %.1f mm off (radius %+.1f mm) with its "
+      "silhouette, %.1f mm (%+.1f) without; unfattened without it %.1f mm (%+.1f)\n",
+      taken.eye.norm() * 1e3, taken.radius * 1e3, left_out.eye.norm() * 1e3, left_out.radius * 1e3,
+      clean.eye.norm() * 1e3, clean.radius * 1e3);
+  EXPECT_LT(left_out.eye.norm(), 0.004);
+  EXPECT_LT(std::abs(left_out.radius), 0.002);
+  EXPECT_LT(clean.eye.norm(), 0.004);  // and the margin costs a head without fattening nothing
+  // Options name the field.
+  HeadOptions bad;
+  bad.silhouette_margin_px = -1;
+  EXPECT_NE(bad.invalidReason().find("head.silhouette_margin_px"), std::string::npos);
+}
+
+// One frame tells a head's size poorly under depth noise correlated over the image, and the
+// eye's height moves with the size (the top is 1.15 radii above the centre). A shape learned
+// over frames (HeadShape, what the tracker gives) as the fit's prior steadies it. 12 seeds at
+// 2.5 m in a 9 x 9 correlated field; the shape given is the truth within its 2 mm.
+TEST(HeadEstimator, ALearnedHeadShapeSteadiesTheEye) {
+  SynthPerson p{Eigen::Vector3d(-0.1, 1.1, -2.55)};
+  p.head_radius = 0.094;
+  p.head_breadth_ratio = 0.77;
+  HeadShape shape;
+  shape.radius = p.head_radius + 0.001;
+  shape.radius_sigma = 0.002;
+  shape.breadth_ratio = p.head_breadth_ratio;
+  shape.breadth_sigma = 0.02;
+  std::vector<double> alone, shaped;
+  for (std::uint64_t seed = 0; seed < 12; ++seed) {
+    SyntheticRear s;
+    s.correlation_px = 9;
+    s.people.push_back(p);
+    const Segmented seg = segmentScene(s, 900 + seed * 7);
+    ASSERT_FALSE(seg.blobs.empty());
+    const HeadEstimator est(s.camera.size(), s.up, s.world_from_rear.translation(), eyeOnTheAxis());
+    const std::optional<HeadMeasurement> free = est.estimate(seg.blobs.front());
+    if (!free) continue;  // a frame whose fit is not a head's (counted below)
+    int asked = 0;
+    const std::optional<HeadMeasurement> with = est.estimate(
+        seg.blobs.front(), [&](const HeadMeasurement& frame) -> std::optional<HeadShape> {
+          ++asked;
+          EXPECT_LT((frame.eye - free->eye).norm(), 1e-12);  // asked with the frame's own fit
+          return shape;
+        });
+    const std::optional<HeadMeasurement> none = est.estimate(
+        seg.blobs.front(), [](const HeadMeasurement&) { return std::optional<HeadShape>(); });
+    ASSERT_TRUE(with && none);
+    EXPECT_EQ(asked, 1);
+    EXPECT_FALSE(free->shape_prior);
+    EXPECT_TRUE(with->shape_prior);
+    // The frame's own shape is kept beside the shaped fit (what a tracker learns from) ...
+    EXPECT_EQ(with->frame_radius, free->radius);
+    EXPECT_EQ(with->frame_breadth_ratio, free->breadth_ratio);
+    // ... and no shape is the frame's fit alone.
+    EXPECT_FALSE(none->shape_prior);
+    EXPECT_EQ(none->eye, free->eye);
+    alone.push_back((free->eye - p.eye(s.up)).norm());
+    shaped.push_back((with->eye - p.eye(s.up)).norm());
+  }
+  ASSERT_GE(alone.size(), 10u);
+  const auto rms = [](const std::vector<double>& e) {
+    double sq = 0.0;
+    for (double x : e) sq += x * x;
+    return std::sqrt(sq / static_cast<double>(e.size()));
+  };
+  std::printf(
+      "[ figures  ] eye RMS at 2.5 m, correlated noise: %.1f mm alone, %.1f mm with the "
+      "learned shape (%zu of 12 frames a head)\n",
+      rms(alone) * 1e3, rms(shaped) * 1e3, alone.size());
+  EXPECT_LT(rms(shaped), 0.6 * rms(alone));
 }
 
 TEST(HeadEstimator, ABoxIsNotAHeadNorIsAHeadCutByTheImageBorder) {
@@ -539,6 +647,57 @@ TEST(HeadTracker, BadFramesAndIdsAreNamed) {
               tracker.setPrimary(42);
             }).find("no confirmed head track with id 42 (confirmed tracks: none)"),
             std::string::npos);
+}
+
+// Each track learns its person's head shape from the frames' own fits and, from
+// shape_min_frames on, fits the head with it as the prior. A head smaller and narrower than the
+// mean (0.092 m, 0.76), walking from 1.5 to 3 m in 1.5 s with a 9 x 9 correlated field.
+TEST(HeadTracker, LearnsEachPersonsHeadShape) {
+  const auto walk = [](bool learn) {
+    SyntheticRear s;
+    s.correlation_px = 9;
+    HeadTrackerOptions options;
+    options.background.learning_frames = 5;
+    options.head = eyeOnTheAxis();
+    options.tracks.learn_head_shape = learn;
+    HeadTracker tracker(rearIntrinsics(s), s.world_from_rear, s.up, options);
+    for (int i = 0; i < 5; ++i) tracker.learnBackground(frameAt(s.render(300 + i), 0.0, 0));
+    SynthPerson p{Eigen::Vector3d(0.1, 1.1, -1.55)};
+    p.head_radius = 0.092;
+    p.head_breadth_ratio = 0.76;
+    int shaped = 0, measured = 0;
+    HeadTrack last;
+    for (int k = 0; k < 45; ++k) {
+      const double t = k / 30.0;
+      p.floor.z() = -1.55 - t;
+      s.people = {p};
+      const auto& res = tracker.process(frameAt(s.render(k), t, static_cast<std::uint64_t>(k)));
+      for (const HeadMeasurement& m : res.measurements) {
+        ++measured;
+        if (m.shape_prior) ++shaped;
+      }
+      if (!res.tracks.empty()) last = res.tracks.front();
+    }
+    return std::make_tuple(shaped, measured, last);
+  };
+  const auto [shaped, measured, track] = walk(true);
+  std::printf(
+      "[ figures  ] learned head: radius %.1f mm (truth 92.0), breadth %.3f (0.760) from "
+      "%d frames\n",
+      track.head_radius * 1e3, track.head_breadth_ratio, track.shape_frames);
+  EXPECT_GE(measured, 40);                      // a head in nearly every frame ...
+  EXPECT_GE(track.shape_frames, measured - 3);  // ... and nearly every frame's size learned
+  // Every measurement after the first shape_min_frames (5) is fitted with the shape.
+  EXPECT_GE(shaped, measured - 5);
+  EXPECT_NEAR(track.head_radius, 0.092, 0.004);
+  EXPECT_NEAR(track.head_breadth_ratio, 0.76, 0.04);
+  const auto [shaped_off, measured_off, track_off] = walk(false);
+  EXPECT_EQ(shaped_off, 0);
+  EXPECT_GE(measured_off, 40);
+  EXPECT_NEAR(track_off.head_radius, 0.092, 0.004);  // still learned and reported
+  HeadTrackerOptions bad;
+  bad.tracks.shape_memory_frames = 2;
+  EXPECT_NE(bad.invalidReason().find("tracks.shape_memory_frames"), std::string::npos);
 }
 
 TEST(HeadTracker, TracksASyntheticWalkerAndFadesWhenTheyVanish) {

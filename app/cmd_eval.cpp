@@ -62,11 +62,16 @@ int run(const EvalCliOptions& o) {
                           {"method", sim::toString(r.method)},
                           {"scene", r.scene},
                           {"mean_px", r.dislocation.mean_px},
+                          {"p95_px", r.dislocation.p95_px},
                           {"max_px", r.dislocation.max_px},
                           {"corners_found", r.dislocation.corners_found},
+                          {"corners_lit", r.dislocation.corners_lit},
+                          {"coverage", r.dislocation.coverage},
+                          {"corners_shadow", r.dislocation.corners_shadow},
+                          {"shadow_fraction", r.dislocation.shadowFraction()},
+                          {"shadow_found", r.dislocation.shadow_found},
                           {"corners_total", r.dislocation.corners_total},
-                          {"failed", r.dislocation.failed},
-                          {"corners_reachable", r.reachableCount()}};
+                          {"failed", r.dislocation.failed}};
     if (r.method == sim::EvalMethod::Tracked) rec["eye_error_m"] = r.eye_error_m;
     if (!r.status.empty()) rec["status"] = r.status;
     list.push_back(rec);
@@ -96,9 +101,12 @@ void attach(CLI::App& sub, Action& chosen) {
   addJsonOption(sub, o->json);
   sub.footer(
       "The observer stands at each scene's eye; the base is where the corners of the "
-      "checkerboard on the virtual screen should appear in its 1920x1080 view. A scene where "
-      "fewer than 90% of the corners are found is reported as failed. --json FILE: a list of "
-      "records {rig, method, scene, mean_px, corners_found, corners_total, ...}.");
+      "checkerboard on the virtual screen should appear in its 1920x1080 view. The figure is "
+      "over the corners the projector can light where the eye sees them (lit): mean, 95th "
+      "percentile and max dislocation, and the coverage (lit corners found); a scene with a "
+      "coverage under 95% is reported as failed. Corners in the projector's shadow are "
+      "reported apart. --json FILE: a list of records {rig, method, scene, mean_px, p95_px, "
+      "max_px, corners_found, corners_lit, coverage, corners_shadow, failed, ...}.");
   sub.callback([o, &chosen] { chosen = [o] { return run(*o); }; });
 }
 

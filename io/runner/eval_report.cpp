@@ -21,11 +21,19 @@ std::string fixed(double v, int digits) {
   return text;
 }
 
+std::string percent(double fraction) {
+  return fixed(100.0 * fraction, 0) + "%";
+}
+
+// Mean (95th percentile, max) over the lit corners, and their coverage; a failed scene's mean is
+// not a result: its coverage only.
 std::string cell(const EvalRecord& r) {
-  if (r.dislocation.failed)
-    return "failed (" + std::to_string(r.dislocation.corners_found) + "/" +
-           std::to_string(r.dislocation.corners_total) + ")";
-  return fixed(r.dislocation.mean_px, 2);
+  const Dislocation& d = r.dislocation;
+  if (d.failed)
+    return "failed (" + std::to_string(d.corners_found) + "/" + std::to_string(d.corners_lit) +
+           " lit)";
+  return fixed(d.mean_px, 2) + " (" + fixed(d.p95_px, 2) + ", " + fixed(d.max_px, 2) + "; " +
+         percent(d.coverage) + ")";
 }
 
 std::vector<std::string> uniqueInOrder(const std::vector<EvalRecord>& records,
@@ -60,9 +68,12 @@ std::string evalMarkdown(const std::vector<EvalRecord>& records) {
   const auto methods = uniqueInOrder(records, methodOf);
   std::ostringstream md;
   md << "# Distortion-correction evaluation (paper §4)\n\n"
-     << "Mean dislocation, in pixels of the 1920x1080 observer view, of the projected "
-        "checkerboard's corners from where the user should see them. `failed`: fewer than 90% "
-        "of the corners were found (found/total).\n\n| scene |";
+     << "Dislocation, in pixels of the 1920x1080 observer view, of the projected "
+        "checkerboard's corners from where the user should see them, over the corners the "
+        "projector can light where the eye sees them (lit): mean (95th percentile, max; "
+        "coverage, the lit corners found). A lit corner not found is a miss that counts: "
+        "`failed` is a coverage under 95% (found/lit), and its mean is no result. Corners in "
+        "the projector's shadow are listed apart below.\n\n| scene |";
   for (const auto& rig : rigs)
     for (const auto& m : methods) md << " " << rig << " " << m << " |";
   md << "\n|---|";
@@ -82,34 +93,36 @@ std::string evalMarkdown(const std::vector<EvalRecord>& records) {
   md << "\nMethods: `none` the eye's image shown as it is; `raw` correction on raw depth (the "
         "paper's pipeline); `filled` with hole filling; `fused` with hole filling and views "
         "from other pan angles; `tracked` as filled, the eye from the head tracker.\n";
-  // Corners no correction can draw (in the projector's shadow as the eye sees it) still count
-  // as missing; a scene that has them is an unfair test of the correction, and says so.
+  // Corners no correction can draw (in the projector's shadow as the eye sees it): apart from
+  // the figure, with the share of the board they are.
   bool header = false;
   for (const auto& scene : scenes) {
     const auto it = std::find_if(records.begin(), records.end(),
                                  [&](const EvalRecord& r) { return r.scene == scene; });
-    if (it == records.end() || it->reachable.empty()) continue;
-    const int unreachable = static_cast<int>(it->reachable.size()) - it->reachableCount();
-    if (unreachable == 0) continue;
+    if (it == records.end() || it->dislocation.corners_shadow == 0) continue;
     if (!header)
       md << "\nCorners in the projector's shadow as the eye sees it (no correction can draw "
-            "them; they count as missing):\n";
+            "them; not in the figures):\n";
     header = true;
-    md << "- " << scene << ": " << unreachable << " of " << it->reachable.size() << "\n";
+    md << "- " << scene << ": " << it->dislocation.corners_shadow << " of "
+       << it->dislocation.corners_total << " (" << percent(it->dislocation.shadowFraction())
+       << " of the board)\n";
   }
   return md.str();
 }
 
 std::string evalCsv(const std::vector<EvalRecord>& records) {
   std::ostringstream csv;
-  csv << "rig,method,scene,mean_px,max_px,corners_found,corners_total,failed,eye_error_m,"
-         "corners_reachable\n";
-  for (const EvalRecord& r : records)
-    csv << r.rig << "," << toString(r.method) << "," << r.scene << ","
-        << fixed(r.dislocation.mean_px, 4) << "," << fixed(r.dislocation.max_px, 4) << ","
-        << r.dislocation.corners_found << "," << r.dislocation.corners_total << ","
-        << (r.dislocation.failed ? 1 : 0) << "," << fixed(r.eye_error_m, 4) << ","
-        << r.reachableCount() << "\n";
+  csv << "rig,method,scene,mean_px,p95_px,max_px,corners_found,corners_lit,coverage,"
+         "corners_shadow,shadow_found,corners_total,failed,eye_error_m\n";
+  for (const EvalRecord& r : records) {
+    const Dislocation& d = r.dislocation;
+    csv << r.rig << "," << toString(r.method) << "," << r.scene << "," << fixed(d.mean_px, 4) << ","
+        << fixed(d.p95_px, 4) << "," << fixed(d.max_px, 4) << "," << d.corners_found << ","
+        << d.corners_lit << "," << fixed(d.coverage, 4) << "," << d.corners_shadow << ","
+        << d.shadow_found << "," << d.corners_total << "," << (d.failed ? 1 : 0) << ","
+        << fixed(r.eye_error_m, 4) << "\n";
+  }
   return csv.str();
 }
 

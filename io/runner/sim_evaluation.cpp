@@ -292,11 +292,11 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
         rec.observer_view = run.view;
         rec.base = base;
         rec.measured = measureCorners(run.view, base, corner_options);
-        rec.dislocation = cornerDislocation(base, rec.measured);
-        rec.eye_error_m = run.eye_error;
         // Where the corner detector looks: its saddle test's arm (0.2 square) and a margin.
         const double square = base.size() > 1 ? cv::norm(base[1] - base[0]) : 0.0;
         rec.reachable = reachableCorners(rig, world_from_eye, observer, base, 0.25 * square);
+        rec.dislocation = cornerDislocation(base, rec.measured, rec.reachable);
+        rec.eye_error_m = run.eye_error;
         rec.status = run.out.status;
         records.push_back(std::move(rec));
         if (options.on_progress)

@@ -75,8 +75,8 @@ struct EvalRecord {
   CornerMeasurement measured;     ///< the corners found
   double eye_error_m = 0.0;       ///< `tracked`: the tracker's eye against the true eye
   std::string status;             ///< the pipeline's status line, when not empty
-  /// Per base corner: whether any correction could draw it (reachableCorners); a corner that
-  /// is not still counts as missing when it is not found.
+  /// Per base corner: whether any correction could draw it (reachableCorners): the lit corners
+  /// of the figure; the others are reported apart (Dislocation::corners_shadow).
   std::vector<bool> reachable;
   int reachableCount() const;
 };

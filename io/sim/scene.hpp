@@ -307,9 +307,10 @@ struct Imperfections {
   DepthErrors activeDepthErrors() const;
   /// The true projector's lens distortion (rig.projector.dist; false clears it at load). Off by
   /// default for now: with it the evaluation's virtual screen moves by a few pixels, and on
-  /// eval_curved the board's outer corner columns, which sit on the pillar's silhouettes, go off
-  /// them (into the projector's shadow on one side, onto the wall behind on the other: 42 of 54
-  /// found); see resources/scenes/README.md, "Off by default for now".
+  /// eval_curved the board's left corner column lands on the pillar's silhouette, where the
+  /// correction's depth edge breaks its corners (42 of 48 lit corners found, failed; the right
+  /// column is in the projector's shadow); see resources/scenes/README.md, "Off by default for
+  /// now".
   bool projector_distortion = false;
   /// The projector's black pixels emit ProjectorConfig::black_level of white.
   bool projector_black_level = true;

@@ -50,7 +50,8 @@ double saddleContrast(const cv::Mat& grey, cv::Point2f p, float arm) {
 
 std::string CornerSearchOptions::invalidReason() const {
   if (inner_cols < 2 || inner_rows < 2) return "inner_cols/inner_rows: need at least 2 x 2";
-  if (!(search_radius_px >= 2.0)) return "search_radius_px: must be at least 2 pixels";
+  if (!(window_squares >= 0.05 && window_squares <= 0.5))
+    return "window_squares: must be in [0.05, 0.5] squares (a wider window takes neighbours)";
   if (!(min_contrast > 0.0)) return "min_contrast: must be positive";
   return "";
 }
@@ -87,13 +88,13 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
     }
   square /= static_cast<double>(options.inner_rows * (options.inner_cols - 1));
 
+  const double window = options.window_squares * square;  // corner by corner, pixels
   if (options.try_whole_board) {
     // Only where the board can be: the base corners' box plus the outer squares and as much
     // again, for an uncorrected board that lies well off its base (the detector's cost grows
     // with the area it searches).
     const cv::Rect box = cv::boundingRect(base);
-    const int pad =
-        static_cast<int>(std::ceil(kWholeBoardReach * square + options.search_radius_px));
+    const int pad = static_cast<int>(std::ceil(kWholeBoardReach * square + window));
     const cv::Rect roi =
         cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
         cv::Rect(0, 0, grey.cols, grey.rows);
@@ -112,7 +113,7 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
       // corner is which, only from which end it is listed): its dislocation is measured even
       // when large, as for an uncorrected projection. Only a board further off than the
       // search reach is taken as some other pattern.
-      if (meanDistance(best, base) <= kWholeBoardReach * square + options.search_radius_px) {
+      if (meanDistance(best, base) <= kWholeBoardReach * square + window) {
         m.points = best;
         m.found.assign(total, true);
         m.whole_board = true;
@@ -121,21 +122,58 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
     }
   }
 
-  // Corner by corner: subpixel saddle search started at the base position, accepted when it
-  // converges within the radius onto a real X-junction.
-  const int half =
-      std::max(2, static_cast<int>(std::lround(std::min(options.search_radius_px, 0.25 * square))));
+  // Corner by corner: the strongest X-junction anywhere in the window about the base position,
+  // refined to subpixel from there and accepted when it stays in the window on a real
+  // X-junction. The search does not start at the answer: a corner 20 px off is found 20 px off.
+  // The junction's strength at each pixel is its saddle contrast with a whole-pixel arm, which
+  // is flat within an arm of the junction: its start is the centroid of the pixels near the
+  // window's strongest (a square centred on the junction), then cornerSubPix.
+  const int reach = std::max(1, static_cast<int>(std::floor(window)));
+  const int arm_px = std::max(1, static_cast<int>(std::lround(0.2 * square)));
   const float arm = static_cast<float>(std::max(1.5, 0.2 * square));
-  const cv::Rect inside(half + 1, half + 1, grey.cols - 2 * half - 2, grey.rows - 2 * half - 2);
+  const int half = std::max(2, static_cast<int>(std::lround(std::min(12.0, 0.25 * square))));
+  const int margin = std::max(arm_px, half) + 1;
+  const cv::Rect inside(margin, margin, grey.cols - 2 * margin, grey.rows - 2 * margin);
+  const auto contrastAt = [&](int x, int y) {
+    const auto at = [&](int dx, int dy) {
+      return static_cast<double>(grey.at<unsigned char>(y + dy, x + dx));
+    };
+    const double a = at(-arm_px, -arm_px), b = at(arm_px, -arm_px);
+    const double c = at(arm_px, arm_px), d = at(-arm_px, arm_px);
+    return std::abs(0.5 * (a + c) - 0.5 * (b + d)) - std::max(std::abs(a - c), std::abs(b - d));
+  };
+  std::vector<double> strength;
   for (std::size_t i = 0; i < total; ++i) {
-    if (!inside.contains(cv::Point(cvRound(base[i].x), cvRound(base[i].y)))) continue;
-    std::vector<cv::Point2f> p{base[i]};
-    cv::cornerSubPix(grey, p, cv::Size(half, half), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.01));
-    // A second pass from where the first ended: the window may have started off the corner.
-    cv::cornerSubPix(grey, p, cv::Size(half, half), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.01));
-    if (cv::norm(p[0] - base[i]) > options.search_radius_px) continue;
+    const int cx = cvRound(base[i].x), cy = cvRound(base[i].y);
+    const cv::Rect win = cv::Rect(cx - reach, cy - reach, 2 * reach + 1, 2 * reach + 1) & inside;
+    if (win.empty()) continue;
+    strength.assign(static_cast<std::size_t>(win.area()), 0.0);
+    double best = -1e9;
+    for (int y = 0; y < win.height; ++y)
+      for (int x = 0; x < win.width; ++x) {
+        const double c = contrastAt(win.x + x, win.y + y);
+        strength[static_cast<std::size_t>(y * win.width + x)] = c;
+        best = std::max(best, c);
+      }
+    if (best < options.min_contrast) continue;
+    const double level = std::max(options.min_contrast, 0.8 * best);
+    double sx = 0.0, sy = 0.0;
+    int count = 0;
+    for (int y = 0; y < win.height; ++y)
+      for (int x = 0; x < win.width; ++x)
+        if (strength[static_cast<std::size_t>(y * win.width + x)] >= level) {
+          sx += win.x + x;
+          sy += win.y + y;
+          ++count;
+        }
+    std::vector<cv::Point2f> p{
+        cv::Point2f(static_cast<float>(sx / count), static_cast<float>(sy / count))};
+    for (int pass = 0; pass < 2; ++pass)  // the second from where the first ended
+      cv::cornerSubPix(grey, p, cv::Size(half, half), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.01));
+    const cv::Point2f off = p[0] - base[i];
+    const double limit = window + 1.0;
+    if (std::abs(double(off.x)) > limit || std::abs(double(off.y)) > limit) continue;
     if (saddleContrast(grey, p[0], arm) < options.min_contrast) continue;
     m.points[i] = p[0];
     m.found[i] = true;
@@ -143,23 +181,45 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
   return m;
 }
 
+double Dislocation::shadowFraction() const {
+  return corners_total > 0 ? static_cast<double>(corners_shadow) / corners_total : 0.0;
+}
+
 Dislocation cornerDislocation(const std::vector<cv::Point2f>& base,
-                              const CornerMeasurement& measured, double min_found_fraction) {
+                              const CornerMeasurement& measured, const std::vector<bool>& lit,
+                              double min_coverage) {
   if (measured.points.size() != base.size() || measured.found.size() != base.size())
     throw InvalidInput("corner dislocation: the measurement does not match the base corners");
+  if (!lit.empty() && lit.size() != base.size())
+    throw InvalidInput("corner dislocation: " + std::to_string(lit.size()) + " lit flags for " +
+                       std::to_string(base.size()) + " base corners");
+  if (!(min_coverage > 0.0 && min_coverage <= 1.0))
+    throw InvalidInput("corner dislocation: min_coverage must be in (0, 1]");
   Dislocation d;
   d.corners_total = static_cast<int>(base.size());
-  double sum = 0.0;
+  std::vector<double> errors;
   for (std::size_t i = 0; i < base.size(); ++i) {
-    if (!measured.found[i]) continue;
-    const double e = cv::norm(measured.points[i] - base[i]);
-    sum += e;
-    d.max_px = std::max(d.max_px, e);
-    ++d.corners_found;
+    if (!lit.empty() && !lit[i]) {
+      ++d.corners_shadow;
+      if (measured.found[i]) ++d.shadow_found;
+      continue;
+    }
+    ++d.corners_lit;
+    if (measured.found[i]) errors.push_back(cv::norm(measured.points[i] - base[i]));
   }
-  d.mean_px = d.corners_found > 0 ? sum / d.corners_found : 0.0;
-  d.failed = d.corners_total == 0 ||
-             static_cast<double>(d.corners_found) < min_found_fraction * d.corners_total;
+  d.corners_found = static_cast<int>(errors.size());
+  if (!errors.empty()) {
+    double sum = 0.0;
+    for (const double e : errors) sum += e;
+    d.mean_px = sum / static_cast<double>(errors.size());
+    std::sort(errors.begin(), errors.end());
+    const auto rank =
+        static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(errors.size())));
+    d.p95_px = errors[std::max<std::size_t>(rank, 1) - 1];
+    d.max_px = errors.back();
+  }
+  d.coverage = d.corners_lit > 0 ? static_cast<double>(d.corners_found) / d.corners_lit : 0.0;
+  d.failed = d.corners_lit == 0 || d.coverage < min_coverage;
   return d;
 }
 

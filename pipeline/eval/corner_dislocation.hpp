@@ -1,10 +1,14 @@
 #pragma once
 // The paper's evaluation metric (§4): the mean dislocation of checkerboard corners between a
 // base and a test view, (1/N) sum |P_base - P_i|, measured on images of the projected
-// checkerboard seen from the user's eye. Corners are found in the test image with OpenCV:
-// the whole board at once where its detector succeeds, otherwise corner by corner near where the
-// base says each should be, so a board broken by an obstacle still yields the corners that are
-// there. A corner that cannot be found is counted as missing, never as a small error.
+// checkerboard seen from the user's eye. Corners are found in the test image with OpenCV: the
+// whole board at once where its detector succeeds (it searches the base's box and four squares
+// around it), otherwise corner by corner, each the strongest X-junction anywhere in a window
+// about where the base says it should be (the search does not start at the answer), so a board
+// broken by an obstacle still yields the corners that are there. The figure counts only the
+// corners the projector can light where the eye sees them: a lit corner that cannot be found is a
+// miss that counts (coverage), never a small error; corners in the projector's shadow are reported
+// apart.
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -14,9 +18,14 @@ namespace air {
 struct CornerSearchOptions {
   int inner_cols = 9;  ///< the checkerboard's inner corners along its width
   int inner_rows = 6;  ///< and along its height
-  /// How far from its base position a corner is looked for, pixels (corner by corner). Larger
-  /// finds grossly displaced corners; it must stay under half a square or neighbours are taken.
-  double search_radius_px = 12.0;
+  /// Corner by corner, each corner is the strongest X-junction anywhere in a square window about
+  /// its base position, of half-width window_squares times the board's square there. 0.4: the
+  /// window holds no other corner while a corner is less than 0.6 squares off; on the
+  /// evaluation's views (squares of about 44 px at 1920 x 1080) it is 35 px wide (17.6 px each
+  /// way), five times the worst dislocation a filled correction shows there (about 1.5 px max on
+  /// the true rig, 7 px on a poorly calibrated one), and at the shift test's 70 px squares it
+  /// reaches 28 px each way (the 20 px shift is found).
+  double window_squares = 0.4;
   /// Minimum contrast (grey levels) between the dark and light quadrants of a corner: below it
   /// the spot is not a checkerboard corner (a hole, a shadow, the wrong content).
   double min_contrast = 30.0;
@@ -40,17 +49,30 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
                                  const CornerSearchOptions& options = {});
 
 struct Dislocation {
-  double mean_px = 0.0;  ///< over the corners found; 0 when none
+  /// Over the lit corners found (0 when none): mean, 95th percentile (nearest rank) and max.
+  double mean_px = 0.0;
+  double p95_px = 0.0;
   double max_px = 0.0;
-  int corners_found = 0;
-  int corners_total = 0;
-  /// Fewer than `min_found_fraction` of the corners were found: the scene failed.
+  int corners_total = 0;  ///< the board's inner corners
+  /// Those the projector can light where the eye sees them (every corner when not known).
+  int corners_lit = 0;
+  int corners_found = 0;  ///< lit corners found
+  double coverage = 0.0;  ///< corners_found / corners_lit (0 when none is lit)
+  /// The corners in the projector's shadow as the eye sees it, apart from the figure: how many,
+  /// and how many of them the detector found anyway (not counted in the figure).
+  int corners_shadow = 0;
+  int shadow_found = 0;
+  /// The coverage is under the minimum (or no corner is lit): the scene failed, and its mean is
+  /// not a result.
   bool failed = true;
+  double shadowFraction() const;  ///< corners_shadow / corners_total
 };
 
-/// The paper's figure for one view. `min_found_fraction` (default 0.9, the rule) decides
-/// `failed`.
+/// The paper's figure for one view. `lit` (per base corner; empty: all lit) says which corners
+/// the projector can light where the eye sees them; `min_coverage` (default 0.95, the
+/// evaluation issue's rule) decides `failed`. Throws InvalidInput when the sizes disagree.
 Dislocation cornerDislocation(const std::vector<cv::Point2f>& base,
-                              const CornerMeasurement& measured, double min_found_fraction = 0.9);
+                              const CornerMeasurement& measured, const std::vector<bool>& lit = {},
+                              double min_coverage = 0.95);
 
 }  // namespace air

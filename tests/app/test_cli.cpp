@@ -778,8 +778,16 @@ TEST_F(Cli, RunAndEvalWriteTheirFilesAndJson) {
   const nlohmann::json e = readJson(dir / "eval.json");
   ASSERT_EQ(e.size(), 2u);
   for (const nlohmann::json& rec : e)
-    for (const char* key : {"rig", "method", "scene", "mean_px", "corners_found", "corners_total"})
+    for (const char* key : {"rig", "method", "scene", "mean_px", "p95_px", "max_px",
+                            "corners_found", "corners_lit", "coverage", "corners_shadow",
+                            "shadow_fraction", "shadow_found", "corners_total", "failed"})
       EXPECT_TRUE(rec.contains(key)) << key;
+  // The flat wall: every corner lit, and the filled correction finds them all.
+  EXPECT_EQ(e.at(1).at("corners_lit"), 54);
+  EXPECT_EQ(e.at(1).at("corners_shadow"), 0);
+  EXPECT_DOUBLE_EQ(e.at(1).at("coverage").get<double>(), 1.0);
+  EXPECT_GE(e.at(1).at("p95_px").get<double>(), e.at(1).at("mean_px").get<double>());
+  EXPECT_GE(e.at(1).at("max_px").get<double>(), e.at(1).at("p95_px").get<double>());
   EXPECT_EQ(e.at(0).at("rig"), "true");
   EXPECT_EQ(e.at(1).at("method"), "filled");
   EXPECT_LE(e.at(1).at("mean_px").get<double>(), 0.5);

@@ -64,13 +64,78 @@ TEST(CornerDislocation, IdenticalBoardHasSubPixelDislocation) {
   EXPECT_LT(d.mean_px, 0.05);
 }
 
+// The search does not start at the answer: a board shifted by 5, 10 and 20 px (3-4-5 triangles)
+// is measured as 5, 10 and 20 px, by the whole-board detector and corner by corner (each
+// corner the strongest X-junction in its window: 0.4 squares, 28 px here).
 TEST(CornerDislocation, ShiftedBoardReportsTheShift) {
   std::vector<cv::Point2f> base, moved;
   drawBoard(frontal(70.0, 260.3, 110.7), &base);
-  const cv::Mat image = drawBoard(frontal(70.0, 263.3, 114.7), &moved);  // 3, 4 px: 5 px
-  const Dislocation d = cornerDislocation(base, measureCorners(image, base));
-  EXPECT_EQ(d.corners_found, kCols * kRows);
-  EXPECT_NEAR(d.mean_px, 5.0, 0.05);  // the detector's own error, as above
+  for (const double shift : {5.0, 10.0, 20.0}) {
+    SCOPED_TRACE("shift " + std::to_string(shift));
+    const cv::Mat image =
+        drawBoard(frontal(70.0, 260.3 + 0.6 * shift, 110.7 + 0.8 * shift), &moved);
+    const CornerMeasurement whole = measureCorners(image, base);
+    EXPECT_TRUE(whole.whole_board);
+    CornerSearchOptions by_corner;
+    by_corner.try_whole_board = false;
+    const CornerMeasurement each = measureCorners(image, base, by_corner);
+    for (const CornerMeasurement* m : {&whole, &each}) {
+      const Dislocation d = cornerDislocation(base, *m);
+      EXPECT_EQ(d.corners_found, kCols * kRows);
+      EXPECT_FALSE(d.failed);
+      // The detectors' own errors: a few hundredths whole, ~0.1 px corner by corner (below).
+      EXPECT_NEAR(d.mean_px, shift, 0.15);
+      EXPECT_NEAR(d.max_px, shift, 0.3);
+    }
+  }
+  // Beyond the window, corner by corner finds nothing there (it takes no neighbour instead).
+  const cv::Mat far = drawBoard(frontal(70.0, 260.3 + 24.0, 110.7 + 32.0), &moved);  // 40 px
+  CornerSearchOptions by_corner;
+  by_corner.try_whole_board = false;
+  EXPECT_EQ(measureCorners(far, base, by_corner).foundCount(), 0);
+}
+
+// The figure is over the lit corners (those the projector can light where the eye sees them): a
+// lit corner not found is a miss that counts, a corner in shadow is reported apart and left out
+// of the figure even when something is found there. 95% coverage of the lit corners is the line.
+TEST(CornerDislocation, LitCornersMakeTheFigureAndShadowedOnesAreApart) {
+  std::vector<cv::Point2f> base;
+  drawBoard(frontal(70.0, 260.3, 110.7), &base);
+  const std::size_t n = base.size();  // 54
+  CornerMeasurement m;
+  m.points = base;
+  m.found.assign(n, true);
+  for (std::size_t i = 0; i < n; ++i) m.points[i].x += static_cast<float>(0.01 * (i + 1));
+  std::vector<bool> lit(n, true);
+  for (std::size_t i : {0u, 1u, 2u, 3u}) lit[i] = false;  // 4 in shadow, 2 of them "found"
+  m.found[2] = m.found[3] = false;
+  Dislocation d = cornerDislocation(base, m, lit);
+  EXPECT_EQ(d.corners_total, 54);
+  EXPECT_EQ(d.corners_lit, 50);
+  EXPECT_EQ(d.corners_shadow, 4);
+  EXPECT_EQ(d.shadow_found, 2);
+  EXPECT_NEAR(d.shadowFraction(), 4.0 / 54.0, 1e-12);
+  EXPECT_EQ(d.corners_found, 50);
+  EXPECT_DOUBLE_EQ(d.coverage, 1.0);
+  EXPECT_FALSE(d.failed);
+  // Errors 0.05 ... 0.54 px over corners 4..53: mean 0.295, p95 the 48th of 50 (0.52), max 0.54
+  // (within the float coordinates' resolution at 900 px, 6e-5).
+  EXPECT_NEAR(d.mean_px, 0.295, 1e-4);
+  EXPECT_NEAR(d.p95_px, 0.52, 1e-4);
+  EXPECT_NEAR(d.max_px, 0.54, 1e-4);
+  // Two lit corners lost: 48 of 50 is 96%, still a result; three: 94%, failed.
+  m.found[10] = m.found[11] = false;
+  d = cornerDislocation(base, m, lit);
+  EXPECT_EQ(d.corners_found, 48);
+  EXPECT_NEAR(d.coverage, 0.96, 1e-12);
+  EXPECT_FALSE(d.failed);
+  m.found[12] = false;
+  d = cornerDislocation(base, m, lit);
+  EXPECT_NEAR(d.coverage, 0.94, 1e-12);
+  EXPECT_TRUE(d.failed);
+  // Nothing lit: failed; flags that do not match the base are refused.
+  EXPECT_TRUE(cornerDislocation(base, m, std::vector<bool>(n, false)).failed);
+  EXPECT_THROW(cornerDislocation(base, m, std::vector<bool>(3, true)), InvalidInput);
 }
 
 // An uncorrected projection: the whole board lies most of a square off its base. It is the
@@ -86,7 +151,7 @@ TEST(CornerDislocation, AWholeBoardFarOffItsBaseIsMeasured) {
   double truth = 0.0;
   for (std::size_t i = 0; i < base.size(); ++i) truth += cv::norm(moved[i] - base[i]);
   truth /= static_cast<double>(base.size());
-  EXPECT_GT(truth, 50.0);  // far beyond the corner-by-corner search radius (12 px)
+  EXPECT_GT(truth, 50.0);  // far beyond the corner-by-corner window (28 px)
   // The detector's own error on each of the two drawn boards (a few hundredths, as above).
   EXPECT_NEAR(d.mean_px, truth, 0.1);
 }
@@ -94,7 +159,7 @@ TEST(CornerDislocation, AWholeBoardFarOffItsBaseIsMeasured) {
 TEST(CornerDislocation, PerspectiveWarpIsMeasuredCornerByCorner) {
   std::vector<cv::Point2f> base, warped;
   drawBoard(frontal(70.0, 260.0, 110.0), &base);
-  // Up to ~6 px from the base: within the search radius (12 px) everywhere.
+  // Up to ~6 px from the base: within the window (28 px) everywhere.
   const cv::Matx33d h(70.6, 0.5, 258.0, -0.3, 70.2, 111.5, 2.0e-5, 1.0e-5, 1.0);
   const cv::Mat image = drawBoard(h, &warped);
   CornerSearchOptions options;
@@ -127,7 +192,7 @@ TEST(CornerDislocation, HiddenCornersAreMissingNotSmall) {
   // The corner-by-corner path (cornerSubPix) reads this board ~0.1 px off its drawn corners,
   // whatever its window, where the whole-board detector reads it within 0.05 px (measured).
   EXPECT_LT(d.mean_px, 0.15);
-  EXPECT_TRUE(d.failed);  // fewer than 90 % found
+  EXPECT_TRUE(d.failed);  // under 95 % of the (all lit) corners found
 }
 
 TEST(CornerDislocation, BlankImageFailsWithNoCorners) {
@@ -144,7 +209,7 @@ TEST(CornerDislocation, BadInputIsRefusedByName) {
   EXPECT_THROW(measureCorners(cv::Mat(), base), InvalidInput);
   EXPECT_THROW(measureCorners(cv::Mat(720, 1280, CV_8UC1, cv::Scalar(0)), base), InvalidInput);
   CornerSearchOptions bad;
-  bad.search_radius_px = 0.5;
+  bad.window_squares = 0.7;  // would take neighbours
   EXPECT_THROW(measureCorners(cv::Mat(720, 1280, CV_8UC1, cv::Scalar(0)), base, bad), InvalidInput);
 }
 

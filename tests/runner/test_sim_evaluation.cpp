@@ -9,6 +9,7 @@
 
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
+#include "runner/eval_report.hpp"
 #include "runner/sim_evaluation.hpp"
 #include "sim/scene.hpp"
 #include "sim/virtual_rig.hpp"
@@ -122,6 +123,42 @@ TEST_F(SimEvaluation, ACornerInTheProjectorsShadowIsUnreachable) {
       std::abs(static_cast<double>((pixel(lit) - pixel(shadowed)).x) / (lit - shadowed).x());
   EXPECT_TRUE(reachableCorners(rig, world_from_eye, eye, {pixel(lit)}, 0.05 * px_per_m)[0]);
   EXPECT_FALSE(reachableCorners(rig, world_from_eye, eye, {pixel(lit)}, 0.16 * px_per_m)[0]);
+}
+
+// The report gives the figure over the lit corners: mean (p95, max; coverage) for a result,
+// "failed (found/lit lit)" for a coverage under 95 %, whose mean is not shown, and the corners in
+// shadow apart with their share of the board; the CSV has every field.
+TEST(EvalReport, ShowsTheFigureOverTheLitCornersAndTheShadowApart) {
+  EvalRecord ok;
+  ok.rig = "true";
+  ok.method = EvalMethod::Filled;
+  ok.scene = "eval_flat_wall";
+  ok.dislocation.mean_px = 0.291;
+  ok.dislocation.p95_px = 0.512;
+  ok.dislocation.max_px = 0.574;
+  ok.dislocation.corners_total = ok.dislocation.corners_lit = ok.dislocation.corners_found = 54;
+  ok.dislocation.coverage = 1.0;
+  ok.dislocation.failed = false;
+  EvalRecord lost = ok;
+  lost.scene = "eval_curved";
+  lost.dislocation.mean_px = 0.296;
+  lost.dislocation.corners_lit = 48;
+  lost.dislocation.corners_found = 42;
+  lost.dislocation.coverage = 42.0 / 48.0;
+  lost.dislocation.corners_shadow = 6;
+  lost.dislocation.failed = true;
+  const std::string md = evalMarkdown({ok, lost});
+  EXPECT_NE(md.find("| eval_flat_wall | 0.29 (0.51, 0.57; 100%) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| eval_curved | failed (42/48 lit) |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("0.30"), std::string::npos) << "a failed scene's mean is no result";
+  EXPECT_NE(md.find("- eval_curved: 6 of 54 (11% of the board)"), std::string::npos) << md;
+  const std::string csv = evalCsv({ok, lost});
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "rig,method,scene,mean_px,p95_px,max_px,corners_found,corners_lit,coverage,"
+            "corners_shadow,shadow_found,corners_total,failed,eye_error_m");
+  EXPECT_NE(csv.find("true,filled,eval_curved,0.2960,0.5120,0.5740,42,48,0.8750,6,0,54,1,"),
+            std::string::npos)
+      << csv;
 }
 
 TEST_F(SimEvaluation, BadOptionsAreRefused) {

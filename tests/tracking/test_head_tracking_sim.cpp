@@ -150,7 +150,7 @@ INSTANTIATE_TEST_SUITE_P(Speeds, WalkAccuracy,
 // The Kinect 360's spatially correlated noise and edge fattening (on in every shipped scene) are
 // what the tracker's learned head shape and silhouette margin are for: the fast walk with the
 // per-user correction, the eye at display time, with the defaults against each turned off. The
-// walks above measure the defaults; without the shape learned the same walks gave 13-18 mm, with
+// walks above measure the defaults; without the shape learned the same walks gave 13-16 mm, with
 // the rim taken 10-14 mm (session 19).
 TEST(HeadTrackingSim, TheLearnedShapeAndTheSilhouetteMarginWithstandTheStructuredLight) {
   const Walk walk{"tracking_walk_fast", 1.5};

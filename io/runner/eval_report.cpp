@@ -175,6 +175,95 @@ cv::Mat evalFigure(const std::vector<EvalRecord>& records, const std::string& ri
   return figure;
 }
 
+namespace {
+
+struct SeedsRow {
+  std::string scene, rig, method;
+  std::vector<double> means;  // of the seeds that did not fail
+  double worst_p95 = 0.0, worst_max = 0.0, lowest_coverage = 1.0;
+  int seeds = 0, failed = 0;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::vector<SeedsRow> seedsRows(const std::vector<SeedRun>& runs) {
+  std::vector<SeedsRow> rows;
+  for (const SeedRun& run : runs)
+    for (const EvalRecord& r : run.records) {
+      auto it = std::find_if(rows.begin(), rows.end(), [&](const SeedsRow& row) {
+        return row.scene == r.scene && row.rig == r.rig && row.method == toString(r.method);
+      });
+      if (it == rows.end()) {
+        rows.push_back({r.scene, r.rig, toString(r.method), {}, 0.0, 0.0, 1.0, 0, 0});
+        it = rows.end() - 1;
+      }
+      const Dislocation& d = r.dislocation;
+      ++it->seeds;
+      it->lowest_coverage = std::min(it->lowest_coverage, d.coverage);
+      if (d.failed) {
+        ++it->failed;
+        continue;
+      }
+      it->means.push_back(d.mean_px);
+      it->worst_p95 = std::max(it->worst_p95, d.p95_px);
+      it->worst_max = std::max(it->worst_max, d.max_px);
+    }
+  return rows;
+}
+
+std::string seedList(const std::vector<SeedRun>& runs) {
+  std::string out;
+  for (const SeedRun& run : runs) out += (out.empty() ? "" : ", ") + std::to_string(run.seed);
+  return out;
+}
+
+}  // namespace
+
+std::string evalSeedsMarkdown(const std::vector<SeedRun>& runs) {
+  std::ostringstream md;
+  md << "# Distortion-correction evaluation over seeds " << seedList(runs) << "\n\n"
+     << "Per scene, rig and method over the seeds: the mean dislocation over the lit corners, "
+        "median / worst, then the worst 95th percentile and max and the lowest coverage (px "
+        "of the 1920x1080 observer view). A row where a seed failed (coverage under 95% of the "
+        "lit corners) says on how many; a failed view's mean is no result. Each seed's own "
+        "report is in seed_N/.\n\n"
+     << "| scene | rig | method | mean: median / worst | worst p95 | worst max | lowest coverage "
+        "|\n|---|---|---|---:|---:|---:|---:|\n";
+  for (const SeedsRow& row : seedsRows(runs)) {
+    md << "| " << row.scene << " | " << row.rig << " | " << row.method << " | ";
+    if (row.failed > 0) {
+      md << "failed on " << row.failed << " of " << row.seeds << " | - | - | "
+         << percent(row.lowest_coverage) << " |\n";
+      continue;
+    }
+    md << fixed(median(row.means), 2) << " / "
+       << fixed(*std::max_element(row.means.begin(), row.means.end()), 2) << " | "
+       << fixed(row.worst_p95, 2) << " | " << fixed(row.worst_max, 2) << " | "
+       << percent(row.lowest_coverage) << " |\n";
+  }
+  return md.str();
+}
+
+std::string evalSeedsCsv(const std::vector<SeedRun>& runs) {
+  std::ostringstream csv;
+  csv << "scene,rig,method,seeds,failed,mean_median_px,mean_worst_px,p95_worst_px,max_worst_px,"
+         "coverage_lowest\n";
+  for (const SeedsRow& row : seedsRows(runs)) {
+    const double worst =
+        row.means.empty() ? 0.0 : *std::max_element(row.means.begin(), row.means.end());
+    csv << row.scene << "," << row.rig << "," << row.method << "," << row.seeds << "," << row.failed
+        << "," << fixed(median(row.means), 4) << "," << fixed(worst, 4) << ","
+        << fixed(row.worst_p95, 4) << "," << fixed(row.worst_max, 4) << ","
+        << fixed(row.lowest_coverage, 4) << "\n";
+  }
+  return csv.str();
+}
+
 std::vector<std::string> writeEvalReport(const std::vector<EvalRecord>& records,
                                          const std::string& dir) {
   namespace fs = std::filesystem;

@@ -142,17 +142,17 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
     const double c = at(arm_px, arm_px), d = at(-arm_px, arm_px);
     return std::abs(0.5 * (a + c) - 0.5 * (b + d)) - std::max(std::abs(a - c), std::abs(b - d));
   };
-  std::vector<double> strength;
+  cv::Mat_<double> strength;
   for (std::size_t i = 0; i < total; ++i) {
     const int cx = cvRound(base[i].x), cy = cvRound(base[i].y);
     const cv::Rect win = cv::Rect(cx - reach, cy - reach, 2 * reach + 1, 2 * reach + 1) & inside;
     if (win.empty()) continue;
-    strength.assign(static_cast<std::size_t>(win.area()), 0.0);
+    strength.create(win.height, win.width);
     double best = -1e9;
     for (int y = 0; y < win.height; ++y)
       for (int x = 0; x < win.width; ++x) {
         const double c = contrastAt(win.x + x, win.y + y);
-        strength[static_cast<std::size_t>(y * win.width + x)] = c;
+        strength(y, x) = c;
         best = std::max(best, c);
       }
     if (best < options.min_contrast) continue;
@@ -161,7 +161,7 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
     int count = 0;
     for (int y = 0; y < win.height; ++y)
       for (int x = 0; x < win.width; ++x)
-        if (strength[static_cast<std::size_t>(y * win.width + x)] >= level) {
+        if (strength(y, x) >= level) {
           sx += win.x + x;
           sy += win.y + y;
           ++count;

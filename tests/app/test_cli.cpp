@@ -2,6 +2,8 @@
 // field, and the files and JSON that sim render, record and play write.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -796,6 +798,32 @@ TEST_F(Cli, RunAndEvalWriteTheirFilesAndJson) {
     EXPECT_TRUE(fs::exists(dir.path() / "eval" / f)) << f;
   const Result bad = air("eval --methods sideways --out " + q(dir / "eval2"));
   expectOneLineFailure(bad);
+  // Over seeds: each seed's report in seed_N, the summary beside them, every record's seed.
+  const Result seeds = air("eval --scenes eval_flat_wall --methods filled --seeds 1-2 --out " +
+                           q(dir / "seeds") + " --json " + q(dir / "seeds.json"));
+  ASSERT_EQ(seeds.rc, 0) << seeds.err;
+  for (const char* f : {"eval_seeds.md", "eval_seeds.csv", "seed_1/eval.md", "seed_2/eval.md",
+                        "seed_2/views/true_filled_eval_flat_wall.png"})
+    EXPECT_TRUE(fs::exists(dir.path() / "seeds" / f)) << f;
+  const nlohmann::json s = readJson(dir / "seeds.json");
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s.at(0).at("seed"), 1);
+  EXPECT_EQ(s.at(1).at("seed"), 2);
+  const double a = s.at(0).at("mean_px").get<double>(), b = s.at(1).at("mean_px").get<double>();
+  char row[160];
+  std::snprintf(row, sizeof(row), "| eval_flat_wall | true | filled | %.2f / %.2f |", 0.5 * (a + b),
+                std::max(a, b));
+  std::ifstream summary(dir.path() / "seeds" / "eval_seeds.md");
+  std::stringstream text;
+  text << summary.rdbuf();
+  const std::string md = text.str();
+  EXPECT_NE(md.find(row), std::string::npos) << md;
+  for (const char* wrong : {"--seeds 5-1", "--seeds one", "--seeds 1-2 --seed 3"}) {
+    const Result r = air(std::string("eval --scenes eval_flat_wall --methods filled ") + wrong +
+                         " --out " + q(dir / "seeds_bad"));
+    expectOneLineFailure(r);
+    EXPECT_NE(r.err.find("--seed"), std::string::npos) << wrong << ": " << r.err;
+  }
   EXPECT_NE(bad.err.find("sideways"), std::string::npos) << bad.err;
 }
 

@@ -161,6 +161,43 @@ TEST(EvalReport, ShowsTheFigureOverTheLitCornersAndTheShadowApart) {
       << csv;
 }
 
+// Over seeds: median and worst of the means, the worst p95 and max, the lowest coverage; a row
+// where one seed failed says so instead of a figure.
+TEST(EvalReport, SummarisesSeedsWithMedianAndWorstAndNamesTheFailures) {
+  const auto record = [](const char* scene, double mean, double p95, double coverage) {
+    EvalRecord r;
+    r.rig = "calibrated";
+    r.method = EvalMethod::Filled;
+    r.scene = scene;
+    r.dislocation.mean_px = mean;
+    r.dislocation.p95_px = p95;
+    r.dislocation.max_px = p95 + 0.1;
+    r.dislocation.coverage = coverage;
+    r.dislocation.failed = coverage < 0.95;
+    return r;
+  };
+  std::vector<SeedRun> runs(3);
+  const double means[] = {0.30, 0.20, 0.50};
+  for (std::size_t k = 0; k < 3; ++k) {
+    runs[k].seed = k + 1;
+    runs[k].records = {record("eval_flat_wall", means[k], 2.0 * means[k], 1.0),
+                       record("eval_curved", 0.4, 0.9, k == 1 ? 0.875 : 0.98)};
+  }
+  const std::string md = evalSeedsMarkdown(runs);
+  EXPECT_NE(md.find("over seeds 1, 2, 3"), std::string::npos) << md;
+  EXPECT_NE(md.find("| eval_flat_wall | calibrated | filled | 0.30 / 0.50 | 1.00 | 1.10 | 100% |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| eval_curved | calibrated | filled | failed on 1 of 3 | - | - | 88% |"),
+            std::string::npos)
+      << md;
+  const std::string csv = evalSeedsCsv(runs);
+  EXPECT_NE(csv.find("eval_flat_wall,calibrated,filled,3,0,0.3000,0.5000,1.0000,1.1000,1.0000"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find("eval_curved,calibrated,filled,3,1,"), std::string::npos) << csv;
+}
+
 TEST_F(SimEvaluation, BadOptionsAreRefused) {
   EvalOptions o;
   o.methods.clear();

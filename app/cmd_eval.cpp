@@ -22,6 +22,7 @@ struct EvalCliOptions {
   std::string rig;
   std::vector<std::string> scenes;
   std::vector<std::string> methods;
+  std::vector<std::string> eyes;
   std::string baseline;
   bool no_true_rig = false;
   std::string out = "out/eval";
@@ -71,6 +72,10 @@ int run(const EvalCliOptions& o) {
   if (!o.methods.empty()) {
     eo.methods.clear();
     for (const std::string& m : o.methods) eo.methods.push_back(sim::evalMethodFromString(m));
+  }
+  if (!o.eyes.empty()) {
+    eo.eyes.clear();
+    for (const std::string& e : o.eyes) eo.eyes.push_back(sim::evalEyeFromString(e));
   }
   if (!o.baseline.empty()) {
     if (o.rig.empty()) throw InvalidInput("--baseline-rig needs --rig FILE (the rig it is beside)");
@@ -125,6 +130,7 @@ int run(const EvalCliOptions& o) {
                             {"rig", r.rig},
                             {"method", sim::toString(r.method)},
                             {"scene", r.scene},
+                            {"eye", r.eye},
                             {"mean_px", r.dislocation.mean_px},
                             {"p95_px", r.dislocation.p95_px},
                             {"max_px", r.dislocation.max_px},
@@ -158,6 +164,10 @@ void attach(CLI::App& sub, Action& chosen) {
   sub.add_option("--methods", o->methods,
                  "Methods: none, raw, filled, fused, tracked (default: all)")
       ->delimiter(',');
+  sub.add_option("--eyes", o->eyes,
+                 "Where the user stands: behind (the projector, the paper's), side (0.6 m to "
+                 "the right), seated (0.4 m lower, 0.6 m nearer); default: all three")
+      ->delimiter(',');
   sub.add_option("--out", o->out, "Folder for eval.md, eval.csv and the figures")
       ->capture_default_str();
   sub.add_flag("--force", o->force, "Write into a folder that is not empty");
@@ -169,7 +179,7 @@ void attach(CLI::App& sub, Action& chosen) {
       ->excludes(seed);
   addJsonOption(sub, o->json);
   sub.footer(
-      "The observer stands at each scene's eye; the base is where the corners of the "
+      "The observer stands at each eye of --eyes; the base is where the corners of the "
       "checkerboard on the virtual screen should appear in its 1920x1080 view. The figure is "
       "over the corners the projector can light where the eye sees them (lit): mean, 95th "
       "percentile and max dislocation, and the coverage (lit corners found); a scene with a "

@@ -44,8 +44,9 @@ std::vector<std::string> uniqueInOrder(const std::vector<EvalRecord>& records,
   return out;
 }
 
+// A row of the tables: the scene, and the eye when it is not the scene's own.
 std::string sceneOf(const EvalRecord& r) {
-  return r.scene;
+  return r.eye == "behind" ? r.scene : r.scene + " (" + r.eye + " eye)";
 }
 std::string rigOf(const EvalRecord& r) {
   return r.rig;
@@ -84,7 +85,7 @@ std::string evalMarkdown(const std::vector<EvalRecord>& records) {
     for (const auto& rig : rigs)
       for (const auto& m : methods) {
         const auto it = std::find_if(records.begin(), records.end(), [&](const EvalRecord& r) {
-          return r.scene == scene && r.rig == rig && m == toString(r.method);
+          return sceneOf(r) == scene && r.rig == rig && m == toString(r.method);
         });
         md << " " << (it == records.end() ? std::string("-") : cell(*it)) << " |";
       }
@@ -98,7 +99,7 @@ std::string evalMarkdown(const std::vector<EvalRecord>& records) {
   bool header = false;
   for (const auto& scene : scenes) {
     const auto it = std::find_if(records.begin(), records.end(),
-                                 [&](const EvalRecord& r) { return r.scene == scene; });
+                                 [&](const EvalRecord& r) { return sceneOf(r) == scene; });
     if (it == records.end() || it->dislocation.corners_shadow == 0) continue;
     if (!header)
       md << "\nCorners in the projector's shadow as the eye sees it (no correction can draw "
@@ -113,15 +114,15 @@ std::string evalMarkdown(const std::vector<EvalRecord>& records) {
 
 std::string evalCsv(const std::vector<EvalRecord>& records) {
   std::ostringstream csv;
-  csv << "rig,method,scene,mean_px,p95_px,max_px,corners_found,corners_lit,coverage,"
+  csv << "rig,method,scene,eye,mean_px,p95_px,max_px,corners_found,corners_lit,coverage,"
          "corners_shadow,shadow_found,corners_total,failed,eye_error_m\n";
   for (const EvalRecord& r : records) {
     const Dislocation& d = r.dislocation;
-    csv << r.rig << "," << toString(r.method) << "," << r.scene << "," << fixed(d.mean_px, 4) << ","
-        << fixed(d.p95_px, 4) << "," << fixed(d.max_px, 4) << "," << d.corners_found << ","
-        << d.corners_lit << "," << fixed(d.coverage, 4) << "," << d.corners_shadow << ","
-        << d.shadow_found << "," << d.corners_total << "," << (d.failed ? 1 : 0) << ","
-        << fixed(r.eye_error_m, 4) << "\n";
+    csv << r.rig << "," << toString(r.method) << "," << r.scene << "," << r.eye << ","
+        << fixed(d.mean_px, 4) << "," << fixed(d.p95_px, 4) << "," << fixed(d.max_px, 4) << ","
+        << d.corners_found << "," << d.corners_lit << "," << fixed(d.coverage, 4) << ","
+        << d.corners_shadow << "," << d.shadow_found << "," << d.corners_total << ","
+        << (d.failed ? 1 : 0) << "," << fixed(r.eye_error_m, 4) << "\n";
   }
   return csv.str();
 }
@@ -153,7 +154,7 @@ cv::Mat evalFigure(const std::vector<EvalRecord>& records, const std::string& ri
       if (r.measured.found[i])
         cv::circle(tile, at(r.measured.points[i]), 4, cv::Scalar(0, 0, 255), cv::FILLED,
                    cv::LINE_AA);
-    const std::string caption = r.scene + ": " + cell(r) + (r.dislocation.failed ? "" : " px");
+    const std::string caption = sceneOf(r) + ": " + cell(r);
     cv::rectangle(tile, cv::Rect(0, 0, kTile, 26), cv::Scalar(255, 255, 255), cv::FILLED);
     cv::putText(tile, caption, cv::Point(6, 19), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0),
                 1, cv::LINE_AA);
@@ -196,10 +197,10 @@ std::vector<SeedsRow> seedsRows(const std::vector<SeedRun>& runs) {
   for (const SeedRun& run : runs)
     for (const EvalRecord& r : run.records) {
       auto it = std::find_if(rows.begin(), rows.end(), [&](const SeedsRow& row) {
-        return row.scene == r.scene && row.rig == r.rig && row.method == toString(r.method);
+        return row.scene == sceneOf(r) && row.rig == r.rig && row.method == toString(r.method);
       });
       if (it == rows.end()) {
-        rows.push_back({r.scene, r.rig, toString(r.method), {}, 0.0, 0.0, 1.0, 0, 0});
+        rows.push_back({sceneOf(r), r.rig, toString(r.method), {}, 0.0, 0.0, 1.0, 0, 0});
         it = rows.end() - 1;
       }
       const Dislocation& d = r.dislocation;
@@ -290,7 +291,8 @@ std::vector<std::string> writeEvalReport(const std::vector<EvalRecord>& records,
       if (r.measured.found[i])
         cv::circle(view, r.measured.points[i], 3, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_AA);
     }
-    const std::string name = "views/" + r.rig + "_" + toString(r.method) + "_" + r.scene + ".png";
+    const std::string name =
+        "views/" + r.rig + "_" + toString(r.method) + "_" + r.scene + "_" + r.eye + ".png";
     report::savePng(path(name), view);
     written.push_back(path(name));
   }
@@ -306,7 +308,7 @@ std::vector<std::string> writeEvalReport(const std::vector<EvalRecord>& records,
       s.color = colors[k++ % 5];
       for (const std::string& scene : scenes) {
         const auto it = std::find_if(records.begin(), records.end(), [&](const EvalRecord& r) {
-          return r.scene == scene && r.rig == rig && m == toString(r.method);
+          return sceneOf(r) == scene && r.rig == rig && m == toString(r.method);
         });
         s.values.push_back(it == records.end() || it->dislocation.failed ? 0.0
                                                                          : it->dislocation.mean_px);

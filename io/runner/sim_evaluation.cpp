@@ -30,14 +30,15 @@ void settle(VirtualRig& rig, MotorTrack& motors) {
   }
 }
 
-/// A person standing so that their eye is at `eye` (the user of the `tracked` row), facing
-/// `faces` (the rear camera): the head's axis eye_forward behind the eye.
-Person userAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& up, const Eigen::Vector3d& faces,
-              const std::string& material) {
+/// A person whose eye is at `eye` (the user of the `tracked` row), facing `faces` (the rear
+/// camera): the head's axis eye_forward behind the eye, their feet on the floor `eye_height`
+/// below it (a seated user is modelled as a shorter person).
+Person userAt(const Eigen::Vector3d& eye, double eye_height, const Eigen::Vector3d& up,
+              const Eigen::Vector3d& faces, const std::string& material) {
   Person p;
   p.name = "evaluation_user";
-  p.height = 1.75;
   p.eye_below_top = 0.11;
+  p.height = eye_height + p.eye_below_top;
   Eigen::Vector3d forward = faces - eye;
   forward -= forward.dot(up) * up;
   forward = forward.norm() > 1e-9 ? forward.normalized() : Eigen::Vector3d::Zero();
@@ -59,6 +60,16 @@ FramePipelineOptions evalPipelineOptions() {
   FramePipelineOptions o;
   o.content_options.checker.margin_squares = 2.0;
   return o;
+}
+
+std::vector<EvalEye> defaultEvalEyes() {
+  return {{"behind", 0.0, 0.0, 0.0}, {"side", 0.6, 0.0, 0.0}, {"seated", 0.0, 0.4, 0.6}};
+}
+
+EvalEye evalEyeFromString(const std::string& name) {
+  for (const EvalEye& e : defaultEvalEyes())
+    if (e.name == name) return e;
+  throw InvalidInput("unknown evaluation eye '" + name + "' (known: behind, side, seated)");
 }
 
 int EvalRecord::reachableCount() const {
@@ -145,13 +156,34 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
   if (const std::string why = options.corners.invalidReason(); !why.empty())
     throw InvalidInput("evaluation corner search." + why);
 
-  // The base geometry, from the flat wall with the true rig: the eye, the observer camera, the
-  // virtual screen, and where the corners should appear.
+  if (options.eyes.empty()) throw InvalidInput("evaluation: no eyes to evaluate from");
+  // The base geometry, from the flat wall with the true rig: the eyes, the observer camera, the
+  // virtual screen (fitted from the first eye), and where each eye should see the corners.
   const SceneDescription base_scene =
       loadScene(options.scenes.front() == "eval_flat_wall" ? options.scenes.front()
                                                            : std::string("eval_flat_wall"));
-  const Eigen::Vector3d eye = base_scene.observer.eye;
-  const Eigen::Isometry3d world_from_eye = lookAt(eye, base_scene.observer.target);
+  const Eigen::Vector3d scene_eye = base_scene.observer.eye;
+  const Eigen::Vector3d up = base_scene.truth.world_up;
+  Eigen::Vector3d ahead = base_scene.observer.target - scene_eye;
+  ahead -= ahead.dot(up) * up;
+  ahead.normalize();
+  const Eigen::Vector3d right = ahead.cross(up).normalized();  // the view's right
+  struct EyePlace {
+    EvalEye eye;
+    Eigen::Vector3d position;
+    Eigen::Isometry3d world_from_eye;
+    std::vector<cv::Point2f> base;
+  };
+  std::vector<EyePlace> eyes;
+  for (const EvalEye& e : options.eyes) {
+    EyePlace place;
+    place.eye = e;
+    place.position = scene_eye + e.side * right - e.down * up + e.ahead * ahead;
+    place.world_from_eye = lookAt(place.position, base_scene.observer.target);
+    eyes.push_back(place);
+  }
+  // The standing user's feet (tracked rows): the paper's eye 1.64 m above the floor.
+  const double standing_eye_height = 1.64;
   const double fov_deg =
       2.0 * std::atan(0.5 * base_scene.observer.camera.width / base_scene.observer.camera.fx) /
       kDeg;
@@ -159,11 +191,10 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
       PinholeCamera::fromFov(options.observer_width, options.observer_height, fov_deg);
 
   FramePipelineOptions fit_options = options.pipeline;
-  fit_options.fixed_eye = eye;
+  fit_options.fixed_eye = eyes.front().position;
   fit_options.content = ContentKind::Checker;
   fit_options.fixed_screen.reset();
   VirtualScreen screen;
-  std::vector<cv::Point2f> base;
   {
     VirtualRig rig(base_scene, options.seed);
     rig.setColorEnabled(false, false);
@@ -177,10 +208,15 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
     if (!out.status.empty())
       throw InvalidInput("evaluation: the flat wall gives no projection: " + out.status);
     screen = out.screen;
-    const Eigen::Isometry3d eye_from_world = world_from_eye.inverse();
-    for (const Eigen::Vector3d& c : out.checker_corners) {
-      const Eigen::Vector2d px = observer.project(eye_from_world * c);
-      base.emplace_back(static_cast<float>(px.x()), static_cast<float>(px.y()));
+    for (EyePlace& place : eyes) {
+      const Eigen::Isometry3d eye_from_world = place.world_from_eye.inverse();
+      for (const Eigen::Vector3d& c : out.checker_corners) {
+        const Eigen::Vector3d q = eye_from_world * c;
+        if (q.z() <= 0.0)
+          throw InvalidInput("evaluation: the screen is behind the eye '" + place.eye.name + "'");
+        const Eigen::Vector2d px = observer.project(q);
+        place.base.emplace_back(static_cast<float>(px.x()), static_cast<float>(px.y()));
+      }
     }
   }
   CornerSearchOptions corner_options = options.corners;
@@ -193,115 +229,122 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
   const bool with_true = options.true_rig || !options.calibrated;
 
   std::vector<EvalRecord> records;
-  const std::size_t total =
-      (rigs.size() + (with_true ? 1 : 0)) * options.scenes.size() * options.methods.size();
+  const std::size_t total = (rigs.size() + (with_true ? 1 : 0)) * options.scenes.size() *
+                            eyes.size() * options.methods.size();
   for (const std::string& scene_name : options.scenes) {
     const SceneDescription scene_file = loadScene(scene_name);
     std::vector<std::pair<std::string, const RigCalibration*>> these = rigs;
     if (with_true) these.emplace_back("true", &scene_file.truth);
-    for (const auto& [rig_name, believed] : these) {
-      for (const EvalMethod method : options.methods) {
-        SceneDescription scene = scene_file;
-        const bool tracked = method == EvalMethod::Tracked;
-        if (tracked) {
-          scene.materials.push_back(Material{});
-          scene.materials.back().name = "evaluation_user_skin";
-          scene.materials.back().albedo = Eigen::Vector3f(0.55f, 0.42f, 0.36f);
-          scene.people.push_back(userAt(eye, scene.truth.world_up,
-                                        scene.truth.world_from_rear.translation(),
-                                        "evaluation_user_skin"));
-          scene.people.back().shaped = scene.imperfections.person_bodies;
-        }
-        // A calibrated rig has its own world: its front depth camera's frame at commanded pan =
-        // tilt = 0 (the calibration's gauge). The eye and the screen, given in the scene's world,
-        // are handed to its pipeline as it perceives that world (believedFromTrueWorld: where its
-        // depth camera, with its own lens model, puts what the true one sees; a depth principal
-        // point off turns it, up to 0.017 deg over seeds 1-5, which handing them over in the true
-        // gauge counted against the correction); the true rig's world is the scene's own.
-        Eigen::Isometry3d believed_from_scene = Eigen::Isometry3d::Identity();
-        if (rig_name != "true") {
-          Eigen::Isometry3d scene_from_gauge = Eigen::Isometry3d::Identity();
-          toCommandedZeroGauge(scene_file.truth.motors, &scene_from_gauge);
-          believed_from_scene =
-              believedFromTrueWorld(*believed, inCommandedZeroGauge(scene_file.truth)) *
-              scene_from_gauge.inverse();
-        }
-        VirtualScreen believed_screen = screen;
-        believed_screen.lower_left = believed_from_scene * screen.lower_left;
-        believed_screen.lower_right = believed_from_scene * screen.lower_right;
-        believed_screen.upper_left = believed_from_scene * screen.upper_left;
-        FramePipelineOptions po = options.pipeline;
-        po.content = ContentKind::Checker;
-        po.fixed_screen = believed_screen;
-        po.correct = method != EvalMethod::None;
-        po.surface.fill = method != EvalMethod::Raw;
-        po.surface.fusion = method == EvalMethod::Fused;
-        if (tracked)
-          po.fixed_eye.reset();
-        else
-          po.fixed_eye = believed_from_scene * eye;
-        po.apply_fade = false;  // the figure is geometric; a fading image is not what is measured
-
-        VirtualRig rig(scene, options.seed);
-        rig.setColorEnabled(false, false);
-        rig.setInfraredEnabled(false, false);
-        rig.setObserver(world_from_eye, observer);
-        FramePipeline pipeline(*believed, po, makeCorrectionRenderer(false));
-        MotorTrack motors;
-
-        if (method == EvalMethod::Fused) {
-          // Views from other pan angles, then back to the evaluation pose.
-          for (const double pan : options.fusion_pans_deg) {
-            rig.motors().command(pan * kDeg, 0.0);
-            settle(rig, motors);
-            for (int k = 0; k < 2; ++k) {
-              const std::optional<RgbdFrame> f = rig.front().grab();
-              motors.push(rig.motors().read());
-              pipeline.process(*f, motors, nullptr, f->depth_time);
-            }
+    for (const EyePlace& place : eyes) {
+      const Eigen::Vector3d& eye = place.position;
+      const Eigen::Isometry3d& world_from_eye = place.world_from_eye;
+      const std::vector<cv::Point2f>& base = place.base;
+      for (const auto& [rig_name, believed] : these) {
+        for (const EvalMethod method : options.methods) {
+          SceneDescription scene = scene_file;
+          const bool tracked = method == EvalMethod::Tracked;
+          if (tracked) {
+            scene.materials.push_back(Material{});
+            scene.materials.back().name = "evaluation_user_skin";
+            scene.materials.back().albedo = Eigen::Vector3f(0.55f, 0.42f, 0.36f);
+            scene.people.push_back(
+                userAt(eye, standing_eye_height - place.eye.down, scene.truth.world_up,
+                       scene.truth.world_from_rear.translation(), "evaluation_user_skin"));
+            scene.people.back().shaped = scene.imperfections.person_bodies;
           }
-          rig.motors().command(0.0, 0.0);
-          settle(rig, motors);
-        }
-        if (tracked) {
-          // The background is learned from the same room without the user.
-          VirtualRig empty(scene_file, options.seed + 1);
-          empty.setColorEnabled(false, false);
-          empty.setInfraredEnabled(false, false);
-          for (int k = 0; k < pipeline.options().head.background.learning_frames + 2; ++k)
-            pipeline.learnBackground(*empty.rear().grab());
-        }
-        const int frames = options.warmup_frames + 1 + (tracked ? options.tracking_frames : 0);
-        SceneRun run;
-        for (int k = 0; k < frames; ++k) {
-          motors.push(rig.motors().read());
-          const std::optional<RgbdFrame> front = rig.front().grab();
-          motors.push(rig.motors().read());
-          std::optional<RgbdFrame> rear;
-          if (tracked) rear = rig.rear().grab();
-          run.out = pipeline.process(*front, motors, rear ? &*rear : nullptr, front->depth_time);
-        }
-        rig.projector().show(run.out.projector_image, rig.now());
-        run.view = rig.renderObserver();
-        if (tracked) run.eye_error = (run.out.eye - believed_from_scene * eye).norm();
+          // A calibrated rig has its own world: its front depth camera's frame at commanded pan =
+          // tilt = 0 (the calibration's gauge). The eye and the screen, given in the scene's world,
+          // are handed to its pipeline as it perceives that world (believedFromTrueWorld: where its
+          // depth camera, with its own lens model, puts what the true one sees; a depth principal
+          // point off turns it, up to 0.017 deg over seeds 1-5, which handing them over in the true
+          // gauge counted against the correction); the true rig's world is the scene's own.
+          Eigen::Isometry3d believed_from_scene = Eigen::Isometry3d::Identity();
+          if (rig_name != "true") {
+            Eigen::Isometry3d scene_from_gauge = Eigen::Isometry3d::Identity();
+            toCommandedZeroGauge(scene_file.truth.motors, &scene_from_gauge);
+            believed_from_scene =
+                believedFromTrueWorld(*believed, inCommandedZeroGauge(scene_file.truth)) *
+                scene_from_gauge.inverse();
+          }
+          VirtualScreen believed_screen = screen;
+          believed_screen.lower_left = believed_from_scene * screen.lower_left;
+          believed_screen.lower_right = believed_from_scene * screen.lower_right;
+          believed_screen.upper_left = believed_from_scene * screen.upper_left;
+          FramePipelineOptions po = options.pipeline;
+          po.content = ContentKind::Checker;
+          po.fixed_screen = believed_screen;
+          po.correct = method != EvalMethod::None;
+          po.surface.fill = method != EvalMethod::Raw;
+          po.surface.fusion = method == EvalMethod::Fused;
+          if (tracked)
+            po.fixed_eye.reset();
+          else
+            po.fixed_eye = believed_from_scene * eye;
+          po.apply_fade = false;  // the figure is geometric; a fading image is not what is measured
 
-        EvalRecord rec;
-        rec.rig = rig_name;
-        rec.method = method;
-        rec.scene = scene_file.name;
-        rec.observer_view = run.view;
-        rec.base = base;
-        rec.measured = measureCorners(run.view, base, corner_options);
-        // Where the corner detector looks: its saddle test's arm (0.2 square) and a margin.
-        const double square = base.size() > 1 ? cv::norm(base[1] - base[0]) : 0.0;
-        rec.reachable = reachableCorners(rig, world_from_eye, observer, base, 0.25 * square);
-        rec.dislocation = cornerDislocation(base, rec.measured, rec.reachable);
-        rec.eye_error_m = run.eye_error;
-        rec.status = run.out.status;
-        records.push_back(std::move(rec));
-        if (options.on_progress)
-          options.on_progress(records.size(), total,
-                              scene_file.name + " / " + toString(method) + " / " + rig_name);
+          VirtualRig rig(scene, options.seed);
+          rig.setColorEnabled(false, false);
+          rig.setInfraredEnabled(false, false);
+          rig.setObserver(world_from_eye, observer);
+          FramePipeline pipeline(*believed, po, makeCorrectionRenderer(false));
+          MotorTrack motors;
+
+          if (method == EvalMethod::Fused) {
+            // Views from other pan angles, then back to the evaluation pose.
+            for (const double pan : options.fusion_pans_deg) {
+              rig.motors().command(pan * kDeg, 0.0);
+              settle(rig, motors);
+              for (int k = 0; k < 2; ++k) {
+                const std::optional<RgbdFrame> f = rig.front().grab();
+                motors.push(rig.motors().read());
+                pipeline.process(*f, motors, nullptr, f->depth_time);
+              }
+            }
+            rig.motors().command(0.0, 0.0);
+            settle(rig, motors);
+          }
+          if (tracked) {
+            // The background is learned from the same room without the user.
+            VirtualRig empty(scene_file, options.seed + 1);
+            empty.setColorEnabled(false, false);
+            empty.setInfraredEnabled(false, false);
+            for (int k = 0; k < pipeline.options().head.background.learning_frames + 2; ++k)
+              pipeline.learnBackground(*empty.rear().grab());
+          }
+          const int frames = options.warmup_frames + 1 + (tracked ? options.tracking_frames : 0);
+          SceneRun run;
+          for (int k = 0; k < frames; ++k) {
+            motors.push(rig.motors().read());
+            const std::optional<RgbdFrame> front = rig.front().grab();
+            motors.push(rig.motors().read());
+            std::optional<RgbdFrame> rear;
+            if (tracked) rear = rig.rear().grab();
+            run.out = pipeline.process(*front, motors, rear ? &*rear : nullptr, front->depth_time);
+          }
+          rig.projector().show(run.out.projector_image, rig.now());
+          run.view = rig.renderObserver();
+          if (tracked) run.eye_error = (run.out.eye - believed_from_scene * eye).norm();
+
+          EvalRecord rec;
+          rec.rig = rig_name;
+          rec.method = method;
+          rec.scene = scene_file.name;
+          rec.eye = place.eye.name;
+          rec.observer_view = run.view;
+          rec.base = base;
+          rec.measured = measureCorners(run.view, base, corner_options);
+          // Where the corner detector looks: its saddle test's arm (0.2 square) and a margin.
+          const double square = base.size() > 1 ? cv::norm(base[1] - base[0]) : 0.0;
+          rec.reachable = reachableCorners(rig, world_from_eye, observer, base, 0.25 * square);
+          rec.dislocation = cornerDislocation(base, rec.measured, rec.reachable);
+          rec.eye_error_m = run.eye_error;
+          rec.status = run.out.status;
+          records.push_back(std::move(rec));
+          if (options.on_progress)
+            options.on_progress(records.size(), total,
+                                scene_file.name + " / " + place.eye.name + " eye / " +
+                                    toString(method) + " / " + rig_name);
+        }
       }
     }
   }

@@ -36,11 +36,29 @@ EvalMethod evalMethodFromString(const std::string& name);
 /// two squares wide.
 FramePipelineOptions evalPipelineOptions();
 
+/// Where the user stands, relative to the scene's eye (the paper's: nearly behind the
+/// projector): `side` metres to the right (horizontally, across the view), `down` metres lower
+/// and `ahead` metres nearer the scene, looking at the scene's target.
+struct EvalEye {
+  std::string name;
+  double side = 0.0;
+  double down = 0.0;
+  double ahead = 0.0;
+};
+/// The three eyes users stand at (issue 15): `behind` the projector (the scene's own eye),
+/// `side`, 0.6 m to one side, and `seated`, 0.4 m lower and 0.6 m nearer.
+std::vector<EvalEye> defaultEvalEyes();
+/// Throws InvalidInput naming the known eyes.
+EvalEye evalEyeFromString(const std::string& name);
+
 struct EvalOptions {
   std::vector<std::string> scenes = {"eval_flat_wall", "eval_tilted_box", "eval_curved",
                                      "eval_complex_1", "eval_complex_2",  "eval_sheet"};
   std::vector<EvalMethod> methods = {EvalMethod::None, EvalMethod::Raw, EvalMethod::Filled,
                                      EvalMethod::Fused, EvalMethod::Tracked};
+  /// Every scene is seen from each eye, each with its own base (the screen's corners projected
+  /// into that eye); the screen is fitted once, on the flat wall from the first eye.
+  std::vector<EvalEye> eyes = defaultEvalEyes();
   /// A calibrated rig (rows `calibrated`); the true rig's rows are always made.
   std::optional<RigCalibration> calibrated;
   /// A second rig evaluated beside it (rows `baseline`), e.g. the same rig calibrated with
@@ -69,6 +87,7 @@ struct EvalRecord {
   std::string rig;  ///< "calibrated", "baseline" or "true"
   EvalMethod method = EvalMethod::None;
   std::string scene;
+  std::string eye = "behind";  ///< EvalEye::name
   Dislocation dislocation;
   cv::Mat observer_view;          ///< the measured view (BGR)
   std::vector<cv::Point2f> base;  ///< base corners in the view
@@ -93,7 +112,7 @@ std::vector<bool> reachableCorners(VirtualRig& rig, const Eigen::Isometry3d& wor
                                    const PinholeCamera& eye_camera,
                                    const std::vector<cv::Point2f>& base, double ring_px);
 
-/// Runs every scene x method x rig. Throws InvalidInput / FileError for a missing scene or
+/// Runs every scene x eye x method x rig. Throws InvalidInput / FileError for a missing scene or
 /// bad options, naming them.
 std::vector<EvalRecord> runEvaluation(const EvalOptions& options);
 

@@ -384,26 +384,31 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   ASSERT_EQ(ev.rc, 0) << ev.err;
   EXPECT_TRUE(fs::exists(dir / "eval/eval.md"));
   EXPECT_TRUE(fs::exists(dir / "eval/eval_calibrated_filled.png"));
+  // by[scene, eye][method]: every scene from each of the three eyes (behind the projector, to
+  // the side, seated).
   std::map<std::string, std::map<std::string, nlohmann::json>> by;
   for (const nlohmann::json& rec : readJson(dir / "eval.json")) {
     EXPECT_EQ(rec.at("rig"), "calibrated");
     EXPECT_EQ(rec.at("corners_total"), 54);
-    by[rec.at("scene").get<std::string>()][rec.at("method").get<std::string>()] = rec;
+    by[rec.at("scene").get<std::string>() + ", " + rec.at("eye").get<std::string>() + " eye"]
+      [rec.at("method").get<std::string>()] = rec;
   }
-  ASSERT_EQ(by.size(), 6u);
-  for (const auto& [scene, m] : by) {
+  ASSERT_EQ(by.size(), 18u);
+  for (const auto& [view, m] : by) {
+    const std::string scene = view.substr(0, view.find(','));
     const nlohmann::json& filled = m.at("filled");
-    ASSERT_FALSE(filled.at("failed").get<bool>()) << scene << ": " << filled.at("corners_found");
+    ASSERT_FALSE(filled.at("failed").get<bool>())
+        << view << ": " << filled.at("corners_found") << " of " << filled.at("corners_lit");
     const double px = filled.at("mean_px").get<double>();
     // The flat wall at seed 1 is 0.513 px since session 16 (0.40 before; seeds 2 and 3 went 0.35
     // -> 0.355 and 0.74 -> 0.41): the depth lens now fixed by its own infrared corners has its
     // principal point 0.16 px off, which turns the calibrated world 0.03 deg against the true one,
     // and the evaluation's screen is placed in the true world (0.9 mm at 2 m). Missed by 0.013 at
     // this seed and reported; guarded at 0.55, a regression guard, not the target.
-    EXPECT_LE(px, scene == "eval_flat_wall" ? 0.55 : 1.0) << scene;
+    EXPECT_LE(px, scene == "eval_flat_wall" ? 0.55 : 1.0) << view;
     const nlohmann::json& none = m.at("none");
     if (scene != "eval_flat_wall" && !none.at("failed").get<bool>()) {
-      EXPECT_GE(none.at("mean_px").get<double>(), 10.0 * px) << scene;
+      EXPECT_GE(none.at("mean_px").get<double>(), 10.0 * px) << view;
     }
   }
 }
@@ -774,7 +779,7 @@ TEST_F(Cli, RunAndEvalWriteTheirFilesAndJson) {
   expectOneLineFailure(scene);
   EXPECT_NE(scene.err.find("no_such_scene"), std::string::npos) << scene.err;
 
-  const Result ev = air("eval --scenes eval_flat_wall --methods none filled --out " +
+  const Result ev = air("eval --scenes eval_flat_wall --methods none filled --eyes behind --out " +
                         q(dir / "eval") + " --json " + q(dir / "eval.json"));
   ASSERT_EQ(ev.rc, 0) << ev.err;
   const nlohmann::json e = readJson(dir / "eval.json");
@@ -794,16 +799,17 @@ TEST_F(Cli, RunAndEvalWriteTheirFilesAndJson) {
   EXPECT_EQ(e.at(1).at("method"), "filled");
   EXPECT_LE(e.at(1).at("mean_px").get<double>(), 0.5);
   for (const char* f : {"eval.md", "eval.csv", "eval_true_filled.png", "eval_chart_true.png",
-                        "views/true_filled_eval_flat_wall.png"})
+                        "views/true_filled_eval_flat_wall_behind.png"})
     EXPECT_TRUE(fs::exists(dir.path() / "eval" / f)) << f;
   const Result bad = air("eval --methods sideways --out " + q(dir / "eval2"));
   expectOneLineFailure(bad);
   // Over seeds: each seed's report in seed_N, the summary beside them, every record's seed.
-  const Result seeds = air("eval --scenes eval_flat_wall --methods filled --seeds 1-2 --out " +
-                           q(dir / "seeds") + " --json " + q(dir / "seeds.json"));
+  const Result seeds =
+      air("eval --scenes eval_flat_wall --methods filled --eyes behind --seeds 1-2 --out " +
+          q(dir / "seeds") + " --json " + q(dir / "seeds.json"));
   ASSERT_EQ(seeds.rc, 0) << seeds.err;
   for (const char* f : {"eval_seeds.md", "eval_seeds.csv", "seed_1/eval.md", "seed_2/eval.md",
-                        "seed_2/views/true_filled_eval_flat_wall.png"})
+                        "seed_2/views/true_filled_eval_flat_wall_behind.png"})
     EXPECT_TRUE(fs::exists(dir.path() / "seeds" / f)) << f;
   const nlohmann::json s = readJson(dir / "seeds.json");
   ASSERT_EQ(s.size(), 2u);
@@ -824,6 +830,18 @@ TEST_F(Cli, RunAndEvalWriteTheirFilesAndJson) {
     expectOneLineFailure(r);
     EXPECT_NE(r.err.find("--seed"), std::string::npos) << wrong << ": " << r.err;
   }
+  // Every eye by default (the record names it); an unknown one is refused by name.
+  const Result eyes = air("eval --scenes eval_flat_wall --methods filled --out " + q(dir / "eyes") +
+                          " --json " + q(dir / "eyes.json"));
+  ASSERT_EQ(eyes.rc, 0) << eyes.err;
+  std::vector<std::string> seen;
+  for (const nlohmann::json& rec : readJson(dir / "eyes.json"))
+    seen.push_back(rec.at("eye").get<std::string>());
+  EXPECT_EQ(seen, (std::vector<std::string>{"behind", "side", "seated"}));
+  const Result bad_eye = air(
+      "eval --scenes eval_flat_wall --methods filled --eyes sideways --out " + q(dir / "eyes_bad"));
+  expectOneLineFailure(bad_eye);
+  EXPECT_NE(bad_eye.err.find("sideways"), std::string::npos) << bad_eye.err;
   EXPECT_NE(bad.err.find("sideways"), std::string::npos) << bad.err;
 }
 

@@ -22,38 +22,58 @@ class SimEvaluation : public ::testing::Test {
   static void SetUpTestSuite() { setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0); }
 };
 
-// Every scene with correction on filled depth, and without correction: the must-show on
-// the true rig (the calibrated rig's rows are checked through the CLI, after `air calibrate all`).
+// Every scene from every eye (behind the projector, 0.6 m to the side, seated), with correction
+// on filled depth and without: the must-show on the true rig (the calibrated rig's rows
+// are checked through the CLI, after `air calibrate all`).
 TEST_F(SimEvaluation, FilledCorrectionMeetsTheTargetsAndNoCorrectionIsFarWorse) {
   EvalOptions o;
   o.methods = {EvalMethod::None, EvalMethod::Raw, EvalMethod::Filled};
   const std::vector<EvalRecord> records = runEvaluation(o);
-  ASSERT_EQ(records.size(), 6u * 3u);
-  std::map<std::string, std::map<EvalMethod, const EvalRecord*>> by;
+  ASSERT_EQ(records.size(), 6u * 3u * 3u);
+  // by[scene][eye][method]
+  std::map<std::string, std::map<std::string, std::map<EvalMethod, const EvalRecord*>>> all;
   for (const EvalRecord& r : records) {
     EXPECT_EQ(r.rig, "true");
     EXPECT_EQ(r.observer_view.cols, 1920);
     EXPECT_EQ(r.observer_view.rows, 1080);
-    by[r.scene][r.method] = &r;
+    all[r.scene][r.eye][r.method] = &r;
   }
-  ASSERT_EQ(by.size(), 6u);
-  for (const auto& [scene, m] : by) {
-    const EvalRecord& filled = *m.at(EvalMethod::Filled);
-    // A fair scene: the projector can light (nearly) every corner where the eye sees it. Beside
-    // an obstacle's silhouette there is always a strip the eye sees and the projector cannot
-    // light, and the projection is smaller on what is nearer; the scenes keep both off the
-    // corners, all but four at most.
-    EXPECT_GE(filled.reachableCount(), 50) << scene;
-    ASSERT_FALSE(filled.dislocation.failed)
-        << scene << ": " << filled.dislocation.corners_found << " of 54 corners found";
-    EXPECT_LE(filled.dislocation.mean_px, scene == "eval_flat_wall" ? 0.5 : 1.0) << scene;
-    if (scene == "eval_flat_wall") continue;
-    // No correction: at least 10x worse, or the board is broken beyond finding (failed).
-    const Dislocation& none = m.at(EvalMethod::None)->dislocation;
-    if (!none.failed) {
-      EXPECT_GE(none.mean_px, 10.0 * filled.dislocation.mean_px) << scene;
+  ASSERT_EQ(all.size(), 6u);
+  for (const auto& [scene, eyes] : all) {
+    ASSERT_EQ(eyes.size(), 3u) << scene;
+    for (const auto& [eye, m] : eyes) {
+      SCOPED_TRACE(scene + ", " + eye + " eye");
+      const EvalRecord& filled = *m.at(EvalMethod::Filled);
+      // Each eye has its own base: the same screen's corners seen from elsewhere.
+      if (eye != "behind") {
+        const std::vector<cv::Point2f>& behind = eyes.at("behind").at(EvalMethod::Filled)->base;
+        EXPECT_GT(cv::norm(filled.base.front() - behind.front()), 5.0);
+      }
+      // A fair scene from the paper's eye: the projector can light (nearly) every corner where
+      // the eye sees it. Beside an obstacle's silhouette there is always a strip the eye sees
+      // and the projector cannot light, and the projection is smaller on what is nearer; the
+      // scenes keep both off the corners from behind the projector, all but four at most. From
+      // the side more lie in shadow (up to 8 of 54 on the tilted box): reported apart.
+      if (eye == "behind") {
+        EXPECT_GE(filled.reachableCount(), 50);
+      }
+      EXPECT_EQ(filled.dislocation.corners_lit, filled.reachableCount());
+      ASSERT_FALSE(filled.dislocation.failed)
+          << filled.dislocation.corners_found << " of " << filled.dislocation.corners_lit
+          << " lit corners found";
+      EXPECT_GE(filled.dislocation.coverage, 0.95);
+      EXPECT_LE(filled.dislocation.mean_px, scene == "eval_flat_wall" ? 0.5 : 1.0);
+      if (scene == "eval_flat_wall") continue;
+      // No correction: at least 10x worse, or the board is broken beyond finding (failed).
+      const Dislocation& none = m.at(EvalMethod::None)->dislocation;
+      if (!none.failed) {
+        EXPECT_GE(none.mean_px, 10.0 * filled.dislocation.mean_px);
+      }
     }
   }
+  // From here on the paper's eye, behind the projector.
+  std::map<std::string, std::map<EvalMethod, const EvalRecord*>> by;
+  for (const auto& [scene, eyes] : all) by[scene] = eyes.at("behind");
   // The paper's finding: on raw depth the tilted rigid box and the curved obstacle are the worst.
   // Both have slopes almost parallel to the depth camera (the box's turned face, the pillar's two
   // flanks), where a Kinect v2 returns nothing; raw depth loses them, so there the correction
@@ -154,9 +174,9 @@ TEST(EvalReport, ShowsTheFigureOverTheLitCornersAndTheShadowApart) {
   EXPECT_NE(md.find("- eval_curved: 6 of 54 (11% of the board)"), std::string::npos) << md;
   const std::string csv = evalCsv({ok, lost});
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "rig,method,scene,mean_px,p95_px,max_px,corners_found,corners_lit,coverage,"
+            "rig,method,scene,eye,mean_px,p95_px,max_px,corners_found,corners_lit,coverage,"
             "corners_shadow,shadow_found,corners_total,failed,eye_error_m");
-  EXPECT_NE(csv.find("true,filled,eval_curved,0.2960,0.5120,0.5740,42,48,0.8750,6,0,54,1,"),
+  EXPECT_NE(csv.find("true,filled,eval_curved,behind,0.2960,0.5120,0.5740,42,48,0.8750,6,0,54,1,"),
             std::string::npos)
       << csv;
 }

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <memory>
 
-#include "calibration/motor_axis_calibration.hpp"
-#include "calibration/rig_comparison.hpp"
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
 #include "ports/device_ports.hpp"
@@ -258,14 +256,9 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
           // depth camera, with its own lens model, puts what the true one sees; a depth principal
           // point off turns it, up to 0.017 deg over seeds 1-5, which handing them over in the true
           // gauge counted against the correction); the true rig's world is the scene's own.
-          Eigen::Isometry3d believed_from_scene = Eigen::Isometry3d::Identity();
-          if (rig_name != "true") {
-            Eigen::Isometry3d scene_from_gauge = Eigen::Isometry3d::Identity();
-            toCommandedZeroGauge(scene_file.truth.motors, &scene_from_gauge);
-            believed_from_scene =
-                believedFromTrueWorld(*believed, inCommandedZeroGauge(scene_file.truth)) *
-                scene_from_gauge.inverse();
-          }
+          const Eigen::Isometry3d believed_from_scene =
+              rig_name != "true" ? believedFromScene(*believed, scene_file.truth)
+                                 : Eigen::Isometry3d::Identity();
           VirtualScreen believed_screen = screen;
           believed_screen.lower_left = believed_from_scene * screen.lower_left;
           believed_screen.lower_right = believed_from_scene * screen.lower_right;

@@ -11,6 +11,8 @@
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
 
+#include "calibration/motor_axis_calibration.hpp"
+#include "calibration/rig_comparison.hpp"
 #include "geometry/errors.hpp"
 #include "ports/device_ports.hpp"
 #include "projection/cpu_correction_renderer.hpp"
@@ -124,6 +126,12 @@ std::unique_ptr<CorrectionRenderer> makeCorrectionRenderer(bool opengl) {
   return std::make_unique<CpuCorrectionRenderer>();
 }
 
+Eigen::Isometry3d believedFromScene(const RigCalibration& believed, const RigCalibration& truth) {
+  Eigen::Isometry3d scene_from_gauge = Eigen::Isometry3d::Identity();
+  toCommandedZeroGauge(truth.motors, &scene_from_gauge);
+  return believedFromTrueWorld(believed, inCommandedZeroGauge(truth)) * scene_from_gauge.inverse();
+}
+
 SimRunReport runSimulation(const SimRunOptions& options) {
   if (options.frames < 1) throw InvalidInput("run: --frames must be at least 1");
   if (options.save_every < 1) throw InvalidInput("run: save_every must be at least 1");
@@ -139,6 +147,9 @@ SimRunReport runSimulation(const SimRunOptions& options) {
   report.scene = rig.scene().name;
   report.renderer = pipeline.renderer().name();
   report.rig_source = options.rig ? believed.source : "the scene's true rig";
+  // The tracked eye is in the believed rig's world; the people walk in the scene's.
+  const Eigen::Isometry3d believed_from_scene =
+      options.rig ? believedFromScene(believed, rig.truth()) : Eigen::Isometry3d::Identity();
   namespace fs = std::filesystem;
   if (!options.out_dir.empty()) {
     fs::create_directories(fs::path(options.out_dir) / "projector");
@@ -197,11 +208,12 @@ SimRunReport runSimulation(const SimRunOptions& options) {
     if (out.viewer.live && !rig.scene().people.empty()) {
       double best = std::numeric_limits<double>::infinity();
       for (const Person& p : rig.scene().people)
-        best =
-            std::min(best, (personEyePosition(p, toSeconds(rear->depth_time), rig.truth().world_up,
-                                              rig.truth().world_from_rear.translation()) -
-                            out.viewer.eye)
-                               .norm());
+        best = std::min(best,
+                        (believed_from_scene *
+                             personEyePosition(p, toSeconds(rear->depth_time), rig.truth().world_up,
+                                               rig.truth().world_from_rear.translation()) -
+                         out.viewer.eye)
+                            .norm());
       eye_sq += best * best;
       ++eye_n;
     }

@@ -89,6 +89,13 @@ struct LoopStats {
 /// Runs the loop. Throws InvalidInput / FileError for a bad scene, rig or option (naming it).
 SimRunReport runSimulation(const SimRunOptions& options);
 
+/// The scene's world as a calibrated rig perceives it: believed world <- scene world. A
+/// calibrated rig's world is its front depth camera's frame at commanded pan = tilt = 0 (the
+/// calibration's gauge), not the scene's; a point of the scene (an eye, a screen corner) is handed
+/// to it, or compared with what it tracks, through this (believedFromTrueWorld, with `truth` the
+/// scene's true rig).
+Eigen::Isometry3d believedFromScene(const RigCalibration& believed, const RigCalibration& truth);
+
 /// The correction renderer by name ("cpu" or "opengl"); the OpenGL one gets a hidden GLFW window
 /// of its own (a display is needed: xvfb-run on a headless machine). Throws DeviceError with the
 /// reason when no GL 3.3 context can be made.

@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
+#include "calibration/rig_comparison.hpp"
 #include "geometry/errors.hpp"
 #include "runner/sim_run.hpp"
+#include "sim/scene.hpp"
 
 namespace air::sim {
 namespace {
@@ -63,6 +66,34 @@ TEST_F(SimRun, TheLivingRoomLoopTracksTheUserAndProjectsEveryFrame) {
   EXPECT_GE(stage(r, "total").max_ms, stage(r, "total").median_ms);
   EXPECT_GT(r.frames_per_second, 0.0);
   fs::remove_all(dir);
+}
+
+// `air run --sim --rig rig.yaml`: the tracked eye is in the calibrated rig's world, which is not
+// the scene's (its gauge is the front depth camera at commanded pan = tilt = 0); the report's eye
+// error is taken in that world. The true rig re-expressed in that gauge (what a perfect
+// calibration gives) tracks as well as the scene's own rig; compared in the scene's world, the
+// error read the worlds' difference besides.
+TEST_F(SimRun, TheEyeErrorOfACalibratedRigIsTakenInItsOwnWorld) {
+  SimRunOptions o;
+  o.scene = "tracking_walk";  // the calibration scene's physical rig, its axes' offsets not zero
+  o.frames = 45;              // 30 background frames, then the user
+  const SimRunReport own = runSimulation(o);
+  const RigCalibration truth = loadScene(o.scene).truth;
+  o.rig = inCommandedZeroGauge(truth);
+  const SimRunReport calibrated = runSimulation(o);
+  // The two worlds differ by the axes' offsets (1.5 and -1.2 deg): a point 2 m ahead of the rig
+  // lies centimetres apart in them ...
+  const Eigen::Isometry3d believed_from_scene = believedFromScene(*o.rig, truth);
+  const Eigen::Vector3d ahead(0.0, 0.0, 2.0);
+  const double apart = (believed_from_scene * ahead - ahead).norm();
+  std::printf("[ figures  ] a point 2 m ahead is %.0f mm apart in the two worlds; eye RMS %.1f mm "
+              "(the scene's rig), %.1f mm (in the gauge)\n",
+              apart * 1e3, own.eye_rms_m * 1e3, calibrated.eye_rms_m * 1e3);
+  EXPECT_GT(apart, 0.03);
+  // ... and the eye error does not see it: the same error as with the scene's own rig, within the
+  // filter's own noise (the depth readings that place the gauge differ by their noise).
+  EXPECT_NEAR(calibrated.eye_rms_m, own.eye_rms_m, 0.005);
+  EXPECT_LT(calibrated.eye_rms_m, 0.025);
 }
 
 // With the observer on, the user's view shows the projection: the projected checkerboard makes

@@ -233,11 +233,25 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
     const SceneDescription scene_file = loadScene(scene_name);
     std::vector<std::pair<std::string, const RigCalibration*>> these = rigs;
     if (with_true) these.emplace_back("true", &scene_file.truth);
+    // A calibrated rig has its own world: its front depth camera's frame at commanded pan =
+    // tilt = 0 (the calibration's gauge). The eye and the screen, given in the scene's world,
+    // are handed to its pipeline as it perceives that world (believedFromTrueWorld: where its
+    // depth camera, with its own lens model, puts what the true one sees; a depth principal
+    // point off turns it, up to 0.017 deg over seeds 1-5, which handing them over in the true
+    // gauge counted against the correction); the true rig's world is the scene's own. Once per
+    // scene and rig, for every eye and method.
+    std::vector<Eigen::Isometry3d> handovers;
+    for (const auto& [rig_name, believed] : these)
+      handovers.push_back(rig_name != "true" ? believedFromScene(*believed, scene_file.truth)
+                                             : Eigen::Isometry3d::Identity());
     for (const EyePlace& place : eyes) {
       const Eigen::Vector3d& eye = place.position;
       const Eigen::Isometry3d& world_from_eye = place.world_from_eye;
       const std::vector<cv::Point2f>& base = place.base;
-      for (const auto& [rig_name, believed] : these) {
+      for (std::size_t which = 0; which < these.size(); ++which) {
+        const std::string& rig_name = these[which].first;
+        const RigCalibration* believed = these[which].second;
+        const Eigen::Isometry3d& believed_from_scene = handovers[which];
         for (const EvalMethod method : options.methods) {
           SceneDescription scene = scene_file;
           const bool tracked = method == EvalMethod::Tracked;
@@ -250,15 +264,6 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
                        scene.truth.world_from_rear.translation(), "evaluation_user_skin"));
             scene.people.back().shaped = scene.imperfections.person_bodies;
           }
-          // A calibrated rig has its own world: its front depth camera's frame at commanded pan =
-          // tilt = 0 (the calibration's gauge). The eye and the screen, given in the scene's world,
-          // are handed to its pipeline as it perceives that world (believedFromTrueWorld: where its
-          // depth camera, with its own lens model, puts what the true one sees; a depth principal
-          // point off turns it, up to 0.017 deg over seeds 1-5, which handing them over in the true
-          // gauge counted against the correction); the true rig's world is the scene's own.
-          const Eigen::Isometry3d believed_from_scene =
-              rig_name != "true" ? believedFromScene(*believed, scene_file.truth)
-                                 : Eigen::Isometry3d::Identity();
           VirtualScreen believed_screen = screen;
           believed_screen.lower_left = believed_from_scene * screen.lower_left;
           believed_screen.lower_right = believed_from_scene * screen.lower_right;

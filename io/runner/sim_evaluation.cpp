@@ -241,6 +241,7 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
     // gauge counted against the correction); the true rig's world is the scene's own. Once per
     // scene and rig, for every eye and method.
     std::vector<Eigen::Isometry3d> handovers;
+    handovers.reserve(these.size());
     for (const auto& [rig_name, believed] : these)
       handovers.push_back(rig_name != "true" ? believedFromScene(*believed, scene_file.truth)
                                              : Eigen::Isometry3d::Identity());

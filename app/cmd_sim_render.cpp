@@ -158,12 +158,15 @@ void attach(CLI::App& sub, Action& chosen) {
   CLI::App* render =
       sub.add_subcommand("render", "Render frames of both cameras and the observer to PNG files");
   attachRender(*render, chosen);
+  CLI::App* mesh = sub.add_subcommand(
+      "mesh", "Mesh a real organised point cloud (.pcd) into a PLY a scene can stand in front of the wall");
+  attachSimMesh(*mesh, chosen);
 }
 
 }  // namespace
 
 Command simCommand() {
-  return {"sim", "The virtual rig: render what it sees", attach};
+  return {"sim", "The virtual rig: render what it sees; mesh real captures for its scenes", attach};
 }
 
 }  // namespace air::app

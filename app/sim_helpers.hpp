@@ -1,8 +1,10 @@
 #pragma once
 // Shared by the subcommands that drive the virtual rig.
+#include <chrono>
 #include <filesystem>
 #include <string>
 
+#include "command.hpp"
 #include "geometry/errors.hpp"
 
 namespace air::app {
@@ -19,6 +21,9 @@ inline void prepareOutputFolder(const std::string& dir, bool force) {
   fs::create_directories(dir, ec);
   if (!fs::is_directory(dir, ec)) throw FileError(dir, "", "cannot be created");
 }
+
+/// `air sim mesh` (cmd_sim_mesh.cpp).
+void attachSimMesh(CLI::App& sub, Action& chosen);
 
 /// Milliseconds since `start`.
 template <typename Clock>

@@ -16,9 +16,9 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonColor 
   RenderingOpenGL2 RenderingFreeType InteractionStyle InteractionWidgets ChartsCore
   RenderingContext2D RenderingContextOpenGL2 ViewsContext2D)
 
-# PCL: the surface stage's point-cloud filters and normals, and the real Kinect clouds (.pcd) the
-# tests read from ../shared/data.
-find_package(PCL 1.13 REQUIRED COMPONENTS common io sample_consensus segmentation filters
+# PCL: the real Kinect clouds (.pcd) the tests read from tests/data, meshed by `air sim mesh`
+# (organised fast mesh, RANSAC table plane), and the console's pipe placement.
+find_package(PCL 1.13 REQUIRED COMPONENTS common io sample_consensus segmentation filters surface
   features kdtree search)
 # OpenGL 3.3 core for the projector output and the GPU distortion correction: GLFW makes the
 # context and window, libepoxy loads the GL functions.

@@ -61,13 +61,16 @@ FramePipelineOptions evalPipelineOptions() {
 }
 
 std::vector<EvalEye> defaultEvalEyes() {
-  return {{"behind", 0.0, 0.0, 0.0}, {"side", 0.6, 0.0, 0.0}, {"seated", 0.0, 0.4, 0.6}};
+  return {{"behind", 0.0, 0.0, 0.0},
+          {"right", 0.6, 0.0, 0.0},
+          {"left", -0.6, 0.0, 0.0},
+          {"seated", 0.0, 0.4, 0.6}};
 }
 
 EvalEye evalEyeFromString(const std::string& name) {
   for (const EvalEye& e : defaultEvalEyes())
     if (e.name == name) return e;
-  throw InvalidInput("unknown evaluation eye '" + name + "' (known: behind, side, seated)");
+  throw InvalidInput("unknown evaluation eye '" + name + "' (known: behind, right, left, seated)");
 }
 
 int EvalRecord::reachableCount() const {

@@ -44,3 +44,12 @@ air_add_library(air_sim_calibration
   INCLUDE "${CMAKE_CURRENT_SOURCE_DIR}/.."
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sim_calibration.cpp
   PUBLIC air::sim air::calibration)
+
+# air_sim_cloud (air::sim_cloud): real organised clouds (.pcd) meshed as scene geometry
+# (`air sim mesh`). PCL stays private here; only the app links it.
+air_add_library(air_sim_cloud
+  INCLUDE "${CMAKE_CURRENT_SOURCE_DIR}/.."
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cloud_mesh.cpp
+  PUBLIC air::sim_world
+  PRIVATE ${PCL_LIBRARIES})
+target_include_directories(air_sim_cloud SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -46,6 +46,41 @@ double saddleContrast(const cv::Mat& grey, cv::Point2f p, float arm) {
   return between - within;
 }
 
+// Whether the detector's grid continues past one of its sides: X-junctions where the grid,
+// extrapolated by one step, should meet the board's outer edge (a square against the margin,
+// no X). Then the detection is a part of some larger checker pattern (an obstacle's edge or a
+// lit band adding a row of false junctions next to a row the detector left out) and which part
+// is the board is ambiguous by a whole square: it is not taken as the board.
+bool partOfALargerPattern(const cv::Mat& grey, const std::vector<cv::Point2f>& grid,
+                          const CornerSearchOptions& options, double square) {
+  const int cols = options.inner_cols, rows = options.inner_rows;
+  const auto at = [&](int r, int c) {
+    return grid[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) +
+                static_cast<std::size_t>(c)];
+  };
+  const float arm = static_cast<float>(std::max(1.5, 0.2 * square));
+  const cv::Rect2f inside(arm + 1.0f, arm + 1.0f, static_cast<float>(grey.cols) - 2 * arm - 2.0f,
+                          static_cast<float>(grey.rows) - 2 * arm - 2.0f);
+  // One side: the line of `n` corners at (r0 + k dr_along, c0 + k dc_along), extrapolated one
+  // step away from its inner neighbour line (offset dr_out, dc_out).
+  const auto sideContinues = [&](int r0, int c0, int dr_along, int dc_along, int dr_in,
+                                 int dc_in, int n) {
+    int junctions = 0, inside_count = 0;
+    for (int k = 0; k < n; ++k) {
+      const int r = r0 + k * dr_along, c = c0 + k * dc_along;
+      const cv::Point2f p = 2.0f * at(r, c) - at(r + dr_in, c + dc_in);
+      if (!inside.contains(p)) continue;
+      ++inside_count;
+      if (saddleContrast(grey, p, arm) >= options.min_contrast) ++junctions;
+    }
+    return inside_count > 0 && 2 * junctions > n;
+  };
+  return sideContinues(0, 0, 0, 1, 1, 0, cols) ||            // above the first row
+         sideContinues(rows - 1, 0, 0, 1, -1, 0, cols) ||    // below the last row
+         sideContinues(0, 0, 1, 0, 0, 1, rows) ||            // left of the first column
+         sideContinues(0, cols - 1, 1, 0, 0, -1, rows);      // right of the last column
+}
+
 }  // namespace
 
 std::string CornerSearchOptions::invalidReason() const {
@@ -113,7 +148,8 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
       // corner is which, only from which end it is listed): its dislocation is measured even
       // when large, as for an uncorrected projection. Only a board further off than the
       // search reach is taken as some other pattern.
-      if (meanDistance(best, base) <= kWholeBoardReach * square + window) {
+      if (meanDistance(best, base) <= kWholeBoardReach * square + window &&
+          !partOfALargerPattern(grey, corners, options, square)) {
         m.points = best;
         m.found.assign(total, true);
         m.whole_board = true;

@@ -20,8 +20,9 @@ cv::Point2f mapPoint(const cv::Matx33d& h, double x, double y) {
 }
 
 /// A 1280x720 image of the board under homography `h` (board squares -> pixels), with a white
-/// margin of one square, on a grey background; and its inner corners, row-major.
-cv::Mat drawBoard(const cv::Matx33d& h, std::vector<cv::Point2f>* corners) {
+/// margin of one square, on a grey background; and its inner corners, row-major. `rows` inner
+/// rows (a taller board than the evaluation's where asked).
+cv::Mat drawBoard(const cv::Matx33d& h, std::vector<cv::Point2f>* corners, int rows = kRows) {
   constexpr int kSuper = 8;
   const cv::Size size(1280, 720);
   cv::Mat big(size.height * kSuper, size.width * kSuper, CV_8UC1, cv::Scalar(90));
@@ -36,14 +37,14 @@ cv::Mat drawBoard(const cv::Matx33d& h, std::vector<cv::Point2f>* corners) {
     }
     cv::fillConvexPoly(big, pts, cv::Scalar(value), cv::LINE_8, 4);
   };
-  quad(-1, -1, kCols + 2, kRows + 2, 235);  // margin
-  for (int r = 0; r <= kRows; ++r)
+  quad(-1, -1, kCols + 2, rows + 2, 235);  // margin
+  for (int r = 0; r <= rows; ++r)
     for (int c = 0; c <= kCols; ++c)
       if ((r + c) % 2 == 0) quad(c, r, c + 1, r + 1, 20);
   cv::Mat image;
   cv::resize(big, image, size, 0, 0, cv::INTER_AREA);
   corners->clear();
-  for (int r = 1; r <= kRows; ++r)
+  for (int r = 1; r <= rows; ++r)
     for (int c = 1; c <= kCols; ++c) corners->push_back(mapPoint(h, c, r));
   return image;
 }
@@ -154,6 +155,29 @@ TEST(CornerDislocation, AWholeBoardFarOffItsBaseIsMeasured) {
   EXPECT_GT(truth, 50.0);  // far beyond the corner-by-corner window (28 px)
   // The detector's own error on each of the two drawn boards (a few hundredths, as above).
   EXPECT_NEAR(d.mean_px, truth, 0.1);
+}
+
+// A checker pattern a row taller than the board (on a real scene an obstacle's lit edge adds a
+// row of false junctions; the real-geometry scene's seated eye read 51 px, one square, that
+// way), the board's own last row partly hidden: the whole-board detector takes the unhidden 9x6
+// part, a whole square off the board. Which part is the board is ambiguous by a square, so the
+// whole-board result is not taken; corner by corner measures each corner where it is.
+TEST(CornerDislocation, APatternLargerThanTheBoardIsNotTakenWhole) {
+  std::vector<cv::Point2f> base, taller;
+  drawBoard(frontal(60.0, 260.3, 170.7), &base);
+  cv::Mat image = drawBoard(frontal(60.0, 260.3, 110.7), &taller, kRows + 1);
+  for (std::size_t i = 0; i < base.size(); ++i)  // the base is the taller board's lower 6 rows
+    ASSERT_LT(cv::norm(taller[i + kCols] - base[i]), 1e-3);
+  // Hide three corners of the last row (x 320, 380, 440 at y 530.7).
+  cv::rectangle(image, cv::Rect(300, 510, 160, 40), cv::Scalar(90), cv::FILLED);
+  const CornerMeasurement m = measureCorners(image, base);
+  EXPECT_FALSE(m.whole_board);  // it found the upper 9x6, 60 px off, before this was checked
+  const Dislocation d = cornerDislocation(base, m);
+  EXPECT_EQ(d.corners_found, kCols * kRows - 3);
+  EXPECT_LT(d.mean_px, 0.3);  // corner by corner's own error, ~0.1 px (below)
+  // The board as drawn, no larger pattern about it, is still taken whole.
+  const cv::Mat board = drawBoard(frontal(60.0, 260.3, 170.7), &taller);
+  EXPECT_TRUE(measureCorners(board, base).whole_board);
 }
 
 TEST(CornerDislocation, PerspectiveWarpIsMeasuredCornerByCorner) {

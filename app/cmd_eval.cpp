@@ -160,13 +160,16 @@ void attach(CLI::App& sub, Action& chosen) {
                  "`air calibrate all --sim --factory-intrinsics`")
       ->type_name("FILE");
   sub.add_flag("--no-true-rig", o->no_true_rig, "Only the calibrated (and baseline) rigs' rows");
-  sub.add_option("--scenes", o->scenes, "Scenes to run (default: the paper's six)")->delimiter(',');
+  sub.add_option("--scenes", o->scenes,
+                 "Scenes to run (default: the paper's six, then the three real-geometry scenes "
+                 "eval_real_boxes, eval_real_stacked, eval_real_cylinders)")
+      ->delimiter(',');
   sub.add_option("--methods", o->methods,
                  "Methods: none, raw, filled, fused, tracked (default: all)")
       ->delimiter(',');
   sub.add_option("--eyes", o->eyes,
-                 "Where the user stands: behind (the projector, the paper's), side (0.6 m to "
-                 "the right), seated (0.4 m lower, 0.6 m nearer); default: all three")
+                 "Where the user stands: behind (the projector, the paper's), right and left "
+                 "(0.6 m to either side), seated (0.4 m lower, 0.6 m nearer); default: all four")
       ->delimiter(',');
   sub.add_option("--out", o->out, "Folder for eval.md, eval.csv and the figures")
       ->capture_default_str();

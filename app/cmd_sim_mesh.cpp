@@ -102,6 +102,12 @@ void attachSimMesh(CLI::App& sub, Action& chosen) {
       ->capture_default_str();
   sub.add_option("--step", o->mesh.step_px, "Triangle size in pixels (1 = every pixel)")
       ->capture_default_str();
+  sub.add_option("--smooth-px", o->mesh.smooth_sigma_px,
+                 "Bilateral smoothing of the depth before meshing: pixels (0 = off)")
+      ->capture_default_str();
+  sub.add_option("--smooth-depth", o->mesh.smooth_sigma_m,
+                 "Bilateral smoothing: metres of depth difference (edges beyond stay sharp)")
+      ->capture_default_str();
   sub.add_option("--veil-angle", o->mesh.veil_angle_deg,
                  "Degrees: an edge this close to the camera's ray is a depth jump or a veil of "
                  "mixed pixels, not a surface, and is not meshed")

@@ -159,7 +159,8 @@ void attach(CLI::App& sub, Action& chosen) {
       sub.add_subcommand("render", "Render frames of both cameras and the observer to PNG files");
   attachRender(*render, chosen);
   CLI::App* mesh = sub.add_subcommand(
-      "mesh", "Mesh a real organised point cloud (.pcd) into a PLY a scene can stand in front of the wall");
+      "mesh",
+      "Mesh a real organised point cloud (.pcd) into a PLY a scene can stand in front of the wall");
   attachSimMesh(*mesh, chosen);
 }
 

@@ -1,7 +1,6 @@
 # GoogleTest through CTest. Labels: unit, integration, gl, gui (design.md §8).
 include(GoogleTest)
 
-set(AIR_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "The shared real data")
 set(AIR_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # air_add_test(<name> LABEL <label> SOURCES ... LIBS ...)
@@ -10,7 +9,7 @@ function(air_add_test name)
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE air_warnings GTest::gtest GTest::gtest_main ${A_LIBS})
   target_compile_definitions(${name} PRIVATE
-    AIR_SHARED_DATA_DIR="${AIR_SHARED_DATA_DIR}" AIR_TEST_DATA_DIR="${AIR_TEST_DATA_DIR}"
+    AIR_TEST_DATA_DIR="${AIR_TEST_DATA_DIR}"
     AIR_RESOURCE_DIR_FOR_TESTS="${AIR_SOURCE_RESOURCE_DIR}")
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 600)

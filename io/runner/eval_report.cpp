@@ -109,6 +109,84 @@ std::string evalMarkdown(const std::vector<EvalRecord>& records) {
        << it->dislocation.corners_total << " (" << percent(it->dislocation.shadowFraction())
        << " of the board)\n";
   }
+  md << evalTargetsMarkdown(records) << evalRankingMarkdown(records);
+  return md.str();
+}
+
+std::string evalTargetsMarkdown(const std::vector<EvalRecord>& records) {
+  const auto isFlatBase = [](const std::string& scene) { return scene == "eval_flat_wall"; };
+  std::ostringstream md;
+  int rows = 0, met = 0;
+  std::vector<std::string> misses;
+  for (const EvalRecord& r : records) {
+    if (r.method != EvalMethod::Filled) continue;
+    ++rows;
+    const Dislocation& d = r.dislocation;
+    const double mean_target = isFlatBase(r.scene) ? 0.5 : 1.0;
+    std::vector<std::string> why;
+    if (d.failed) {
+      why.push_back("coverage " + percent(d.coverage));
+    } else {
+      if (d.mean_px > mean_target) why.push_back("mean " + fixed(d.mean_px, 2));
+      if (!isFlatBase(r.scene) && d.p95_px > 2.0) why.push_back("p95 " + fixed(d.p95_px, 2));
+    }
+    // No correction must be failing or 10x worse than filled.
+    const auto none = std::find_if(records.begin(), records.end(), [&](const EvalRecord& o) {
+      return o.method == EvalMethod::None && o.scene == r.scene && o.eye == r.eye && o.rig == r.rig;
+    });
+    if (none != records.end() && !d.failed && !none->dislocation.failed &&
+        none->dislocation.mean_px < 10.0 * d.mean_px)
+      why.push_back("none only " + fixed(none->dislocation.mean_px / d.mean_px, 1) + "x worse");
+    if (why.empty()) {
+      ++met;
+      continue;
+    }
+    std::string line = "- " + r.rig + " filled, " + sceneOf(r) + ": ";
+    for (std::size_t i = 0; i < why.size(); ++i) line += (i ? ", " : "") + why[i];
+    misses.push_back(line);
+  }
+  if (rows == 0) return {};
+  md << "\nTargets (filled): mean <= 0.5 px on the flat wall, <= 1.0 px mean and <= 2.0 px 95th "
+        "percentile on every obstacle scene, coverage >= 95% of the lit corners, `none` failing "
+        "or >= 10x worse. Met by "
+     << met << " of " << rows << " rows" << (misses.empty() ? ".\n" : "; missed by:\n");
+  for (const std::string& m : misses) md << m << "\n";
+  return md.str();
+}
+
+std::string evalRankingMarkdown(const std::vector<EvalRecord>& records) {
+  // The paper's finding is a ranking on raw depth (rigid and curved obstacles worst): reported
+  // here, per rig and eye, by the share of lit corners lost, then the mean.
+  std::ostringstream md;
+  std::vector<std::pair<std::string, std::string>> groups;  // rig, eye
+  for (const EvalRecord& r : records)
+    if (r.method == EvalMethod::Raw &&
+        std::find(groups.begin(), groups.end(), std::make_pair(r.rig, r.eye)) == groups.end())
+      groups.emplace_back(r.rig, r.eye);
+  if (groups.empty()) return {};
+  md << "\nRanking on raw depth, worst first (lit corners lost, then the mean; the paper found "
+        "the rigid and the curved obstacles worst):\n";
+  for (const auto& [rig, eye] : groups) {
+    std::vector<const EvalRecord*> rows;
+    for (const EvalRecord& r : records)
+      if (r.method == EvalMethod::Raw && r.rig == rig && r.eye == eye) rows.push_back(&r);
+    const auto lost = [](const EvalRecord* r) {
+      const Dislocation& d = r->dislocation;
+      return d.corners_lit > 0 ? 1.0 - d.coverage : 0.0;
+    };
+    std::stable_sort(rows.begin(), rows.end(), [&](const EvalRecord* a, const EvalRecord* b) {
+      if (lost(a) != lost(b)) return lost(a) > lost(b);
+      return a->dislocation.mean_px > b->dislocation.mean_px;
+    });
+    md << "- " << rig << ", " << eye << " eye:";
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      md << (i ? "," : "") << " " << rows[i]->scene << " (" << percent(lost(rows[i])) << " lost";
+      if (!rows[i]->dislocation.failed)
+        md << ", " << fixed(rows[i]->dislocation.mean_px, 2) << " px";
+      md << ")";
+    }
+    md << "\n";
+  }
   return md.str();
 }
 

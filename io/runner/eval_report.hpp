@@ -13,6 +13,12 @@ namespace air::sim {
 
 /// The markdown table (one row per scene, one column per rig and method).
 std::string evalMarkdown(const std::vector<EvalRecord>& records);
+/// The targets' section of eval.md: which filled rows miss mean <= 0.5 px (flat wall) / 1.0 px
+/// and p95 <= 2.0 px (obstacles), coverage >= 95%, or have `none` less than 10x worse.
+std::string evalTargetsMarkdown(const std::vector<EvalRecord>& records);
+/// The ranking's section of eval.md: per rig and eye, the scenes on raw depth, worst first
+/// (lit corners lost, then the mean). Reported, never asserted (issue 15).
+std::string evalRankingMarkdown(const std::vector<EvalRecord>& records);
 /// One line per record: rig, method, scene, the figure (mean, p95, max, corners found and lit,
 /// coverage, corners in shadow), failed and the tracked eye's error.
 std::string evalCsv(const std::vector<EvalRecord>& records);

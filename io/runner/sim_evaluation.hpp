@@ -45,15 +45,18 @@ struct EvalEye {
   double down = 0.0;
   double ahead = 0.0;
 };
-/// The three eyes users stand at (issue 15): `behind` the projector (the scene's own eye),
-/// `side`, 0.6 m to one side, and `seated`, 0.4 m lower and 0.6 m nearer.
+/// The eyes users stand at (issue 15): `behind` the projector (the scene's own eye), `right`
+/// and `left`, 0.6 m to either side (an obstacle's grazing faces turn to one side or the
+/// other), and `seated`, 0.4 m lower and 0.6 m nearer.
 std::vector<EvalEye> defaultEvalEyes();
 /// Throws InvalidInput naming the known eyes.
 EvalEye evalEyeFromString(const std::string& name);
 
 struct EvalOptions {
-  std::vector<std::string> scenes = {"eval_flat_wall", "eval_tilted_box", "eval_curved",
-                                     "eval_complex_1", "eval_complex_2",  "eval_sheet"};
+  /// The paper's six, then the three of real geometry (real Kinect captures).
+  std::vector<std::string> scenes = {"eval_flat_wall",  "eval_tilted_box",   "eval_curved",
+                                     "eval_complex_1",  "eval_complex_2",    "eval_sheet",
+                                     "eval_real_boxes", "eval_real_stacked", "eval_real_cylinders"};
   std::vector<EvalMethod> methods = {EvalMethod::None, EvalMethod::Raw, EvalMethod::Filled,
                                      EvalMethod::Fused, EvalMethod::Tracked};
   /// Every scene is seen from each eye, each with its own base (the screen's corners projected

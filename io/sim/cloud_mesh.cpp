@@ -27,10 +27,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool finite(const Eigen::Vector3f& p) { return p.allFinite() && p.z() > 0.0f; }
+bool finite(const Eigen::Vector3f& p) {
+  return p.allFinite() && p.z() > 0.0f;
+}
 
-bool isTable(std::uint32_t label) { return label >= 1 && label <= 9; }
-bool isObject(std::uint32_t label) { return label >= 20; }
+bool isTable(std::uint32_t label) {
+  return label >= 1 && label <= 9;
+}
+bool isObject(std::uint32_t label) {
+  return label >= 20;
+}
 
 // The table plane n.x + d = 0 (n unit, d > 0: the camera on its upper side) by RANSAC over
 // `candidates` (indices into the cloud).
@@ -43,8 +49,7 @@ struct Plane {
   }
 };
 
-Plane fitTable(const OrganisedCloud& cloud, const std::vector<int>& candidates,
-               double inlier_m) {
+Plane fitTable(const OrganisedCloud& cloud, const std::vector<int>& candidates, double inlier_m) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr pts(new pcl::PointCloud<pcl::PointXYZ>);
   pts->reserve(candidates.size());
   for (int i : candidates) {
@@ -79,6 +84,45 @@ Plane fitTable(const OrganisedCloud& cloud, const std::vector<int>& candidates,
   return plane;
 }
 
+// The bilateral smoothing of CloudMeshOptions: the kept points' depths, weighted by pixel
+// distance and depth difference, over a window of two sigmas; each point scaled along its ray.
+void smoothAlongRays(const OrganisedCloud& cloud, const std::vector<char>& keep,
+                     const CloudMeshOptions& o, pcl::PointCloud<pcl::PointXYZ>& pts) {
+  const int w = cloud.width, h = cloud.height;
+  const int r = std::max(1, static_cast<int>(std::ceil(2.0 * o.smooth_sigma_px)));
+  const double ks = -0.5 / (o.smooth_sigma_px * o.smooth_sigma_px);
+  const double kr = -0.5 / (o.smooth_sigma_m * o.smooth_sigma_m);
+  std::vector<double> spatial(static_cast<std::size_t>((2 * r + 1) * (2 * r + 1)));
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx)
+      spatial[static_cast<std::size_t>((dy + r) * (2 * r + 1) + dx + r)] =
+          std::exp(ks * (dx * dx + dy * dy));
+  const auto index = [w](int x, int y) {
+    return static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+  };
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = index(x, y);
+      if (!keep[i]) continue;
+      const auto z0 = static_cast<double>(cloud.points[i].z());
+      double sw = 0.0, sz = 0.0;
+      for (int dy = std::max(-r, -y); dy <= std::min(r, h - 1 - y); ++dy)
+        for (int dx = std::max(-r, -x); dx <= std::min(r, w - 1 - x); ++dx) {
+          const std::size_t j = index(x + dx, y + dy);
+          if (!keep[j]) continue;
+          const double zj = static_cast<double>(cloud.points[j].z());
+          const double dz = zj - z0;
+          const double wt = spatial[static_cast<std::size_t>((dy + r) * (2 * r + 1) + dx + r)] *
+                            std::exp(kr * dz * dz);
+          sw += wt;
+          sz += wt * zj;
+        }
+      const auto scale = static_cast<float>((sz / sw) / z0);
+      const Eigen::Vector3f p = cloud.points[i] * scale;
+      pts[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
+    }
+}
+
 }  // namespace
 
 int OrganisedCloud::validPoints() const {
@@ -88,8 +132,14 @@ int OrganisedCloud::validPoints() const {
 OrganisedCloud loadOrganisedCloud(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw FileError(path, "", "not found");
+  // The header first: PCL 1.13's reader crashes on a file whose header declares no points.
+  pcl::PCDReader reader;
+  pcl::PCLPointCloud2 header;
+  if (reader.readHeader(path, header) < 0 || header.fields.empty() ||
+      static_cast<std::uint64_t>(header.width) * header.height == 0)
+    throw FileError(path, "", "cannot be read as a PCD point cloud (no fields or no points)");
   pcl::PCLPointCloud2 blob;
-  if (pcl::io::loadPCDFile(path, blob) != 0)
+  if (reader.read(path, blob) < 0)
     throw FileError(path, "", "cannot be read as a PCD point cloud");
   if (pcl::getFieldIndex(blob, "x") < 0 || pcl::getFieldIndex(blob, "y") < 0 ||
       pcl::getFieldIndex(blob, "z") < 0)
@@ -127,6 +177,8 @@ OrganisedCloud loadOrganisedCloud(const std::string& path) {
 CloudMesh meshOrganisedCloud(const OrganisedCloud& cloud, const CloudMeshOptions& o) {
   const std::string& name = cloud.file.empty() ? std::string("the cloud") : cloud.file;
   if (o.step_px < 1) throw InvalidInput(name + ": the triangle step must be at least 1 pixel");
+  if (o.smooth_sigma_px < 0.0 || o.smooth_sigma_px > 20.0 || o.smooth_sigma_m < 0.0)
+    throw InvalidInput(name + ": the smoothing must be 0 (off) or 0-20 px and a positive depth");
   if (!(o.veil_angle_deg > 0.0 && o.veil_angle_deg < 90.0))
     throw InvalidInput(name + ": the veil angle must be between 0 and 90 degrees");
   if (o.min_piece_triangles < 1)
@@ -178,8 +230,8 @@ CloudMesh meshOrganisedCloud(const OrganisedCloud& cloud, const CloudMeshOptions
     R.row(1) = y.transpose();
     R.row(2) = z.transpose();
     // Origin: the centre of the objects (or of the table's inliers) dropped onto the plane.
-    const std::vector<int>& centre_of = objects || !object_idx.empty() ? object_idx
-                                                                        : table_candidates;
+    const std::vector<int>& centre_of =
+        objects || !object_idx.empty() ? object_idx : table_candidates;
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (int i : centre_of) c += cloud.points[static_cast<std::size_t>(i)].cast<double>();
     c /= static_cast<double>(std::max<std::size_t>(1, centre_of.size()));
@@ -244,6 +296,7 @@ CloudMesh meshOrganisedCloud(const OrganisedCloud& cloud, const CloudMeshOptions
     const Eigen::Vector3f& p = cloud.points[i];
     (*pts)[i] = keep[i] ? pcl::PointXYZ(p.x(), p.y(), p.z()) : pcl::PointXYZ(nan, nan, nan);
   }
+  if (o.smooth_sigma_px > 0.0 && o.smooth_sigma_m > 0.0) smoothAlongRays(cloud, keep, o, *pts);
   pcl::OrganizedFastMesh<pcl::PointXYZ> ofm;
   ofm.setInputCloud(pts);
   ofm.setTrianglePixelSize(o.step_px + 1);  // PCL counts the vertices of an edge, minus one
@@ -275,8 +328,8 @@ CloudMesh meshOrganisedCloud(const OrganisedCloud& cloud, const CloudMeshOptions
   }
   std::vector<int> piece_triangles(n, 0);
   for (const pcl::Vertices& poly : polygons)
-    if (poly.vertices.size() == 3) ++piece_triangles[static_cast<std::size_t>(
-        find(static_cast<int>(poly.vertices[0])))];
+    if (poly.vertices.size() == 3)
+      ++piece_triangles[static_cast<std::size_t>(find(static_cast<int>(poly.vertices[0])))];
   for (std::size_t i = 0; i < n; ++i)
     if (piece_triangles[i] > 0 && piece_triangles[i] < o.min_piece_triangles) ++r.pieces_dropped;
 
@@ -293,7 +346,8 @@ CloudMesh meshOrganisedCloud(const OrganisedCloud& cloud, const CloudMeshOptions
       const auto src = static_cast<std::size_t>(poly.vertices[static_cast<std::size_t>(k)]);
       if (index[src] < 0) {
         index[src] = static_cast<int>(mesh.vertices.size());
-        const Eigen::Vector3f& p = cloud.points[src];
+        const pcl::PointXYZ& q = (*pts)[src];
+        const Eigen::Vector3f p(q.x, q.y, q.z);
         mesh.vertices.push_back(o.level ? levelled(p).cast<float>() : p);
       }
       t[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(index[src]);
@@ -326,8 +380,7 @@ void savePly(const std::string& path, const TriangleMesh& mesh,
     for (const auto& t : mesh.triangles) {
       const unsigned char three = 3;
       f.write(reinterpret_cast<const char*>(&three), 1);
-      const std::int32_t idx[3] = {static_cast<std::int32_t>(t[0]),
-                                   static_cast<std::int32_t>(t[1]),
+      const std::int32_t idx[3] = {static_cast<std::int32_t>(t[0]), static_cast<std::int32_t>(t[1]),
                                    static_cast<std::int32_t>(t[2])};
       f.write(reinterpret_cast<const char*>(idx), sizeof idx);
     }

@@ -39,6 +39,14 @@ struct CloudMeshOptions {
   /// Triangle size in pixels (PCL's triangle pixel size): 1 meshes every pixel; 2 keeps a
   /// quarter of the vertices, still a few mm apart at a Kinect's 1 m.
   int step_px = 2;
+  /// Edge-preserving smoothing of the depth along the pixel grid before meshing (bilateral:
+  /// Gaussian over `smooth_sigma_px` pixels and `smooth_sigma_m` of depth difference; each
+  /// point moves along its own ray). A Kinect 360's depth comes in steps of about 3 mm at 1 m
+  /// (1/8 px of disparity) with ~1.5 mm of noise on them: a scene that scales the capture up
+  /// would scale those terraces into the object's surface. 6 mm keeps every edge between
+  /// objects (centimetres) sharp. 0 leaves the depth as captured.
+  double smooth_sigma_px = 3.0;
+  double smooth_sigma_m = 0.006;
   /// An edge within this angle of the camera's ray through it is not a surface but a depth jump
   /// or the veil of mixed pixels a Kinect leaves between an object's silhouette and what lies
   /// behind it: it is not meshed (PCL's shadow-edge test). 12 degrees keeps surfaces up to 78
@@ -57,10 +65,10 @@ struct CloudMeshOptions {
 
 struct CloudMeshReport {
   int valid_points = 0;
-  int kept_points = 0;     ///< points meshed (objects and table, or all)
-  int object_points = 0;   ///< label >= 20 (0 without labels)
-  int table_points = 0;    ///< kept points on the table plane
-  int vertices = 0;        ///< of the written mesh (unused points dropped)
+  int kept_points = 0;    ///< points meshed (objects and table, or all)
+  int object_points = 0;  ///< label >= 20 (0 without labels)
+  int table_points = 0;   ///< kept points on the table plane
+  int vertices = 0;       ///< of the written mesh (unused points dropped)
   int triangles = 0;
   int pieces_dropped = 0;       ///< small connected pieces left out (min_piece_triangles)
   double table_tilt_deg = 0.0;  ///< angle between the camera's axis and the table plane

@@ -63,8 +63,8 @@ bool partOfALargerPattern(const cv::Mat& grey, const std::vector<cv::Point2f>& g
                           static_cast<float>(grey.rows) - 2 * arm - 2.0f);
   // One side: the line of `n` corners at (r0 + k dr_along, c0 + k dc_along), extrapolated one
   // step away from its inner neighbour line (offset dr_out, dc_out).
-  const auto sideContinues = [&](int r0, int c0, int dr_along, int dc_along, int dr_in,
-                                 int dc_in, int n) {
+  const auto sideContinues = [&](int r0, int c0, int dr_along, int dc_along, int dr_in, int dc_in,
+                                 int n) {
     int junctions = 0, inside_count = 0;
     for (int k = 0; k < n; ++k) {
       const int r = r0 + k * dr_along, c = c0 + k * dc_along;
@@ -75,10 +75,10 @@ bool partOfALargerPattern(const cv::Mat& grey, const std::vector<cv::Point2f>& g
     }
     return inside_count > 0 && 2 * junctions > n;
   };
-  return sideContinues(0, 0, 0, 1, 1, 0, cols) ||            // above the first row
-         sideContinues(rows - 1, 0, 0, 1, -1, 0, cols) ||    // below the last row
-         sideContinues(0, 0, 1, 0, 0, 1, rows) ||            // left of the first column
-         sideContinues(0, cols - 1, 1, 0, 0, -1, rows);      // right of the last column
+  return sideContinues(0, 0, 0, 1, 1, 0, cols) ||          // above the first row
+         sideContinues(rows - 1, 0, 0, 1, -1, 0, cols) ||  // below the last row
+         sideContinues(0, 0, 1, 0, 0, 1, rows) ||          // left of the first column
+         sideContinues(0, cols - 1, 1, 0, 0, -1, rows);    // right of the last column
 }
 
 }  // namespace

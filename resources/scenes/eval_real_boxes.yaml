@@ -1,8 +1,8 @@
 # eval_real_boxes: boxes on a table (real geometry, rigid).
 # The obstacle is a real Kinect 360 capture, meshes/real_boxes.ply, made by
-#   air sim mesh ../shared/data/kinect-real/mosd-learn0.pcd --keep objects --margin 0.02 \
+#   air sim mesh tests/data/kinect-real/mosd-learn0.pcd --keep objects --margin 0.02 \
 #     --out resources/scenes/meshes/real_boxes.ply
-# from the mOSD data set (meshes/README.md): the objects and 2 cm of the table around them as the
+# from the mOSD data set (meshes/README.md, tests/data/kinect-real/README.md): the objects and 2 cm of the table around them as the
 # camera saw them (open at the back, holed where it had no depth, its mixed-pixel veils left
 # out), levelled on the table and scaled by 1.6 so that the tallest object is about as tall as the
 # projected board (the paper's obstacles stand as large as its board). It stands on a pedestal in

@@ -1,8 +1,8 @@
 # eval_real_cylinders: cylindrical objects on a table (real geometry, curved).
 # The obstacle is a real Kinect 360 capture, meshes/real_cylinders.ply, made by
-#   air sim mesh ../shared/data/kinect-real/mosd-learn40.pcd --keep objects --margin 0.02 \
+#   air sim mesh tests/data/kinect-real/mosd-learn40.pcd --keep objects --margin 0.02 \
 #     --out resources/scenes/meshes/real_cylinders.ply
-# from the mOSD data set (meshes/README.md): the objects and 2 cm of the table around them as the
+# from the mOSD data set (meshes/README.md, tests/data/kinect-real/README.md): the objects and 2 cm of the table around them as the
 # camera saw them (open at the back, holed where it had no depth, its mixed-pixel veils left
 # out), levelled on the table and scaled by 3.0 so that the tallest object is about as tall as the
 # projected board (the paper's obstacles stand as large as its board). It stands on a pedestal in

@@ -839,7 +839,7 @@ TEST_F(Cli, RunAndEvalWriteTheirFilesAndJson) {
   std::vector<std::string> seen;
   for (const nlohmann::json& rec : readJson(dir / "eyes.json"))
     seen.push_back(rec.at("eye").get<std::string>());
-  EXPECT_EQ(seen, (std::vector<std::string>{"behind", "side", "seated"}));
+  EXPECT_EQ(seen, (std::vector<std::string>{"behind", "right", "left", "seated"}));
   const Result bad_eye = air(
       "eval --scenes eval_flat_wall --methods filled --eyes sideways --out " + q(dir / "eyes_bad"));
   expectOneLineFailure(bad_eye);

@@ -11,7 +11,7 @@ air_add_test(air_test_depth LABEL unit
     ${CMAKE_CURRENT_SOURCE_DIR}/test_surface_correction.cpp
   LIBS air::depth opencv_imgproc)
 
-# On the real Kinect frames in AIR_SHARED_DATA_DIR/kinect-real (PCL reads them and finds the
+# On the real Kinect frames in tests/data/kinect-real (PCL reads them and finds the
 # table plane).
 air_add_test(air_test_depth_real LABEL integration
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_surface_real.cpp

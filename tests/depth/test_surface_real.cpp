@@ -1,4 +1,4 @@
-// The surface stage on the real Kinect frames in AIR_SHARED_DATA_DIR/kinect-real (design.md §8:
+// The surface stage on the real Kinect frames in tests/data/kinect-real (design.md §8:
 // "real data checks that nothing only works on clean synthetic input"):
 //  - every frame goes through the whole stage without a crash, and its mesh holds no NaN or inf;
 //  - holes shaped like a grazing slope's dropouts (long thin bands) are cut into the real table
@@ -39,7 +39,7 @@ struct RealFrame {
 
 std::vector<fs::path> realFiles() {
   std::vector<fs::path> files;
-  const fs::path dir = fs::path(AIR_SHARED_DATA_DIR) / "kinect-real";
+  const fs::path dir = fs::path(AIR_TEST_DATA_DIR) / "kinect-real";
   if (!fs::is_directory(dir)) return files;
   for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".pcd") files.push_back(e.path());
@@ -100,7 +100,7 @@ cv::Mat tableMask(const RealFrame& f) {
 
 TEST(SurfaceReal, EveryRealFrameGoesThroughTheStageWithAFiniteMesh) {
   const std::vector<fs::path> files = realFiles();
-  if (files.empty()) GTEST_SKIP() << "no real frames in " << AIR_SHARED_DATA_DIR;
+  ASSERT_FALSE(files.empty()) << "no real frames in " << AIR_TEST_DATA_DIR << "/kinect-real";
   int frames = 0;
   for (const fs::path& file : files) {
     const RealFrame f = load(file);
@@ -130,7 +130,7 @@ TEST(SurfaceReal, EveryRealFrameGoesThroughTheStageWithAFiniteMesh) {
 
 TEST(SurfaceReal, SlopeShapedHolesCutIntoTheRealTableAreFilledWithin3mm) {
   const std::vector<fs::path> files = realFiles();
-  if (files.empty()) GTEST_SKIP() << "no real frames in " << AIR_SHARED_DATA_DIR;
+  ASSERT_FALSE(files.empty()) << "no real frames in " << AIR_TEST_DATA_DIR << "/kinect-real";
   double all_sum2 = 0.0;
   int all_n = 0, tables = 0;
   for (const fs::path& file : files) {

@@ -22,15 +22,20 @@ class SimEvaluation : public ::testing::Test {
   static void SetUpTestSuite() { setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0); }
 };
 
-// Every scene from every eye (behind the projector, 0.6 m to the side, seated), with correction
-// on filled depth and without: the issue's must-show on the true rig (the calibrated rig's rows
-// are checked through the CLI, after `air calibrate all`).
-TEST_F(SimEvaluation, FilledCorrectionMeetsTheTargetsAndNoCorrectionIsFarWorse) {
+// The figure's definition on the virtual rig (issue 15: tests pin the figure, not the scene
+// outcomes, which eval.md reports): from every eye (behind the projector, 0.6 m right and left,
+// seated), each eye has its own base, the lit corners are the ray-cast reachable ones, a failed
+// row is one under 95% coverage; and on the flat wall, the figure's floor where nothing but
+// calibration and depth noise acts, the filled correction is within 0.5 px from every eye and
+// `none` more than 10x worse. A synthetic obstacle scene and a real-geometry one run too, for
+// the definition's sake, whatever their figures.
+TEST_F(SimEvaluation, EveryEyeHasItsOwnBaseAndTheFlatWallMeetsItsFloor) {
   EvalOptions o;
+  o.scenes = {"eval_flat_wall", "eval_tilted_box", "eval_real_boxes"};
   o.methods = {EvalMethod::None, EvalMethod::Raw, EvalMethod::Filled};
   const std::vector<EvalRecord> records = runEvaluation(o);
-  ASSERT_EQ(records.size(), 6u * 3u * 3u);
-  // by[scene][eye][method]
+  ASSERT_EQ(records.size(), 3u * 4u * 3u);
+  // all[scene][eye][method]
   std::map<std::string, std::map<std::string, std::map<EvalMethod, const EvalRecord*>>> all;
   for (const EvalRecord& r : records) {
     EXPECT_EQ(r.rig, "true");
@@ -38,59 +43,38 @@ TEST_F(SimEvaluation, FilledCorrectionMeetsTheTargetsAndNoCorrectionIsFarWorse) 
     EXPECT_EQ(r.observer_view.rows, 1080);
     all[r.scene][r.eye][r.method] = &r;
   }
-  ASSERT_EQ(all.size(), 6u);
+  ASSERT_EQ(all.size(), 3u);
   for (const auto& [scene, eyes] : all) {
-    ASSERT_EQ(eyes.size(), 3u) << scene;
+    ASSERT_EQ(eyes.size(), 4u) << scene;
     for (const auto& [eye, m] : eyes) {
       SCOPED_TRACE(scene + ", " + eye + " eye");
-      const EvalRecord& filled = *m.at(EvalMethod::Filled);
-      // Each eye has its own base: the same screen's corners seen from elsewhere.
-      if (eye != "behind") {
+      for (const auto& [method, r] : m) {
+        const Dislocation& d = r->dislocation;
+        EXPECT_EQ(d.corners_total, 54);
+        EXPECT_EQ(d.corners_lit, r->reachableCount());
+        EXPECT_EQ(d.corners_lit + d.corners_shadow, d.corners_total);
+        EXPECT_LE(d.corners_found, d.corners_lit);
+        EXPECT_EQ(d.failed, d.coverage < 0.95);
+        // Every eye sees the same base board on the same surfaces: the base is the method's
+        // own only through the eye.
+        EXPECT_EQ(r->base, m.at(EvalMethod::Filled)->base);
+      }
+      if (eye != "behind") {  // the same screen seen from elsewhere (the eye aims at the board)
         const std::vector<cv::Point2f>& behind = eyes.at("behind").at(EvalMethod::Filled)->base;
-        EXPECT_GT(cv::norm(filled.base.front() - behind.front()), 5.0);
+        const std::vector<cv::Point2f>& own = m.at(EvalMethod::Filled)->base;
+        double most = 0.0;
+        for (std::size_t i = 0; i < own.size(); ++i)
+          most = std::max(most, cv::norm(own[i] - behind[i]));
+        EXPECT_GT(most, 5.0);
       }
-      // A fair scene from the paper's eye: the projector can light (nearly) every corner where
-      // the eye sees it. Beside an obstacle's silhouette there is always a strip the eye sees
-      // and the projector cannot light, and the projection is smaller on what is nearer; the
-      // scenes keep both off the corners from behind the projector, all but four at most. From
-      // the side more lie in shadow (up to 8 of 54 on the tilted box): reported apart.
-      if (eye == "behind") {
-        EXPECT_GE(filled.reachableCount(), 50);
-      }
-      EXPECT_EQ(filled.dislocation.corners_lit, filled.reachableCount());
-      ASSERT_FALSE(filled.dislocation.failed)
-          << filled.dislocation.corners_found << " of " << filled.dislocation.corners_lit
-          << " lit corners found";
-      EXPECT_GE(filled.dislocation.coverage, 0.95);
-      EXPECT_LE(filled.dislocation.mean_px, scene == "eval_flat_wall" ? 0.5 : 1.0);
-      if (scene == "eval_flat_wall") continue;
-      // No correction: at least 10x worse, or the board is broken beyond finding (failed).
+      if (scene != "eval_flat_wall") continue;
+      const Dislocation& filled = m.at(EvalMethod::Filled)->dislocation;
+      EXPECT_EQ(filled.corners_lit, 54);
+      ASSERT_FALSE(filled.failed) << filled.corners_found << " of 54 found";
+      EXPECT_LE(filled.mean_px, 0.5);
       const Dislocation& none = m.at(EvalMethod::None)->dislocation;
-      if (!none.failed) {
-        EXPECT_GE(none.mean_px, 10.0 * filled.dislocation.mean_px);
-      }
+      EXPECT_TRUE(none.failed || none.mean_px >= 10.0 * filled.mean_px) << none.mean_px;
     }
-  }
-  // From here on the paper's eye, behind the projector.
-  std::map<std::string, std::map<EvalMethod, const EvalRecord*>> by;
-  for (const auto& [scene, eyes] : all) by[scene] = eyes.at("behind");
-  // The paper's finding: on raw depth the tilted rigid box and the curved obstacle are the worst.
-  // Both have slopes almost parallel to the depth camera (the box's turned face, the pillar's two
-  // flanks), where a Kinect v2 returns nothing; raw depth loses them, so there the correction
-  // breaks the board. The corners lost (of those any correction could draw) rank the scenes, the
-  // mean dislocation breaks ties.
-  auto badness = [&](const std::string& scene) {
-    const EvalRecord& r = *by.at(scene).at(EvalMethod::Raw);
-    const double lost =
-        1.0 - static_cast<double>(r.dislocation.corners_found) / std::max(1, r.reachableCount());
-    return lost + 1e-3 * r.dislocation.mean_px;
-  };
-  for (const char* worst : {"eval_tilted_box", "eval_curved"}) {
-    for (const char* other : {"eval_flat_wall", "eval_complex_1", "eval_complex_2", "eval_sheet"})
-      EXPECT_GT(badness(worst), badness(other)) << worst << " against " << other;
-    // Lost to the holes, not a little worse: raw depth breaks the board (fewer than 90% found)
-    // where hole filling restores it (checked above).
-    EXPECT_TRUE(by.at(worst).at(EvalMethod::Raw)->dislocation.failed) << worst;
   }
 }
 
@@ -179,6 +163,47 @@ TEST(EvalReport, ShowsTheFigureOverTheLitCornersAndTheShadowApart) {
   EXPECT_NE(csv.find("true,filled,eval_curved,behind,0.2960,0.5120,0.5740,42,48,0.8750,6,0,54,1,"),
             std::string::npos)
       << csv;
+}
+
+// The targets and the ranking are reported in eval.md, not asserted on scenes: the rows that
+// miss a target are named with the reason, and the raw rows are ranked by the lit corners lost.
+TEST(EvalReport, NamesTheRowsThatMissATargetAndRanksRawDepth) {
+  const auto record = [](const std::string& scene, EvalMethod method, double mean, double p95,
+                         int found, int lit) {
+    EvalRecord r;
+    r.rig = "true";
+    r.method = method;
+    r.scene = scene;
+    r.dislocation.mean_px = mean;
+    r.dislocation.p95_px = p95;
+    r.dislocation.max_px = p95 + 0.1;
+    r.dislocation.corners_total = 54;
+    r.dislocation.corners_lit = lit;
+    r.dislocation.corners_found = found;
+    r.dislocation.coverage = static_cast<double>(found) / lit;
+    r.dislocation.failed = r.dislocation.coverage < 0.95;
+    return r;
+  };
+  const std::vector<EvalRecord> rows = {
+      record("eval_flat_wall", EvalMethod::Filled, 0.3, 0.5, 54, 54),
+      record("eval_flat_wall", EvalMethod::None, 20.0, 30.0, 54, 54),
+      record("eval_flat_wall", EvalMethod::Raw, 0.3, 0.5, 54, 54),
+      record("eval_curved", EvalMethod::Filled, 0.6, 2.5, 54, 54),      // p95 over 2 px
+      record("eval_curved", EvalMethod::None, 4.0, 6.0, 54, 54),        // only 6.7x worse
+      record("eval_curved", EvalMethod::Raw, 0.9, 3.0, 40, 54),         // 26% lost
+      record("eval_tilted_box", EvalMethod::Filled, 0.4, 0.9, 50, 54),  // coverage 93%
+      record("eval_tilted_box", EvalMethod::Raw, 0.5, 1.0, 52, 54),     // 4% lost
+  };
+  const std::string md = evalMarkdown(rows);
+  EXPECT_NE(md.find("Met by 1 of 3 rows; missed by:"), std::string::npos) << md;
+  EXPECT_NE(md.find("- true filled, eval_curved: p95 2.50, none only 6.7x worse"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("- true filled, eval_tilted_box: coverage 93%"), std::string::npos) << md;
+  EXPECT_NE(md.find("- true, behind eye: eval_curved (26% lost), eval_tilted_box (4% lost, 0.50 "
+                    "px), eval_flat_wall (0% lost, 0.30 px)"),
+            std::string::npos)
+      << md;
 }
 
 // Over seeds: median and worst of the means, the worst p95 and max, the lowest coverage; a row

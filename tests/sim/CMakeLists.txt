@@ -24,8 +24,14 @@ air_add_test(test_sim_sensors LABEL unit
     ${CMAKE_CURRENT_SOURCE_DIR}/test_projector_imperfections.cpp
   LIBS air::sim opencv_imgproc opencv_imgcodecs)
 
-# The Kinect 360 model against the real Kinect frames in AIR_SHARED_DATA_DIR (PCL reads them).
+# The Kinect 360 model against the real Kinect frames in tests/data/kinect-real (PCL reads them).
 air_add_test(test_sim_real_data LABEL integration
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_real_data_kinect.cpp
   LIBS air::sim opencv_imgproc ${PCL_LIBRARIES})
 target_include_directories(test_sim_real_data SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+
+# `air sim mesh`'s mesher (air::sim_cloud) on a real Kinect frame of tests/data/kinect-real.
+air_add_test(test_sim_cloud_mesh LABEL unit
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_cloud_mesh.cpp
+  LIBS air::sim_cloud ${PCL_LIBRARIES})
+target_include_directories(test_sim_cloud_mesh SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -1,6 +1,6 @@
 // The Kinect 360 model against real Kinect frames (sensors.md "Kinect 360"; design.md §8 "Real
 // data ... checks that nothing only works on clean synthetic input"). For every organised real
-// cloud in AIR_SHARED_DATA_DIR/kinect-real: recover the intrinsics from the organised x/z and y/z,
+// cloud in tests/data/kinect-real: recover the intrinsics from the organised x/z and y/z,
 // find the table plane (RANSAC), measure the invalid fraction on the table's image region and the
 // plane residual; render the same plane with the same intrinsics on the virtual rig and measure
 // the same. The simulated figures must be within a factor of 2 of the real ones.
@@ -188,7 +188,7 @@ DepthView simulate(const PinholeCamera& camera, const PlaneFit& plane, std::uint
 
 std::vector<fs::path> realFrames() {
   std::vector<fs::path> files;
-  const fs::path dir = fs::path(AIR_SHARED_DATA_DIR) / "kinect-real";
+  const fs::path dir = fs::path(AIR_TEST_DATA_DIR) / "kinect-real";
   if (!fs::is_directory(dir)) return files;
   for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".pcd") files.push_back(e.path());
@@ -198,7 +198,7 @@ std::vector<fs::path> realFrames() {
 
 TEST(RealData, Kinect360ModelMatchesRealTableFramesWithinAFactorOfTwo) {
   const std::vector<fs::path> files = realFrames();
-  if (files.empty()) GTEST_SKIP() << "no real frames in " << AIR_SHARED_DATA_DIR;
+  ASSERT_FALSE(files.empty()) << "no real frames in " << AIR_TEST_DATA_DIR << "/kinect-real";
   int compared = 0;
   Figures real_total, sim_total;
   std::printf("%-40s %9s %9s %6s | %9s %9s | %9s %9s\n", "frame", "fx", "dist m", "tilt",

@@ -68,8 +68,9 @@ Plane fitTable(const OrganisedCloud& cloud, const std::vector<int>& candidates, 
   pcl::ModelCoefficients c;
   seg.segment(inliers, c);
   if (c.values.size() != 4) return plane;
-  Eigen::Vector3d n(c.values[0], c.values[1], c.values[2]);
-  double d = c.values[3];
+  Eigen::Vector3d n(static_cast<double>(c.values[0]), static_cast<double>(c.values[1]),
+                    static_cast<double>(c.values[2]));
+  auto d = static_cast<double>(c.values[3]);
   const double norm = n.norm();
   if (!(norm > 0.0)) return plane;
   n /= norm;
@@ -92,11 +93,14 @@ void smoothAlongRays(const OrganisedCloud& cloud, const std::vector<char>& keep,
   const int r = std::max(1, static_cast<int>(std::ceil(2.0 * o.smooth_sigma_px)));
   const double ks = -0.5 / (o.smooth_sigma_px * o.smooth_sigma_px);
   const double kr = -0.5 / (o.smooth_sigma_m * o.smooth_sigma_m);
-  std::vector<double> spatial(static_cast<std::size_t>((2 * r + 1) * (2 * r + 1)));
+  const int side = 2 * r + 1;
+  std::vector<double> spatial(static_cast<std::size_t>(side) * static_cast<std::size_t>(side));
+  const auto cell = [side, r](int dx, int dy) {
+    return static_cast<std::size_t>(dy + r) * static_cast<std::size_t>(side) +
+           static_cast<std::size_t>(dx + r);
+  };
   for (int dy = -r; dy <= r; ++dy)
-    for (int dx = -r; dx <= r; ++dx)
-      spatial[static_cast<std::size_t>((dy + r) * (2 * r + 1) + dx + r)] =
-          std::exp(ks * (dx * dx + dy * dy));
+    for (int dx = -r; dx <= r; ++dx) spatial[cell(dx, dy)] = std::exp(ks * (dx * dx + dy * dy));
   const auto index = [w](int x, int y) {
     return static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
   };
@@ -112,8 +116,7 @@ void smoothAlongRays(const OrganisedCloud& cloud, const std::vector<char>& keep,
           if (!keep[j]) continue;
           const double zj = static_cast<double>(cloud.points[j].z());
           const double dz = zj - z0;
-          const double wt = spatial[static_cast<std::size_t>((dy + r) * (2 * r + 1) + dx + r)] *
-                            std::exp(kr * dz * dz);
+          const double wt = spatial[cell(dx, dy)] * std::exp(kr * dz * dz);
           sw += wt;
           sz += wt * zj;
         }
@@ -139,8 +142,7 @@ OrganisedCloud loadOrganisedCloud(const std::string& path) {
       static_cast<std::uint64_t>(header.width) * header.height == 0)
     throw FileError(path, "", "cannot be read as a PCD point cloud (no fields or no points)");
   pcl::PCLPointCloud2 blob;
-  if (reader.read(path, blob) < 0)
-    throw FileError(path, "", "cannot be read as a PCD point cloud");
+  if (reader.read(path, blob) < 0) throw FileError(path, "", "cannot be read as a PCD point cloud");
   if (pcl::getFieldIndex(blob, "x") < 0 || pcl::getFieldIndex(blob, "y") < 0 ||
       pcl::getFieldIndex(blob, "z") < 0)
     throw FileError(path, "FIELDS", "has no x y z fields");
@@ -196,9 +198,7 @@ CloudMesh meshOrganisedCloud(const OrganisedCloud& cloud, const CloudMeshOptions
     if (!finite(cloud.points[i])) continue;
     ++r.valid_points;
     const int ii = static_cast<int>(i);
-    if (!cloud.hasLabels()) {
-      table_candidates.push_back(ii);
-    } else if (isTable(cloud.labels[i])) {
+    if (!cloud.hasLabels() || isTable(cloud.labels[i])) {
       table_candidates.push_back(ii);
     } else if (isObject(cloud.labels[i])) {
       object_idx.push_back(ii);

@@ -79,9 +79,10 @@ TEST_F(Cli, HelpOnEverySubcommandExitsZero) {
     EXPECT_NE(top.out.find(std::string("  ") + sub + " "), std::string::npos)
         << sub << " missing from air --help:\n"
         << top.out;
-  for (const char* args : {"play --help", "info --help", "sim --help", "sim render --help",
-                           "record --help", "calibrate --help", "calibrate all --help",
-                           "calibrate intrinsics --help", "calibrate projector --help"}) {
+  for (const char* args :
+       {"play --help", "info --help", "sim --help", "sim render --help", "sim mesh --help",
+        "record --help", "calibrate --help", "calibrate all --help", "calibrate intrinsics --help",
+        "calibrate projector --help"}) {
     const Result r = air(args);
     EXPECT_EQ(r.rc, 0) << args << ": " << r.err;
     EXPECT_NE(r.out.find("Usage: air"), std::string::npos) << args;
@@ -211,6 +212,41 @@ TEST_F(Cli, SimRenderWritesImagesRigAndJson) {
   EXPECT_NE(RigCalibration::load(out + "/rig.yaml").source.find("room"), std::string::npos);
   // A second run into the same folder is refused without --force.
   expectOneLineFailure(air("sim render --scene room --out " + q(out)));
+}
+
+// air sim mesh on a real Kinect frame: the README's command reproduces the shipped
+// real-geometry mesh byte for byte, reports what it kept, and refuses to overwrite or to read a
+// file that is not there, in one line naming it.
+TEST_F(Cli, SimMeshReproducesTheShippedRealGeometry) {
+  TempDir tmp("cli_mesh");
+  const std::string out = tmp / "boxes.ply";
+  const std::string json = tmp / "mesh.json";
+  const std::string pcd = std::string(AIR_TEST_DATA_DIR) + "/kinect-real/mosd-learn0.pcd";
+  const std::string args = "sim mesh " + q(pcd) + " --keep objects --margin 0.02 --out " + q(out);
+  const Result r = air(args + " --json " + q(json));
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("triangles"), std::string::npos) << r.out;
+  const nlohmann::json j = readJson(json);
+  EXPECT_EQ(j["keep"], "objects");
+  EXPECT_TRUE(j["levelled"].get<bool>());
+  EXPECT_GT(j["triangles"].get<int>(), 10000);
+  EXPECT_GT(j["object_points"].get<int>(), 20000);
+  const auto bytes = [](const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::stringstream all;
+    all << f.rdbuf();
+    return all.str();
+  };
+  const std::string shipped =
+      bytes(std::string(AIR_RESOURCE_DIR_FOR_TESTS) + "/scenes/meshes/real_boxes.ply");
+  ASSERT_FALSE(shipped.empty());
+  EXPECT_TRUE(bytes(out) == shipped) << "resources/scenes/meshes/real_boxes.ply is not what "
+                                        "meshes/README.md's command makes";
+  expectOneLineFailure(air(args));  // exists: no --force
+  const Result missing = air("sim mesh " + q(tmp / "nothing.pcd") + " --out " + q(tmp / "n.ply"));
+  expectOneLineFailure(missing);
+  EXPECT_NE(missing.err.find("nothing.pcd"), std::string::npos) << missing.err;
+  EXPECT_FALSE(fs::exists(tmp / "n.ply"));
 }
 
 TEST_F(Cli, RecordThenPlayRoundTripsByteForByte) {

@@ -19,9 +19,18 @@ using namespace air::sim;
 
 namespace {
 
-const std::vector<std::string> kRequired = {"room",        "eval_flat_wall", "eval_tilted_box",
-                                            "eval_curved", "eval_complex_1", "eval_complex_2",
-                                            "eval_sheet",  "calibration",    "living_room"};
+const std::vector<std::string> kRequired = {"room",
+                                            "eval_flat_wall",
+                                            "eval_tilted_box",
+                                            "eval_curved",
+                                            "eval_complex_1",
+                                            "eval_complex_2",
+                                            "eval_sheet",
+                                            "eval_real_boxes",
+                                            "eval_real_stacked",
+                                            "eval_real_cylinders",
+                                            "calibration",
+                                            "living_room"};
 
 /// Whether camera `cam` at world_from_cam sees world point p inside its image with `border` px.
 bool projectsInside(const air::PinholeCamera& cam, const Eigen::Isometry3d& world_from_cam,

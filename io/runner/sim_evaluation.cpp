@@ -85,20 +85,28 @@ std::vector<bool> reachableCorners(VirtualRig& rig, const Eigen::Isometry3d& wor
       rig.trueWorldFromFront() * rig.truth().front_from_projector;
   const Eigen::Isometry3d projector_from_world = world_from_projector.inverse();
   const Eigen::Vector3f projector_centre = world_from_projector.translation().cast<float>();
-  constexpr int kRing = 8;
+  // Every point the detector reads: a square of half-side ring_px about the corner (its saddle
+  // arms reach diagonally, its subpixel window is square), sampled every 1.5 px or finer, so a
+  // shadow band thinner than the window is not slipped between samples (8 points on a ring
+  // missed the bands beside the real-geometry scenes' ledges).
+  const int per_side =
+      ring_px > 0.0 ? std::min(33, 2 * static_cast<int>(std::ceil(ring_px / 1.5)) + 1) : 1;
+  const auto samples = static_cast<std::size_t>(per_side) * static_cast<std::size_t>(per_side);
   std::vector<Ray> rays;
+  rays.reserve(base.size() * samples);
+  const double start = per_side > 1 ? -ring_px : 0.0;
+  const double step = per_side > 1 ? 2.0 * ring_px / (per_side - 1) : 0.0;
   for (const cv::Point2f& c : base)
-    for (int k = 0; k <= kRing; ++k) {
-      const double a = 2.0 * M_PI * k / kRing;
-      const double r = k == 0 ? 0.0 : ring_px;
-      const Eigen::Vector2d px(double(c.x) + r * std::cos(a), double(c.y) + r * std::sin(a));
-      Ray ray;
-      ray.origin = world_from_eye.translation().cast<float>();
-      ray.tnear = 0.2f;  // as the observer: the eye sees past its own head
-      ray.direction =
-          (world_from_eye.linear() * eye_camera.unproject(px, 1.0)).normalized().cast<float>();
-      rays.push_back(ray);
-    }
+    for (int iy = 0; iy < per_side; ++iy)
+      for (int ix = 0; ix < per_side; ++ix) {
+        const Eigen::Vector2d px(double(c.x) + start + step * ix, double(c.y) + start + step * iy);
+        Ray ray;
+        ray.origin = world_from_eye.translation().cast<float>();
+        ray.tnear = 0.2f;  // as the observer: the eye sees past its own head
+        ray.direction =
+            (world_from_eye.linear() * eye_camera.unproject(px, 1.0)).normalized().cast<float>();
+        rays.push_back(ray);
+      }
   std::vector<Hit> hits(rays.size());
   World& world = rig.world();
   world.intersectGeometry(rays.data(), hits.data(), rays.size());
@@ -121,7 +129,7 @@ std::vector<bool> reachableCorners(VirtualRig& rig, const Eigen::Isometry3d& wor
   world.occluded(to_projector.data(), blocked.data(), to_projector.size());
   std::vector<bool> out(base.size(), true);
   for (std::size_t i = 0; i < rays.size(); ++i)
-    if (!hits[i].valid || !inside[i] || blocked[i]) out[i / (kRing + 1)] = false;
+    if (!hits[i].valid || !inside[i] || blocked[i]) out[i / samples] = false;
   return out;
 }
 

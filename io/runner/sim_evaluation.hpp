@@ -106,8 +106,9 @@ struct EvalRecord {
 class VirtualRig;
 
 /// Which corners of the base the projector can light where the eye sees them, in the rig's
-/// world as it is now: the eye's ray through the corner's pixel, and through points around it
-/// as far as `ring_px` (where the corner detector looks), each meets a surface inside the
+/// world as it is now: the eye's ray through the corner's pixel, and through every point of the
+/// square of half-side `ring_px` about it (where the corner detector looks; sampled every 1.5 px
+/// or finer), each meets a surface inside the
 /// projector's image with nothing between it and the projector. A corner that fails lies in the
 /// projector's shadow as the eye sees it (beside an obstacle, when the eye is not where the
 /// projector is): no correction can draw it. Tells a fair evaluation scene from an unfair one.

@@ -129,6 +129,49 @@ TEST_F(SimEvaluation, ACornerInTheProjectorsShadowIsUnreachable) {
   EXPECT_FALSE(reachableCorners(rig, world_from_eye, eye, {pixel(lit)}, 0.16 * px_per_m)[0]);
 }
 
+// A shadow band thinner than the detector's window, between the corner and the edge of the
+// window (a ledge's shadow on the real-geometry scenes): every point the detector reads is cast,
+// not a ring of them, so the band makes the corner unreachable; without the rod it is lit.
+TEST_F(SimEvaluation, AThinShadowBandInsideTheDetectorsWindowIsFound) {
+  SceneDescription scene = loadScene("eval_flat_wall");
+  const Eigen::Isometry3d world_from_eye =
+      lookAt(Eigen::Vector3d(0.35, -0.25, -1.4), Eigen::Vector3d(0.0, -0.1, 2.0));
+  const PinholeCamera eye = PinholeCamera::fromFov(1920, 1080, 60.0);
+  const double wall_z = scene.shapes.front().world_from_object.translation().z();
+  // A horizontal rod 5 mm thick, 5 cm in front of the wall: its shadow a band ~5 mm tall.
+  Shape rod;
+  rod.kind = Shape::Kind::Box;
+  rod.name = "rod";
+  rod.size = Eigen::Vector3d(0.6, 0.005, 0.005);
+  rod.world_from_object.translation() = Eigen::Vector3d(0.0, -0.1, wall_z - 0.05);
+  rod.material = scene.shapes.front().material;
+  VirtualRig bare(scene, 1);
+  scene.shapes.push_back(rod);
+  VirtualRig rig(scene, 1);
+  const Eigen::Isometry3d world_from_projector =
+      rig.trueWorldFromFront() * rig.truth().front_from_projector;
+  const Eigen::Vector3d c = world_from_projector.translation();
+  const auto onWall = [&](const Eigen::Vector3d& through) {
+    const Eigen::Vector3d d = through - c;
+    return Eigen::Vector3d(c + d * ((wall_z - c.z()) / d.z()));
+  };
+  const Eigen::Isometry3d eye_from_world = world_from_eye.inverse();
+  const auto pixel = [&](const Eigen::Vector3d& w) {
+    const Eigen::Vector2d px = eye.project(eye_from_world * w);
+    return cv::Point2f(static_cast<float>(px.x()), static_cast<float>(px.y()));
+  };
+  const Eigen::Vector3d band = onWall(rod.world_from_object.translation());
+  const Eigen::Vector3d corner = band - Eigen::Vector3d(0.0, 0.03, 0.0);  // 3 cm above it
+  const double below_px = static_cast<double>(pixel(band).y - pixel(corner).y);
+  ASSERT_GT(below_px, 5.0);
+  // The band lies at 0.6 of the window's half-side below the corner: between a ring of eight
+  // points (at 0.71 and 1.0 of it below) and the centre.
+  const double half_side = below_px / 0.6;
+  EXPECT_TRUE(reachableCorners(bare, world_from_eye, eye, {pixel(corner)}, half_side)[0]);
+  EXPECT_TRUE(reachableCorners(rig, world_from_eye, eye, {pixel(corner)}, 0.4 * half_side)[0]);
+  EXPECT_FALSE(reachableCorners(rig, world_from_eye, eye, {pixel(corner)}, half_side)[0]);
+}
+
 // The report gives the figure over the lit corners: mean (p95, max; coverage) for a result,
 // "failed (found/lit lit)" for a coverage under 95 %, whose mean is not shown, and the corners in
 // shadow apart with their share of the board; the CSV has every field.

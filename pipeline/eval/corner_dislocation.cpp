@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -164,10 +165,14 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
   // The junction's strength at each pixel is its saddle contrast with a whole-pixel arm, which
   // is flat within an arm of the junction: its start is the centroid of the pixels near the
   // window's strongest (a square centred on the junction), then cornerSubPix.
+  // The detector reads within 0.2 squares of the corner (its saddle arms 0.15 squares along
+  // each axis, cornerSubPix's window 0.2 squares each way): inside the 0.25 squares the
+  // evaluation checks are lit (reachableCorners), with a margin for the subpixel refinement's
+  // drift, so a shadow just beyond the checked square does not spoil a lit corner.
   const int reach = std::max(1, static_cast<int>(std::floor(window)));
-  const int arm_px = std::max(1, static_cast<int>(std::lround(0.2 * square)));
-  const float arm = static_cast<float>(std::max(1.5, 0.2 * square));
-  const int half = std::max(2, static_cast<int>(std::lround(std::min(12.0, 0.25 * square))));
+  const int arm_px = std::max(1, static_cast<int>(std::lround(0.15 * square)));
+  const float arm = static_cast<float>(std::max(1.5, 0.15 * square));
+  const int half = std::max(2, static_cast<int>(std::lround(std::min(12.0, 0.2 * square))));
   const int margin = std::max(arm_px, half) + 1;
   const cv::Rect inside(margin, margin, grey.cols - 2 * margin, grey.rows - 2 * margin);
   const auto contrastAt = [&](int x, int y) {
@@ -192,18 +197,49 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
         best = std::max(best, c);
       }
     if (best < options.min_contrast) continue;
-    const double level = std::max(options.min_contrast, 0.8 * best);
-    double sx = 0.0, sy = 0.0;
-    int count = 0;
+    // The candidates: each connected region where the junction strength is within 60% of the
+    // window's strongest (a real junction and, beside an obstacle's ragged edge, false ones);
+    // each one's start is the centroid of its pixels within 80% of its own peak. The nearest to
+    // where the corner belongs is taken: the strongest alone can be a false junction at the
+    // window's edge while the real one, as strong, sits at its centre.
+    cv::Mat mask(win.size(), CV_8UC1, cv::Scalar(0));
+    const double level = std::max(options.min_contrast, 0.6 * best);
     for (int y = 0; y < win.height; ++y)
       for (int x = 0; x < win.width; ++x)
-        if (strength(y, x) >= level) {
-          sx += win.x + x;
-          sy += win.y + y;
-          ++count;
-        }
-    std::vector<cv::Point2f> p{
-        cv::Point2f(static_cast<float>(sx / count), static_cast<float>(sy / count))};
+        if (strength(y, x) >= level) mask.at<unsigned char>(y, x) = 1;
+    cv::Mat labels;
+    const int regions = cv::connectedComponents(mask, labels, 8, CV_32S);
+    std::vector<double> peak(static_cast<std::size_t>(regions), 0.0);
+    for (int y = 0; y < win.height; ++y)
+      for (int x = 0; x < win.width; ++x) {
+        const int l = labels.at<int>(y, x);
+        if (l > 0)
+          peak[static_cast<std::size_t>(l)] =
+              std::max(peak[static_cast<std::size_t>(l)], strength(y, x));
+      }
+    std::vector<cv::Point2d> sum(static_cast<std::size_t>(regions), cv::Point2d(0, 0));
+    std::vector<int> count(static_cast<std::size_t>(regions), 0);
+    for (int y = 0; y < win.height; ++y)
+      for (int x = 0; x < win.width; ++x) {
+        const int l = labels.at<int>(y, x);
+        if (l <= 0 || strength(y, x) < 0.8 * peak[static_cast<std::size_t>(l)]) continue;
+        sum[static_cast<std::size_t>(l)] += cv::Point2d(win.x + x, win.y + y);
+        ++count[static_cast<std::size_t>(l)];
+      }
+    cv::Point2f start(0, 0);
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int l = 1; l < regions; ++l) {
+      const auto li = static_cast<std::size_t>(l);
+      if (count[li] == 0) continue;
+      const cv::Point2d c = sum[li] / count[li];
+      const double d = cv::norm(c - cv::Point2d(base[i]));
+      if (d < nearest) {
+        nearest = d;
+        start = cv::Point2f(static_cast<float>(c.x), static_cast<float>(c.y));
+      }
+    }
+    if (!std::isfinite(nearest)) continue;
+    std::vector<cv::Point2f> p{start};
     for (int pass = 0; pass < 2; ++pass)  // the second from where the first ended
       cv::cornerSubPix(grey, p, cv::Size(half, half), cv::Size(-1, -1),
                        cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.01));

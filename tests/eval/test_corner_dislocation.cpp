@@ -180,6 +180,28 @@ TEST(CornerDislocation, APatternLargerThanTheBoardIsNotTakenWhole) {
   EXPECT_TRUE(measureCorners(board, base).whole_board);
 }
 
+// A shadow band across the board just beyond the square the evaluation checks is lit (0.25
+// squares about each corner): a ledge's shadow on the real-geometry scenes, 0.28 squares below a
+// row of corners. The detector reads only within 0.2 squares, so the row is still measured
+// where it is (it was lost when the detector's arms and window reached to the band).
+TEST(CornerDislocation, AShadowJustBeyondTheLitSquareSpoilsNoCorner) {
+  std::vector<cv::Point2f> base;
+  const double square = 43.0;  // the evaluation views' squares
+  cv::Mat image = drawBoard(frontal(square, 400.3, 200.7), &base);
+  const int row = 3;  // the band below the fourth row of corners
+  const float y0 = base[static_cast<std::size_t>(row * kCols)].y;
+  cv::rectangle(image, cv::Point2f(0.0f, y0 + 0.28f * float(square)),
+                cv::Point2f(1279.0f, y0 + 0.5f * float(square)), cv::Scalar(90), cv::FILLED);
+  CornerSearchOptions by_corner;
+  by_corner.try_whole_board = false;
+  const CornerMeasurement m = measureCorners(image, base, by_corner);
+  for (int c = 0; c < kCols; ++c) {
+    const auto i = static_cast<std::size_t>(row * kCols + c);
+    ASSERT_TRUE(m.found[i]) << "corner " << c << " of the row above the band";
+    EXPECT_LT(cv::norm(m.points[i] - base[i]), 0.5) << "corner " << c;
+  }
+}
+
 TEST(CornerDislocation, PerspectiveWarpIsMeasuredCornerByCorner) {
   std::vector<cv::Point2f> base, warped;
   drawBoard(frontal(70.0, 260.0, 110.0), &base);

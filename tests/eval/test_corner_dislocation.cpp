@@ -202,6 +202,30 @@ TEST(CornerDislocation, AShadowJustBeyondTheLitSquareSpoilsNoCorner) {
   }
 }
 
+// A false junction, stronger than the board's own, in a corner's window (the ragged, high
+// contrast edge of an obstacle's shadow): the corner is measured where it is, the candidate
+// nearest where it belongs, not the strongest.
+TEST(CornerDislocation, AStrongerFalseJunctionInTheWindowIsNotTaken) {
+  std::vector<cv::Point2f> base;
+  const double square = 70.0;  // window 28 px each way, the detector's reach 12
+  cv::Mat image = drawBoard(frontal(square, 260.3, 110.7), &base);
+  const std::size_t i = 2 * kCols + 4;  // a corner inside the board
+  // Black and white quadrants (contrast 255, the board's is 215) 0.39 squares to its right:
+  // inside the search window (0.4), beyond what the detector reads about the corner (0.2).
+  const cv::Point c(cvRound(double(base[i].x) + 0.39 * square), cvRound(base[i].y));
+  const int q = 12;  // as large as the strength's arm (0.15 squares)
+  cv::rectangle(image, cv::Rect(c.x - q, c.y - q, q, q), cv::Scalar(0), cv::FILLED);
+  cv::rectangle(image, cv::Rect(c.x, c.y, q, q), cv::Scalar(0), cv::FILLED);
+  cv::rectangle(image, cv::Rect(c.x, c.y - q, q, q), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(image, cv::Rect(c.x - q, c.y, q, q), cv::Scalar(255), cv::FILLED);
+  CornerSearchOptions by_corner;
+  by_corner.try_whole_board = false;
+  const CornerMeasurement m = measureCorners(image, base, by_corner);
+  ASSERT_TRUE(m.found[i]);
+  EXPECT_LT(cv::norm(m.points[i] - base[i]), 0.5)
+      << m.points[i] << " for " << base[i] << ", false junction at " << c;
+}
+
 TEST(CornerDislocation, PerspectiveWarpIsMeasuredCornerByCorner) {
   std::vector<cv::Point2f> base, warped;
   drawBoard(frontal(70.0, 260.0, 110.0), &base);

@@ -1,6 +1,7 @@
 #include "runner/eval_report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -124,8 +125,9 @@ std::string evalTargetsMarkdown(const std::vector<EvalRecord>& records) {
     const Dislocation& d = r.dislocation;
     const double mean_target = isFlatBase(r.scene) ? 0.5 : 1.0;
     std::vector<std::string> why;
-    if (d.failed) {
-      why.push_back("coverage " + percent(d.coverage));
+    if (d.failed) {  // one decimal: a coverage of 94.9% is a miss, not "95%"
+      why.push_back("coverage " + fixed(std::floor(1000.0 * d.coverage) / 10.0, 1) + "% (" +
+                    std::to_string(d.corners_found) + "/" + std::to_string(d.corners_lit) + ")");
     } else {
       if (d.mean_px > mean_target) why.push_back("mean " + fixed(d.mean_px, 2));
       if (!isFlatBase(r.scene) && d.p95_px > 2.0) why.push_back("p95 " + fixed(d.p95_px, 2));

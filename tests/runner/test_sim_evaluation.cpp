@@ -242,7 +242,8 @@ TEST(EvalReport, NamesTheRowsThatMissATargetAndRanksRawDepth) {
   EXPECT_NE(md.find("- true filled, eval_curved: p95 2.50, none only 6.7x worse"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("- true filled, eval_tilted_box: coverage 93%"), std::string::npos) << md;
+  EXPECT_NE(md.find("- true filled, eval_tilted_box: coverage 92.5% (50/54)"), std::string::npos)
+      << md;
   EXPECT_NE(md.find("- true, behind eye: eval_curved (26% lost), eval_tilted_box (4% lost, 0.50 "
                     "px), eval_flat_wall (0% lost, 0.30 px)"),
             std::string::npos)

@@ -343,7 +343,8 @@ std::vector<EvalRecord> runEvaluation(const EvalOptions& options) {
           rec.observer_view = run.view;
           rec.base = base;
           rec.measured = measureCorners(run.view, base, corner_options);
-          // Where the corner detector looks: its saddle test's arm (0.2 square) and a margin.
+          // Where the corner detector looks (within 0.2 squares: its saddle arms and subpixel
+          // window) and a margin for its refinement.
           const double square = base.size() > 1 ? cv::norm(base[1] - base[0]) : 0.0;
           rec.reachable = reachableCorners(rig, world_from_eye, observer, base, 0.25 * square);
           rec.dislocation = cornerDislocation(base, rec.measured, rec.reachable);

@@ -52,6 +52,15 @@ namespace {
 enum class Outcome : std::uint8_t { None, Filled, Empty, Local, Membrane };
 
 constexpr int kMaxLocalRadius = 32;  ///< the largest window fillLocally() grows to
+/// fillLocally()'s smallest window in a hole whose border spans two surfaces without a gap: 8
+/// pixels each way reaches across the few dropouts between a grazing face's last measurements
+/// and the background beside its silhouette.
+constexpr int kSpanningMinRadius = 8;
+/// How far apart (pixels, each way) two border pixels may lie for borderHasLocalJump() to see
+/// them as neighbours across a hole: the few dropouts beside a silhouette, but not so far that a
+/// steep single surface (a table 55 degrees from the camera changes ~3 mm a pixel at 1 m) spans
+/// the threshold.
+constexpr int kJumpReach = 6;
 
 std::vector<std::vector<double>> gaussianTables() {
   std::vector<std::vector<double>> tables(kMaxLocalRadius + 1);
@@ -153,7 +162,8 @@ struct HoleSolver {
   std::vector<int> weight;
   std::vector<double> r;
   std::vector<int> colour[2];
-  std::vector<SideSamples::Sample> taken;  // a pixel's window, fillLocally()
+  std::vector<SideSamples::Sample> taken;        // a pixel's window, fillLocally()
+  cv::Mat jump_max, jump_min, jump_hi, jump_lo;  // borderHasLocalJump()'s scratch
   struct Result {
     Outcome outcome = Outcome::None;
     bool discontinuity = false;
@@ -164,6 +174,10 @@ struct HoleSolver {
     float keep_hi = std::numeric_limits<float>::max();
     float bound_lo = 0.0f;
     float bound_hi = std::numeric_limits<float>::max();
+    /// The smallest window fillLocally() fits (radius): 2, or wider for a hole whose border
+    /// spans two surfaces without a gap of its own (`spans_surfaces` in classify()), so that a
+    /// pixel beside the far surface sees the near one it belongs to.
+    int min_radius = 2;
   };
 
   // A hole at an occlusion edge, pixel by pixel: the plane of w fitted to the measurements
@@ -185,7 +199,7 @@ struct HoleSolver {
     const int su = u - side.u0;  // the pixel in the region
     const int sv = v - side.v0;
     // From radius 2: a plane through fewer rings is all but extrapolated.
-    for (int radius = 2; radius <= max_radius; ++radius) {
+    for (int radius = std::min(hole.min_radius, max_radius); radius <= max_radius; ++radius) {
       const int r0 = std::max(0, sv - radius);
       const int r1 = std::min(side.height, sv + radius + 1);
       const int c0 = std::max(0, su - radius);
@@ -287,6 +301,46 @@ struct HoleSolver {
     border.erase(std::unique(border.begin(), border.end()), border.end());
   }
 
+  // Whether two of the border's pixels within kJumpReach of each other lie on two surfaces
+  // (separates() as if half that far apart): the border's local depth range, by a min and a max
+  // filter over its bounding box. A single surface keeps its local range within the threshold
+  // unless it is within ~10 degrees of grazing; a silhouette 0.5 m before its background at
+  // 1.5 m does not.
+  bool borderHasLocalJump(const std::vector<int>& border) {
+    const int width = clean.cols;
+    const float* z = clean.ptr<float>();
+    int u0 = width, v0 = clean.rows, u1 = -1, v1 = -1;
+    for (int q : border) {
+      u0 = std::min(u0, q % width);
+      u1 = std::max(u1, q % width);
+      v0 = std::min(v0, q / width);
+      v1 = std::max(v1, q / width);
+    }
+    if (u1 < u0) return false;
+    const cv::Size size(u1 - u0 + 1, v1 - v0 + 1);
+    jump_max.create(size, CV_32FC1);
+    jump_max.setTo(0.0f);
+    jump_min.create(size, CV_32FC1);
+    jump_min.setTo(std::numeric_limits<float>::max());
+    for (int q : border) {
+      const float zq = z[static_cast<std::size_t>(q)];
+      jump_max.at<float>(q / width - v0, q % width - u0) = zq;
+      jump_min.at<float>(q / width - v0, q % width - u0) = zq;
+    }
+    const cv::Mat kernel =
+        cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * kJumpReach + 1, 2 * kJumpReach + 1));
+    cv::dilate(jump_max, jump_hi, kernel);
+    cv::erode(jump_min, jump_lo, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
+              cv::Scalar(std::numeric_limits<float>::max()));
+    for (int q : border) {
+      const int row = q / width - v0, col = q % width - u0;
+      if (options.edges.separates(jump_lo.at<float>(row, col), jump_hi.at<float>(row, col),
+                                  0.5 * kJumpReach))
+        return true;
+    }
+    return false;
+  }
+
   // What becomes of the hole of pixels pix[0..n) (indices v * width + u): Empty (too little
   // border), Local (two surfaces on its border: fillLocally(), pixel by pixel) or Membrane
   // (membrane()). Its border into `border` (the measured 4-neighbours of its pixels, each
@@ -348,6 +402,21 @@ struct HoleSolver {
         result.keep_lo = above;
         result.bound_lo = below;
       }
+    }
+    // No gap in the whole border, yet its depths span more than one surface could at a single
+    // pixel step: a large hole along a silhouette whose near surface recedes towards the far one
+    // (a time-of-flight camera's grazing face, its dropouts joined along the whole face), so
+    // that the face's own depths fill the gap between its near end and the background. The
+    // membrane would bridge face and background there (a ramp 0.1-0.26 m off beside the tilted
+    // box's silhouette); pixel by pixel each window splits at its own gap instead, and a window
+    // on one surface alone is the plane of that surface.
+    const bool spans_surfaces = !result.discontinuity && options.edges.separates(lo, hi) &&
+                                options.at_discontinuity != DiscontinuityFill::LeaveEmpty &&
+                                borderHasLocalJump(border);
+    if (spans_surfaces) {
+      result.outcome = Outcome::Local;
+      result.min_radius = kSpanningMinRadius;
+      return result;
     }
     if (result.discontinuity) {
       if (options.at_discontinuity == DiscontinuityFill::LeaveEmpty) {
@@ -667,8 +736,8 @@ void HoleFiller::fill(const cv::Mat& depth, HoleFillResult& result) {
   std::vector<std::vector<int>>& borders = borders_;
   if (borders.size() < accepted.size()) borders.resize(accepted.size());
   cv::parallel_for_(cv::Range(0, static_cast<int>(accepted.size())), [&](const cv::Range& range) {
-    HoleSolver solver{*rays_, options_, clean, local, gaussians, {}, {},
-                      {},     {},       {},    {},    {},        {}, {}};
+    HoleSolver solver{*rays_, options_, clean, local, gaussians, {}, {}, {}, {},
+                      {},     {},       {},    {},    {},        {}, {}, {}, {}};
     for (int a = range.start; a < range.end; ++a) {
       const auto as = static_cast<std::size_t>(a);
       outcomes[as] = solver.classify(holePixels(as), holeSize(as), borders[as]);
@@ -711,8 +780,8 @@ void HoleFiller::fill(const cv::Mat& depth, HoleFillResult& result) {
       });
   const int tasks = static_cast<int>(membranes.size() + local_runs.size());
   cv::parallel_for_(cv::Range(0, tasks), [&](const cv::Range& range) {
-    HoleSolver solver{*rays_, options_, clean, local, gaussians, {}, {},
-                      {},     {},       {},    {},    {},        {}, {}};
+    HoleSolver solver{*rays_, options_, clean, local, gaussians, {}, {}, {}, {},
+                      {},     {},       {},    {},    {},        {}, {}, {}, {}};
     for (int t = range.start; t < range.end; ++t) {
       const auto ts = static_cast<std::size_t>(t);
       if (ts < membranes.size()) {

@@ -53,14 +53,18 @@ TEST(HoleFiller, FillsHolesInAPlaneExactlyWhateverTheSlopeAndTheDistortion) {
   EXPECT_EQ(r.holes_filled, 3);
   EXPECT_EQ(r.pixels_filled, cv::countNonZero(mask));
   EXPECT_EQ(cv::countNonZero(r.filled != mask), 0);
-  double worst = 0.0;
+  double worst = 0.0;  // relative to the depth
   for (int v = 0; v < truth.rows; ++v)
     for (int u = 0; u < truth.cols; ++u)
       if (mask.at<std::uint8_t>(v, u))
         worst = std::max(
-            worst, static_cast<double>(std::abs(r.depth.at<float>(v, u) - truth.at<float>(v, u))));
-  // Exact up to float rounding of the depths (1e-7 relative, 2-3 m) and the ray table: 5 um.
-  EXPECT_LT(worst, 5e-6);
+            worst, static_cast<double>(std::abs(r.depth.at<float>(v, u) - truth.at<float>(v, u)) /
+                                       truth.at<float>(v, u)));
+  // Exact up to float rounding of the depths (1e-7 relative) and the ray table, summed over a
+  // fit: 2 um a metre. The band at the image border lies 7.7 m away, where the plane turns 85
+  // degrees from the camera and changes 12 cm a pixel: the filler takes its border for two
+  // surfaces and fills it pixel by pixel, a plane of 1/z fitted round each pixel (exact too).
+  EXPECT_LT(worst, 2e-6);
 }
 
 TEST(HoleFiller, FillsACurvedSurfaceAsCloselyAsAMembraneCan) {
@@ -211,6 +215,50 @@ TEST(HoleFiller, ASlopesDropoutsAreFilledFromTheSlopesOwnSurvivingPixels) {
   EXPECT_EQ(cv::countNonZero(inner & ~r.filled), 0);
   // Noise-free samples of a plane: local plane fits are exact up to float rounding, 10 um.
   EXPECT_LT(test::rmsOver(r.depth, truth, inner), 1e-5);
+}
+
+// The same slope, its lower half reaching further, to within a few cm of the wall's depth: the
+// border of the one hole its dropouts make now spans 1.2 to 2.2 m with no gap anywhere (the
+// tilted box's face in eval_tilted_box). The dropouts between the upper half's last pixels and
+// the wall, 0.3 m behind them there, are still the slope's, not a ramp to the wall.
+TEST(HoleFiller, ASlopeRecedingTowardsTheWallIsNotBridgedToIt) {
+  const Eigen::Vector3d n =
+      (Eigen::AngleAxisd(-1.257, Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitZ());
+  const cv::Mat slope = test::planeDepth(kCamera, n, 0.7);
+  cv::Mat truth(kCamera.height, kCamera.width, CV_32FC1, cv::Scalar(2.2f));
+  const cv::Rect upper(150, 80, 80, 130), lower(150, 210, 106, 130);
+  slope(upper).copyTo(truth(upper));
+  slope(lower).copyTo(truth(lower));
+  ASSERT_LT(truth.at<float>(150, upper.x + upper.width - 1), 1.95f);  // 0.25 m before the wall
+  ASSERT_GT(truth.at<float>(300, lower.x + lower.width - 1), 2.13f);  // the wall's depth, nearly
+  cv::RNG rng(21);
+  cv::Mat cut = truth.clone();
+  cv::Mat dropped(truth.size(), CV_8UC1, cv::Scalar(0));
+  for (const cv::Rect& face : {upper, lower})
+    for (int v = face.y; v < face.y + face.height; ++v)
+      for (int u = face.x; u < face.x + face.width; ++u) {
+        // 80 % dropouts, and all of the last 6 columns (beside the silhouette).
+        if (rng.uniform(0.0, 1.0) < 0.8 || u >= face.x + face.width - 6) {
+          cut.at<float>(v, u) = 0.0f;
+          dropped.at<std::uint8_t>(v, u) = 1;
+        }
+      }
+  HoleFillerOptions options;
+  options.at_discontinuity = DiscontinuityFill::Foreground;
+  const HoleFillResult r = HoleFiller(rays(), options).fill(cut);
+  // The band beside the upper half's silhouette, away from its top and bottom (8 px).
+  cv::Mat band(truth.size(), CV_8UC1, cv::Scalar(0));
+  band(cv::Rect(upper.x + upper.width - 6, upper.y + 8, 6, upper.height - 16)).setTo(1);
+  EXPECT_EQ(cv::countNonZero(band & ~r.filled), 0);
+  double worst = 0.0;
+  for (int v = 0; v < truth.rows; ++v)
+    for (int u = 0; u < truth.cols; ++u)
+      if (band.at<std::uint8_t>(v, u))
+        worst = std::max(
+            worst, static_cast<double>(std::abs(r.depth.at<float>(v, u) - truth.at<float>(v, u))));
+  // The slope's plane extrapolated over 6 px from its own pixels: exact but for rounding. A
+  // bridge to the wall would be up to 0.25 m off.
+  EXPECT_LT(worst, 1e-3);
 }
 
 TEST(HoleFiller, IsDeterministicWhateverTheThreads) {

@@ -198,7 +198,7 @@ TEST(SurfaceReal, SlopeShapedHolesCutIntoTheRealTableAreFilledWithin3mm) {
     all_sum2 += sum2;
     all_n += n;
   }
-  ASSERT_GE(tables, 5);  // the five mOSD frames at least
+  ASSERT_EQ(tables, 3);  // the three mOSD frames of tests/data/kinect-real, each a table
   const double all_rms = std::sqrt(all_sum2 / std::max(1, all_n));
   std::printf("all frames: %d px filled, rms %.2f mm\n", all_n, all_rms * 1e3);
   EXPECT_LT(all_rms, 3e-3);

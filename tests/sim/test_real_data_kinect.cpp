@@ -267,7 +267,7 @@ TEST(RealData, Kinect360ModelMatchesRealTableFramesWithinAFactorOfTwo) {
     }
     ++compared;
   }
-  EXPECT_GE(compared, 5);  // the five mOSD frames at least
+  EXPECT_EQ(compared, 3);  // the three mOSD frames of tests/data/kinect-real
   std::printf("invalid fraction against incidence (all frames): bin, pixels, real, simulated\n");
   for (std::size_t b = 0; b < 9; ++b) {
     if (real_total.bin_pixels[b] == 0) continue;

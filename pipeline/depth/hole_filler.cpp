@@ -319,9 +319,10 @@ struct HoleSolver {
     if (u1 < u0) return false;
     const cv::Size size(u1 - u0 + 1, v1 - v0 + 1);
     jump_max.create(size, CV_32FC1);
-    jump_max.setTo(0.0f);
+    jump_max.setTo(cv::Scalar(0.0));
     jump_min.create(size, CV_32FC1);
-    jump_min.setTo(std::numeric_limits<float>::max());
+    constexpr auto kFar = static_cast<double>(std::numeric_limits<float>::max());
+    jump_min.setTo(cv::Scalar(kFar));
     for (int q : border) {
       const float zq = z[static_cast<std::size_t>(q)];
       jump_max.at<float>(q / width - v0, q % width - u0) = zq;
@@ -331,7 +332,7 @@ struct HoleSolver {
         cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * kJumpReach + 1, 2 * kJumpReach + 1));
     cv::dilate(jump_max, jump_hi, kernel);
     cv::erode(jump_min, jump_lo, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
-              cv::Scalar(std::numeric_limits<float>::max()));
+              cv::Scalar(kFar));
     for (int q : border) {
       const int row = q / width - v0, col = q % width - u0;
       if (options.edges.separates(jump_lo.at<float>(row, col), jump_hi.at<float>(row, col),

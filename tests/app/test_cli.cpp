@@ -413,17 +413,20 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   // not a timed assertion here: a 5 s guard read 5.08 s in a full ctest run (session 19).
   EXPECT_GT(j.at("solve_seconds").at("total").get<double>(), 0.0);
 
-  // The pipeline issue's must-show with this calibrated rig: `air eval --rig`. Correction on
-  // filled depth within 0.5 px on the flat wall and 1 px on every obstacle scene; no correction
-  // at least 10x worse (or the board too broken to be found at all).
-  const Result ev =
-      air("eval --rig " + q(dir / "rig.yaml") + " --no-true-rig --methods none filled --out " +
-          q(dir / "eval") + " --json " + q(dir / "eval.json"));
+  // The pipeline issue's must-show with this calibrated rig: `air eval --rig` on the paper's six
+  // scenes from the paper's eye. Correction on filled depth within 0.5 px on the flat wall and
+  // 1 px on every obstacle scene; no correction at least 10x worse (or the board too broken to
+  // be found at all). Every eye and the real-geometry scenes are reported, not asserted
+  // (issue 15: scripts/eval-figures, the README's table).
+  const Result ev = air(
+      "eval --rig " + q(dir / "rig.yaml") +
+      " --no-true-rig --methods none filled --eyes behind --scenes eval_flat_wall eval_tilted_box "
+      "eval_curved eval_complex_1 eval_complex_2 eval_sheet --out " +
+      q(dir / "eval") + " --json " + q(dir / "eval.json"));
   ASSERT_EQ(ev.rc, 0) << ev.err;
   EXPECT_TRUE(fs::exists(dir / "eval/eval.md"));
   EXPECT_TRUE(fs::exists(dir / "eval/eval_calibrated_filled.png"));
-  // by[scene, eye][method]: every scene from each of the three eyes (behind the projector, to
-  // the side, seated).
+  // by[scene, eye][method]: the six scenes from behind the projector.
   std::map<std::string, std::map<std::string, nlohmann::json>> by;
   for (const nlohmann::json& rec : readJson(dir / "eval.json")) {
     EXPECT_EQ(rec.at("rig"), "calibrated");
@@ -431,7 +434,7 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
     by[rec.at("scene").get<std::string>() + ", " + rec.at("eye").get<std::string>() + " eye"]
       [rec.at("method").get<std::string>()] = rec;
   }
-  ASSERT_EQ(by.size(), 18u);
+  ASSERT_EQ(by.size(), 6u);
   for (const auto& [view, m] : by) {
     const std::string scene = view.substr(0, view.find(','));
     const nlohmann::json& filled = m.at("filled");

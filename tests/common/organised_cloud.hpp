@@ -1,5 +1,5 @@
 #pragma once
-// Shared by the tests that read the real Kinect frames of ../shared/data (tests/depth,
+// Shared by the tests that read the real Kinect frames of tests/data/kinect-real (tests/depth,
 // tests/sim): the intrinsics of an organised point cloud, recovered from the cloud itself.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>

@@ -415,6 +415,7 @@ struct HoleSolver {
                                 options.at_discontinuity != DiscontinuityFill::LeaveEmpty &&
                                 borderHasLocalJump(border);
     if (spans_surfaces) {
+      result.discontinuity = true;  // counted in holes_at_discontinuity; no bounds to keep
       result.outcome = Outcome::Local;
       result.min_radius = kSpanningMinRadius;
       return result;

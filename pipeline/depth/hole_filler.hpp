@@ -20,6 +20,10 @@
 //    slope: the slope is the near object's face turning away from the camera, and the depth jump
 //    is at its far side, to the background beyond the silhouette.
 //  - LeaveEmpty.
+// A large hole whose sorted border depths have no such gap but whose border pixels within 6 px of
+// each other lie on two surfaces (a grazing face receding towards the background, its dropouts
+// joined along the whole face, so that its own depths fill the gap) is treated the same way,
+// each pixel's window at least 8 px and split at its own gap.
 // Such a hole is filled pixel by pixel, each from a plane fitted to the measurements of the
 // chosen side around it (a window growing until it holds enough). A Kinect v2's grazing slope
 // keeps a fraction of its pixels (a few tens of per cent at 18 degrees, scattered), and its

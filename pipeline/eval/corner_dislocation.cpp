@@ -159,12 +159,12 @@ CornerMeasurement measureCorners(const cv::Mat& image, const std::vector<cv::Poi
     }
   }
 
-  // Corner by corner: the strongest X-junction anywhere in the window about the base position,
-  // refined to subpixel from there and accepted when it stays in the window on a real
-  // X-junction. The search does not start at the answer: a corner 20 px off is found 20 px off.
-  // The junction's strength at each pixel is its saddle contrast with a whole-pixel arm, which
-  // is flat within an arm of the junction: its start is the centroid of the pixels near the
-  // window's strongest (a square centred on the junction), then cornerSubPix.
+  // Corner by corner: a strong X-junction in the window about the base position (the candidate
+  // nearest it, below), refined to subpixel from there and accepted when it stays in the window
+  // on a real X-junction. The search does not start at the answer: a corner 20 px off is found
+  // 20 px off. The junction's strength at each pixel is its saddle contrast with a whole-pixel
+  // arm, which is flat within an arm of the junction: a candidate's start is the centroid of its
+  // pixels near its peak (a square centred on the junction), then cornerSubPix.
   // The detector reads within 0.2 squares of the corner (its saddle arms 0.15 squares along
   // each axis, cornerSubPix's window 0.2 squares each way): inside the 0.25 squares the
   // evaluation checks are lit (reachableCorners), with a margin for the subpixel refinement's

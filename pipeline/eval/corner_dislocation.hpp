@@ -3,8 +3,9 @@
 // base and a test view, (1/N) sum |P_base - P_i|, measured on images of the projected
 // checkerboard seen from the user's eye. Corners are found in the test image with OpenCV: the
 // whole board at once where its detector succeeds (it searches the base's box and four squares
-// around it), otherwise corner by corner, each the strongest X-junction anywhere in a window
-// about where the base says it should be (the search does not start at the answer), so a board
+// around it) and the grid it finds is not part of a larger checker pattern, otherwise corner by
+// corner, each the strong X-junction nearest where the base says it should be, searched over a
+// window about it (the search does not start at the answer), so a board
 // broken by an obstacle still yields the corners that are there. The figure counts only the
 // corners the projector can light where the eye sees them: a lit corner that cannot be found is a
 // miss that counts (coverage), never a small error; corners in the projector's shadow are reported
@@ -18,8 +19,9 @@ namespace air {
 struct CornerSearchOptions {
   int inner_cols = 9;  ///< the checkerboard's inner corners along its width
   int inner_rows = 6;  ///< and along its height
-  /// Corner by corner, each corner is the strongest X-junction anywhere in a square window about
-  /// its base position, of half-width window_squares times the board's square there. 0.4: the
+  /// Corner by corner, each corner is the X-junction nearest its base position among those
+  /// within 60% of the strongest in a square window about it, of half-width window_squares
+  /// times the board's square there. 0.4: the
   /// window holds no other corner while a corner is less than 0.6 squares off; on the
   /// evaluation's views (squares of about 44 px at 1920 x 1080) it is 35 px wide (17.6 px each
   /// way), five times the worst dislocation a filled correction shows there (about 1.5 px max on

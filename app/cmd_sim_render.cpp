@@ -1,6 +1,7 @@
 // air sim render: renders frames of the virtual rig to image files people can look at, with the
 // scene's true rig as rig.yaml.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -101,8 +102,8 @@ int run(const RenderOptions& o) {
     write_ms += msSince<SteadyClockT>(t3);
     frame_times.push_back(times);
     std::cout << "rendered frame " << (i + 1) << "/" << o.frames << "  (front depth valid "
-              << static_cast<int>(100.0 * stats[0].valid.back() + 0.5) << "%, rear "
-              << static_cast<int>(100.0 * stats[1].valid.back() + 0.5) << "%)\n";
+              << std::lround(100.0 * stats[0].valid.back()) << "%, rear "
+              << std::lround(100.0 * stats[1].valid.back()) << "%)\n";
   }
   const double n = static_cast<double>(o.frames);
   nlohmann::json report;

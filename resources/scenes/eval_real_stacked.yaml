@@ -1,13 +1,13 @@
 # eval_real_stacked: stacked boxes on a table (real geometry, complex).
 # The obstacle is a real Kinect 360 capture, meshes/real_stacked.ply, made by
-#   air sim mesh tests/data/kinect-real/mosd-learn17.pcd --keep objects --margin 0.02 \
-#     --out resources/scenes/meshes/real_stacked.ply
-# from the mOSD data set (meshes/README.md, tests/data/kinect-real/README.md): the objects and 2 cm of the table around them as the
-# camera saw them (open at the back, holed where it had no depth, its mixed-pixel veils left
-# out), levelled on the table and scaled by 3.0 so that the tallest object is about as tall as the
-# projected board (the paper's obstacles stand as large as its board). It stands on a pedestal in
-# front of the wall; the capture's view direction is the projector's (+z), so the projector
-# lights what the Kinect saw and the eyes to the sides see where it saw nothing.
+#   air sim mesh tests/data/kinect-real/mosd-learn17.pcd --keep objects --out resources/scenes/meshes/real_stacked.ply
+# from the mOSD data set (meshes/README.md, tests/data/kinect-real/README.md): the objects and
+# 5 cm of the table around them as the camera saw them (open at the back, holed where it had no
+# depth, its mixed-pixel veils left out), levelled on the table and scaled by 2.0 towards the size
+# of the paper's obstacles. It stands on a pedestal in front of the wall; the capture's view
+# direction is the projector's (+z), so the projector lights what the Kinect saw and the eyes to
+# the sides see where it saw nothing. The layout is the one first set (session 20), kept
+# whatever its figures say.
 name: eval_real_stacked
 description: Wall and a real Kinect capture of stacked boxes on a table, on a pedestal (real geometry 2)
 ambient: 0.3
@@ -32,21 +32,21 @@ shapes:
     material: floor
   - name: pedestal
     type: box
-    size: [1.1, 1.05, 0.9]
-    position: [0.0, 0.475, 1.5]
+    size: [0.8, 1.15, 0.6]
+    position: [0.0, 0.425, 1.6]
     material: pedestal
   - name: capture
     type: mesh
     file: meshes/real_stacked.ply     # metres, levelled: the table at y = 0, up = -y
-    scale: 3.0
-    position: [0.0, -0.052, 1.5]
+    scale: 2.0
+    position: [0.0, -0.151, 1.6]
     material: capture
 
 front_sensor: {model: kinect_v2, noise_scale: 1.0, rate_hz: 30}
 rear_sensor: {model: kinect_360, noise_scale: 1.0, rate_hz: 30}
 projector_light: {brightness: 1.0, blur_px: 0.6, gamma: 2.2}
 servos: {quantization_deg: 0.1, max_speed_deg_s: 300, settle_time_s: 0.15}
-observer: {eye: [0.3, -0.3, -1.4], target: [0.0, -0.25, 1.6], width: 1280, height: 720, fov_deg: 60}
+observer: {eye: [0.3, -0.3, -1.4], target: [0.0, -0.25, 1.7], width: 1280, height: 720, fov_deg: 60}
 
 # The TRUE rig, deliberately imperfect (what a perfect calibration would find).
 # The same physical rig as every evaluation scene and the calibration scene, so that a rig

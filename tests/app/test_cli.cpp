@@ -222,7 +222,7 @@ TEST_F(Cli, SimMeshReproducesTheShippedRealGeometry) {
   const std::string out = tmp / "boxes.ply";
   const std::string json = tmp / "mesh.json";
   const std::string pcd = std::string(AIR_TEST_DATA_DIR) + "/kinect-real/mosd-learn0.pcd";
-  const std::string args = "sim mesh " + q(pcd) + " --keep objects --margin 0.02 --out " + q(out);
+  const std::string args = "sim mesh " + q(pcd) + " --keep objects --out " + q(out);
   const Result r = air(args + " --json " + q(json));
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.out.find("triangles"), std::string::npos) << r.out;

@@ -302,10 +302,10 @@ struct HoleSolver {
   }
 
   // Whether two of the border's pixels within kJumpReach of each other lie on two surfaces
-  // (separates() as if half that far apart): the border's local depth range, by a min and a max
-  // filter over its bounding box. A single surface keeps its local range within the threshold
-  // unless it is within ~10 degrees of grazing; a silhouette 0.5 m before its background at
-  // 1.5 m does not.
+  // (separates() as if kJumpReach apart: 24% of the nearer depth): the border's local depth
+  // range, by a min and a max filter over its bounding box. A single surface keeps its local
+  // range within that, even 85 degrees from the camera (a plane at 7.7 m changing 12 cm a
+  // pixel: 19%); a silhouette 0.5 m before its background at 1.5 m (30%) does not.
   bool borderHasLocalJump(const std::vector<int>& border) {
     const int width = clean.cols;
     const float* z = clean.ptr<float>();
@@ -336,7 +336,7 @@ struct HoleSolver {
     for (int q : border) {
       const int row = q / width - v0, col = q % width - u0;
       if (options.edges.separates(jump_lo.at<float>(row, col), jump_hi.at<float>(row, col),
-                                  0.5 * kJumpReach))
+                                  kJumpReach))
         return true;
     }
     return false;

@@ -63,7 +63,7 @@ bool partOfALargerPattern(const cv::Mat& grey, const std::vector<cv::Point2f>& g
   const cv::Rect2f inside(arm + 1.0f, arm + 1.0f, static_cast<float>(grey.cols) - 2 * arm - 2.0f,
                           static_cast<float>(grey.rows) - 2 * arm - 2.0f);
   // One side: the line of `n` corners at (r0 + k dr_along, c0 + k dc_along), extrapolated one
-  // step away from its inner neighbour line (offset dr_out, dc_out).
+  // step away from its inner neighbour line (at offset dr_in, dc_in).
   const auto sideContinues = [&](int r0, int c0, int dr_along, int dc_along, int dr_in, int dc_in,
                                  int n) {
     int junctions = 0, inside_count = 0;

@@ -53,18 +53,14 @@ TEST(HoleFiller, FillsHolesInAPlaneExactlyWhateverTheSlopeAndTheDistortion) {
   EXPECT_EQ(r.holes_filled, 3);
   EXPECT_EQ(r.pixels_filled, cv::countNonZero(mask));
   EXPECT_EQ(cv::countNonZero(r.filled != mask), 0);
-  double worst = 0.0;  // relative to the depth
+  double worst = 0.0;
   for (int v = 0; v < truth.rows; ++v)
     for (int u = 0; u < truth.cols; ++u)
       if (mask.at<std::uint8_t>(v, u))
         worst = std::max(
-            worst, static_cast<double>(std::abs(r.depth.at<float>(v, u) - truth.at<float>(v, u)) /
-                                       truth.at<float>(v, u)));
-  // Exact up to float rounding of the depths (1e-7 relative) and the ray table, summed over a
-  // fit: 2 um a metre. The band at the image border lies 7.7 m away, where the plane turns 85
-  // degrees from the camera and changes 12 cm a pixel: the filler takes its border for two
-  // surfaces and fills it pixel by pixel, a plane of 1/z fitted round each pixel (exact too).
-  EXPECT_LT(worst, 2e-6);
+            worst, static_cast<double>(std::abs(r.depth.at<float>(v, u) - truth.at<float>(v, u))));
+  // Exact up to float rounding of the depths (1e-7 relative, 2-3 m) and the ray table: 5 um.
+  EXPECT_LT(worst, 5e-6);
 }
 
 TEST(HoleFiller, FillsACurvedSurfaceAsCloselyAsAMembraneCan) {

@@ -688,7 +688,7 @@ void drawPrintErrors(std::vector<Board>* boards, double sigma) {
 /// Model mismatch on purpose (Imperfections::lens_mismatch): every true lens gets thin-prism terms
 /// s1..s4 of `size` (a pattern of signs and weights per lens, so no two lenses are alike) unless
 /// the scene gives its own 12 coefficients; the projector's only with `projector` (its lens model
-/// is projector_distortion's, off for now). The factory models have 5 coefficients; AIR's colour
+/// is projector_distortion's, on by default). The factory models have 5 coefficients; AIR's colour
 /// intrinsics fit the terms, its projector and depth models hold them at zero.
 void addThinPrism(RigCalibration* truth, double size, bool projector) {
   struct Lens {

@@ -305,13 +305,10 @@ struct Imperfections {
 
   /// `depth` with the sizes of the errors turned off set to zero: what the depth cameras apply.
   DepthErrors activeDepthErrors() const;
-  /// The true projector's lens distortion (rig.projector.dist; false clears it at load). Off by
-  /// default for now: with it the evaluation's virtual screen moves by a few pixels, and on
-  /// eval_curved the board's left corner column lands on the pillar's silhouette, where the
-  /// correction's depth edge breaks its corners (42 of 48 lit corners found, failed; the right
-  /// column is in the projector's shadow); see resources/scenes/README.md, "Off by default for
-  /// now".
-  bool projector_distortion = false;
+  /// The true projector's lens distortion (rig.projector.dist; false clears it at load, and with
+  /// it the projector's thin prism). On by default since session 21 (it had been off while the
+  /// evaluation's corner search broke on eval_curved's silhouette; resources/scenes/README.md).
+  bool projector_distortion = true;
   /// The projector's black pixels emit ProjectorConfig::black_level of white.
   bool projector_black_level = true;
   /// The projector's irradiance falls off with the inverse square of the distance.

@@ -425,16 +425,33 @@ class MotorAxesStep final : public WizardStep {
     rig->front.color = r.full.camera;  // refined with the axes (see MotorCalibrationOptions)
     rig->residuals["motors_full_rms_px"] = r.full.rms_px;
     rig->residuals["motors_paper_rms_px"] = r.paper.rms_px;
+    // What the servo-lag step weighs its gains from the moving platform against.
+    rig->residuals["pan_gain_sd"] = r.full.pan_gain_sd;
+    rig->residuals["tilt_gain_sd"] = r.full.tilt_gain_sd;
     StepReport rep;
     rep.step = id();
-    rep.passed = r.full.rms_px < 1.0;
-    rep.verdict = r.verdict + "; " + board.summary();
+    // The servos stop anywhere in part of their dead band, so even a perfect model leaves the
+    // captures at rest off by that scatter (r.full.rms_px, what the live loop will see at a
+    // stop): the model passes when the corners fit with each stop's deviation and the stops
+    // scatter no more than a servo's repeatability allows (three times the prior's).
+    const double max_stop_deg = 3.0 * MotorCalibrationOptions{}.servo_repeatability_deg;
+    rep.passed = r.full.rms_with_stops_px < 1.0 && r.full.stop_rms_deg <= max_stop_deg;
+    rep.verdict =
+        r.verdict +
+        fmt("; with each stop where the servo left it %.3f px, the stops %.3f deg RMS off "
+            "the servo model (its dead band; %.2f at most)",
+            r.full.rms_with_stops_px, r.full.stop_rms_deg, max_stop_deg) +
+        "; " + board.summary();
     const PanTiltKinematics& k = r.full.kinematics;
     const PanTiltKinematics& pk = r.paper.kinematics;
     rep.figures = {{"full model RMS (px)", r.full.rms_px},
+                   {"full model RMS, each stop where it stopped (px)", r.full.rms_with_stops_px},
+                   {"servo stops off the model, RMS (deg)", r.full.stop_rms_deg},
                    {"paper model RMS (px)", r.paper.rms_px},
                    {"pan gain", k.pan.gain},
                    {"tilt gain", k.tilt.gain},
+                   {"pan gain, standard error (%)", 100.0 * r.full.pan_gain_sd / k.pan.gain},
+                   {"tilt gain, standard error (%)", 100.0 * r.full.tilt_gain_sd / k.tilt.gain},
                    {"pan axis off vertical (deg)",
                     radToDeg(std::acos(std::min(1.0, std::abs(k.pan.direction.y()))))},
                    {"tilt axis off horizontal x (deg)",
@@ -544,6 +561,7 @@ class ServoLagStep final : public WizardStep {
     const bool seen = detectChecked(in.front->color, board_, q_, "front", &d, &dv);
     if (seen) {
       v.overlay = d.corners;
+      s.corners = d.corners;
       if (const auto pose =
               cameraFromBoard(board_.objectPoints(), d.corners, in.rig->front.color)) {
         s.color_from_board = *pose;
@@ -577,12 +595,42 @@ class ServoLagStep final : public WizardStep {
     rep.passed = true;
     std::string verdict = speed_ > 0.0 ? fmt("servo lag (moves at %.0f deg/s):", radToDeg(speed_))
                                        : std::string("servo lag at full speed:");
+    // The board's poses from its shape and print as these frames see it (estimated with them),
+    // not as nominal: the board's 0.1 mm print and its bow change how a pose from the nominal
+    // board errs as the board crosses the image, which bent the gain taken from the first move by
+    // 0.06 % over pan +-12.5 deg on the virtual rig.
+    std::vector<CameraBoardView> views;
+    const std::vector<cv::Point3f> nominal = board_.objectPoints();
+    for (const Sample& x : samples_)
+      if (x.seen && !x.corners.empty()) views.push_back({&rig->front.color, &x.corners, &nominal});
+    const BoardGeometry geometry = estimateBoardGeometry(views, {});
+    const std::vector<cv::Point3f> points = geometry.empty() ? nominal : geometry.apply(nominal);
+    for (Sample& x : samples_)
+      if (x.seen && !x.corners.empty())
+        if (const auto pose = cameraFromBoard(points, x.corners, rig->front.color))
+          x.color_from_board = *pose;
+    // Both axes fitted on the motor step's model, then updated.
+    AxisFit fits[2];
     for (const bool pan : {true, false}) {
-      const AxisFit f = fitAxis(*rig, pan);
+      const auto sd = rig->residuals.find(std::string(pan ? "pan" : "tilt") + "_gain_sd");
+      fits[pan ? 0 : 1] = fitAxis(*rig, pan, sd != rig->residuals.end() ? sd->second : 0.0);
+    }
+    for (const bool pan : {true, false}) {
+      const AxisFit& f = fits[pan ? 0 : 1];
       MotorAxis& axis = pan ? rig->motors.pan : rig->motors.tilt;
+      const double rest_gain = axis.gain;
       axis.lag_s = f.lag_s;
       axis.shortfall = f.shortfall;
+      axis.gain *= f.gain_ratio;
       const std::string name = pan ? "pan" : "tilt";
+      if (f.gain_sd > 0.0) rig->residuals[name + "_gain_sd"] = f.gain_sd;
+      rep.figures.emplace_back(name + " gain at rest (motor axes)", rest_gain);
+      if (f.gain_moving > 0.0) {
+        rep.figures.emplace_back(name + " gain while moving", f.gain_moving);
+        rep.figures.emplace_back(name + " gain while moving, standard error (%)",
+                                 100.0 * f.gain_moving_sd / f.gain_moving);
+      }
+      rep.figures.emplace_back(name + " gain, both weighed", axis.gain);
       rig->residuals[name + "_moving_rms_deg"] = f.rms_after_deg;
       rep.figures.emplace_back(name + " lag (ms)", 1000.0 * f.lag_s);
       rep.figures.emplace_back(name + " speed (deg/s)", radToDeg(f.speed));
@@ -598,12 +646,13 @@ class ServoLagStep final : public WizardStep {
       verdict +=
           fmt(" %s %.1f ms, of its %.2f deg hysteresis %.2f deg backlash and %.2f the dead "
               "band's shortfall x 2 (believed angle while moving %.3f deg RMS, %.3f "
-              "without)",
+              "without), gain %.5f (%.5f at rest, %.5f while moving)",
               name.c_str(), 1000.0 * f.lag_s, radToDeg(axis.hysteresis), radToDeg(axis.backlash()),
-              radToDeg(2.0 * f.shortfall), f.rms_after_deg, f.rms_before_deg);
+              radToDeg(2.0 * f.shortfall), f.rms_after_deg, f.rms_before_deg, axis.gain, rest_gain,
+              f.gain_moving);
       verdict += pan ? ";" : "";
     }
-    rep.verdict = verdict;
+    rep.verdict = verdict + "; " + geometry.summary();
     return rep;
   }
   void reset() override {
@@ -625,6 +674,7 @@ class ServoLagStep final : public WizardStep {
     MotorReading reading;
     bool seen = true;
     Eigen::Isometry3d color_from_board = Eigen::Isometry3d::Identity();
+    std::vector<cv::Point2f> corners;  // the board's, when seen
     int move = 0;
     bool pan = true;
   };
@@ -637,11 +687,14 @@ class ServoLagStep final : public WizardStep {
     double lag_s = 0, shortfall = 0, speed = 0, rms_before_deg = 0, rms_after_deg = 0;
     double frames = 0;
     std::vector<double> errors_deg;
+    double gain_ratio = 1.0;  ///< the gain taken: this times the motor step's
+    double gain_sd = 0.0;     ///< its standard error (0: not known)
+    double gain_moving = 0.0, gain_moving_sd = 0.0;  ///< from the first move alone (0: none)
   };
 
   static double angleOf(const PanTilt& a, bool pan) { return pan ? a.pan : a.tilt; }
 
-  AxisFit fitAxis(const RigCalibration& rig, bool pan) const {
+  AxisFit fitAxis(const RigCalibration& rig, bool pan, double motor_gain_sd) const {
     const std::string name = pan ? "pan" : "tilt";
     std::vector<const Sample*> s;
     for (const Sample& x : samples_)
@@ -723,20 +776,30 @@ class ServoLagStep final : public WizardStep {
       const int previous = leg == 0 ? rest_direction : (ramps[0].speed > 0 ? 1 : -1);
       return a.followingCommand(sent, dir, r.from, previous, r.to);
     };
-    // What each frame's board says.
-    std::vector<std::pair<double, double>> measured;  // time, commanded-units angle
+    // What each frame's board says: the platform's angle (commanded units, by the motor step's
+    // gain), anchored at the rest the moves set off from (world_from_board comes from it).
+    struct Seen {
+      double t = 0, a = 0;
+      int move = 0;
+    };
+    std::vector<Seen> measured;
     for (const Sample* x : s) {
       if (x->move == 0 || !x->seen) continue;
       const Eigen::Isometry3d world_from_front =
           world_from_board * (front_from_color * x->color_from_board).inverse();
       const auto a = rig.motors.anglesFor(world_from_front.linear(), 0.02);
-      if (a) measured.emplace_back(toSeconds(x->time), angleOf(*a, pan));
+      if (a) measured.push_back({toSeconds(x->time), angleOf(*a, pan), x->move});
     }
-    auto costOver = [&](const std::vector<std::pair<double, double>>& frames, double lag,
-                        double shortfall) {
+    // A gain `k` times the motor step's: the measured angles' travel from the rest is k times what
+    // that step's gain makes of it.
+    const double rest_command = axis.restingCommand(ramps[0].from, rest_direction);
+    auto scaled = [&](double t, double lag, double shortfall, double k, bool* mid_ramp) {
+      return rest_command + k * (model(t, lag, shortfall, mid_ramp) - rest_command);
+    };
+    auto costOver = [&](const std::vector<Seen>& frames, double lag, double shortfall, double k) {
       double ss = 0.0;
-      for (const auto& [t, a] : frames) {
-        const double e = model(t, lag, shortfall, nullptr) - a;
+      for (const Seen& f : frames) {
+        const double e = scaled(f.t, lag, shortfall, k, nullptr) - f.a;
         ss += e * e;
       }
       return frames.empty() ? 1e9 : ss / static_cast<double>(frames.size());
@@ -748,11 +811,11 @@ class ServoLagStep final : public WizardStep {
     constexpr int kShortfallSteps = 25;
     double best = 0.0;
     double best_shortfall = 0.0;
-    double best_cost = costOver(measured, 0.0, 0.0);
+    double best_cost = costOver(measured, 0.0, 0.0, 1.0);
     for (int k = 0; k <= (max_shortfall > 0.0 ? kShortfallSteps : 0); ++k) {
       const double sf = max_shortfall * k / kShortfallSteps;
       for (double lag = 0.0; lag <= kMaxLag; lag += 0.001)
-        if (const double c = costOver(measured, lag, sf); c < best_cost) {
+        if (const double c = costOver(measured, lag, sf, 1.0); c < best_cost) {
           best_cost = c;
           best = lag;
           best_shortfall = sf;
@@ -763,11 +826,14 @@ class ServoLagStep final : public WizardStep {
           fmt("servo lag: the %s platform lags its commands by more than %.0f ms "
               "(or the board moved): check the servo and its power supply",
               name.c_str(), 1000.0 * kMaxLag));
-    std::vector<std::pair<double, double>> moving;  // the frames in motion at that lag
-    for (const auto& [t, a] : measured) {
+    std::vector<Seen> moving;  // the frames in motion at that lag
+    std::vector<Seen> first;   // those of the first move
+    for (const Seen& f : measured) {
       bool mid = false;
-      model(t, best, best_shortfall, &mid);
-      if (mid) moving.emplace_back(t, a);
+      model(f.t, best, best_shortfall, &mid);
+      if (!mid) continue;
+      moving.push_back(f);
+      if (f.move == 1) first.push_back(f);
     }
     if (moving.size() < 2)
       throw InvalidInput(
@@ -785,27 +851,78 @@ class ServoLagStep final : public WizardStep {
       }
       return 0.5 * (lo + hi);
     };
+    AxisFit f;
     double lag = best;
     double shortfall = best_shortfall;
+    // The gain from the first move. It sets off the way the platform came to rest, so it trails
+    // the sent ramp by a constant (the lag and where the rest stopped, which the anchor takes
+    // out): its travel against the ramp's is the gain alone. The captures at rest the motor step
+    // fitted its gain from each stop somewhere in the dead band, which limits that gain to the
+    // sweep's span and count (MotorModelFit::pan_gain_sd); the two are weighed by their errors.
+    double k = 1.0;
+    if (first.size() >= 4) {
+      auto travel = [&](double l, double* k_out, double* spread) {
+        double sdr = 0.0, sdd = 0.0, sd = 0.0, n = 0.0;
+        for (const Seen& x : first) {
+          const double d = model(x.t, l, shortfall, nullptr) - rest_command;
+          sdr += d * (x.a - rest_command);
+          sdd += d * d;
+          sd += d;
+          n += 1.0;
+        }
+        *k_out = sdd > 0.0 ? sdr / sdd : 1.0;
+        if (spread) *spread = sdd - sd * sd / n;  // the travel's spread about its mean
+      };
+      const double l = golden(std::max(0.0, lag - 0.003), lag + 0.003, [&](double x) {
+        double kk = 1.0;
+        travel(x, &kk, nullptr);
+        return costOver(first, x, shortfall, kk);
+      });
+      double spread = 0.0;
+      double k_moving = 1.0;
+      travel(l, &k_moving, &spread);
+      const double sigma = std::sqrt(costOver(first, l, shortfall, k_moving));
+      // Two parameters (the gain and the lag) from these frames.
+      const double dof = static_cast<double>(first.size()) - 2.0;
+      const double sd_moving =
+          spread > 0.0
+              ? sigma * std::sqrt(static_cast<double>(first.size()) / dof) / std::sqrt(spread)
+              : 0.0;
+      f.gain_moving = k_moving * axis.gain;
+      f.gain_moving_sd = sd_moving * axis.gain;
+      const double sd_rest = motor_gain_sd / axis.gain;  // relative, as sd_moving
+      if (sd_moving > 0.0 && std::isfinite(sd_moving)) {
+        if (sd_rest > 0.0) {
+          const double w_moving = 1.0 / (sd_moving * sd_moving);
+          const double w_rest = 1.0 / (sd_rest * sd_rest);
+          k = (w_moving * k_moving + w_rest) / (w_moving + w_rest);
+          f.gain_sd = axis.gain / std::sqrt(w_moving + w_rest);
+        } else {
+          k = k_moving;
+          f.gain_sd = f.gain_moving_sd;
+        }
+      }
+    }
+    f.gain_ratio = k;
     const double step = max_shortfall / kShortfallSteps;
     for (int round = 0; round < 3; ++round) {
       lag = golden(std::max(0.0, lag - 0.003), lag + 0.003,
-                   [&](double l) { return costOver(moving, l, shortfall); });
+                   [&](double l) { return costOver(moving, l, shortfall, k); });
       if (max_shortfall > 0.0)
         shortfall =
             golden(std::max(0.0, shortfall - step), std::min(max_shortfall, shortfall + step),
-                   [&](double sf) { return costOver(moving, lag, sf); });
+                   [&](double sf) { return costOver(moving, lag, sf, k); });
     }
-    AxisFit f;
     f.lag_s = lag;
     f.shortfall = shortfall;
     f.speed = std::abs(ramps[0].speed);
     f.frames = static_cast<double>(moving.size());
     // Before: no lag and the platform moving as it rests (the servo model of the motor step).
-    f.rms_before_deg = radToDeg(axis.gain * std::sqrt(costOver(moving, 0.0, 0.0)));
-    f.rms_after_deg = radToDeg(axis.gain * std::sqrt(costOver(moving, lag, shortfall)));
-    for (const auto& [t, a] : moving)
-      f.errors_deg.push_back(radToDeg(axis.gain * (model(t, lag, shortfall, nullptr) - a)));
+    const double gain = k * axis.gain;
+    f.rms_before_deg = radToDeg(axis.gain * std::sqrt(costOver(moving, 0.0, 0.0, 1.0)));
+    f.rms_after_deg = radToDeg(gain * std::sqrt(costOver(moving, lag, shortfall, k)));
+    for (const Seen& x : moving)
+      f.errors_deg.push_back(radToDeg(gain * (scaled(x.t, lag, shortfall, k, nullptr) - x.a)));
     return f;
   }
   static double angleOf(double pan_value, double tilt_value, bool pan) {

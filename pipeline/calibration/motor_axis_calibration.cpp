@@ -424,6 +424,37 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   }
 
   MotorModelFit out;
+  if (!paper_model && !corner_blocks.empty()) {
+    // The gains' standard errors: the priors are weighed in corner pixels, so the covariance of
+    // the whole problem scales with the corners' variance as this fit leaves it.
+    ceres::Problem::EvaluateOptions eo;
+    eo.residual_blocks = corner_blocks;
+    eo.apply_loss_function = false;
+    std::vector<double> r;
+    problem.Evaluate(eo, nullptr, &r, nullptr, nullptr);
+    double ss = 0.0;
+    for (double x : r) ss += x * x;
+    const double variance = ss / static_cast<double>(std::max<size_t>(1, r.size()));
+    out.rms_with_stops_px = std::sqrt(2.0 * variance);  // per corner, as rms_px
+    if (with_deviations && !deviations.empty()) {
+      double sd = 0.0;
+      for (double d : deviations) sd += d * d;
+      out.stop_rms_deg = radToDeg(std::sqrt(sd / static_cast<double>(deviations.size())));
+    }
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::DENSE_SVD;  // small problem; tolerates a weak direction
+    co.null_space_rank = -1;
+    ceres::Covariance covariance(co);
+    const std::vector<std::pair<const double*, const double*>> gain_blocks = {
+        {p.pan_gain, p.pan_gain}, {p.tilt_gain, p.tilt_gain}};
+    if (covariance.Compute(gain_blocks, &problem)) {
+      double c = 0.0;
+      if (covariance.GetCovarianceBlock(p.pan_gain, p.pan_gain, &c))
+        out.pan_gain_sd = std::sqrt(std::max(0.0, c * variance));
+      if (covariance.GetCovarianceBlock(p.tilt_gain, p.tilt_gain, &c))
+        out.tilt_gain_sd = std::sqrt(std::max(0.0, c * variance));
+    }
+  }
   out.kinematics = p.kinematics(in.order);
   out.camera = camera_start;
   out.camera.fx = p.intr[0];

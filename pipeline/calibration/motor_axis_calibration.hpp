@@ -94,6 +94,19 @@ struct MotorModelFit {
   std::vector<SampleResidual> samples;
   Eigen::Isometry3d world_from_board = Eigen::Isometry3d::Identity();
   PinholeCamera camera;  ///< the front color camera used (refined when asked)
+  /// Standard errors of the pan and tilt gains (the full model's covariance, scaled by the
+  /// corners' noise as the fit leaves it; 0: not computed, as for the paper's model). The servos'
+  /// stops scatter about the servo model (servo_repeatability_deg), so a gain from captures at
+  /// rest is only as good as the sweep's span and count allow: the servo-lag step weighs its own
+  /// gain, from the platform moving, against this.
+  double pan_gain_sd = 0.0;
+  double tilt_gain_sd = 0.0;
+  /// The full model's corner RMS with each stop at its fitted deviation: the corners' own noise
+  /// and whatever the model does not explain (0 for the paper's model, which has no deviations).
+  double rms_with_stops_px = 0.0;
+  /// How far the servos stopped off the servo model, RMS over the stops (degrees of command):
+  /// what their dead band scatters (MotorCalibrationOptions::servo_repeatability_deg).
+  double stop_rms_deg = 0.0;
 };
 
 struct MotorCalibrationResult {

@@ -218,13 +218,22 @@ TEST(MotorAxisCalibration, FullModelFitsTheServosHysteresisDespiteTheirScatter) 
   MotorCalibrationOptions rigid = lines;
   rigid.servo_repeatability_deg = 0.0;
   double ss_point = 0.0, ss_direction = 0.0, ss_direction_own = 0.0, ss_hysteresis = 0.0;
-  double point_sum = 0.0, point_sum_rigid = 0.0;
+  double point_sum = 0.0, point_sum_rigid = 0.0, ss_gain_z = 0.0;
   const int draws = 12;
   for (int seed = 1; seed <= draws; ++seed) {
     SCOPED_TRACE("draw " + std::to_string(seed));
     MotorCalibrationInput in = scatteredServoCaptures(truth, static_cast<unsigned>(seed));
     ASSERT_GE(in.pan_sweep.size(), 17u);
-    const PanTiltKinematics k = calibrateMotorAxes(in, lines).full.kinematics;
+    const MotorModelFit full = calibrateMotorAxes(in, lines).full;
+    const PanTiltKinematics& k = full.kinematics;
+    // The gains' standard errors, against what each draw's gains really missed by.
+    ASSERT_GT(full.pan_gain_sd, 0.0);
+    ASSERT_GT(full.tilt_gain_sd, 0.0);
+    ss_gain_z += std::pow((k.pan.gain - g.pan.gain) / full.pan_gain_sd, 2) +
+                 std::pow((k.tilt.gain - g.tilt.gain) / full.tilt_gain_sd, 2);
+    // The servos stopped 0.043 deg RMS off the mean stop (uniform +-0.075).
+    EXPECT_NEAR(full.stop_rms_deg, 0.043, 0.02);
+    EXPECT_LT(full.rms_with_stops_px, full.rms_px);
     // The hysteresis is the difference of the stops from above and below: 13 and 6 of them, each
     // +-0.075 deg uniform (0.043 RMS), know it to 0.042 deg RMS; 0.15 is 3.5 of those.
     EXPECT_NEAR(radToDeg(k.pan.hysteresis), 1.1, 0.15);
@@ -260,6 +269,12 @@ TEST(MotorAxisCalibration, FullModelFitsTheServosHysteresisDespiteTheirScatter) 
   EXPECT_LT(direction_rms, 0.05);
   EXPECT_LT(direction_rms, 0.5 * direction_rms_own);
   EXPECT_GT(point_sum_rigid, point_sum);
+  // The gains' reported standard errors are their errors' size: over 24 gains the RMS of error /
+  // standard error is 1 within its own spread (a chi with 24 degrees of freedom: 0.72-1.28 at
+  // 95 %); 0.6-1.5 leaves room for the prior's weighing, and fails an error off by half or more.
+  const double gain_z = std::sqrt(ss_gain_z / (2 * draws));
+  EXPECT_GT(gain_z, 0.6);
+  EXPECT_LT(gain_z, 1.5);
 }
 
 // The largest angle (deg) between two kinematics' front poses over the working range (pan

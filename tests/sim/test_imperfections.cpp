@@ -121,8 +121,8 @@ TEST(FactoryModels, SceneKeysTurnThemOffAndSizeThem) {
 // ------------------------------------------------------------------ lens model mismatch
 
 // lens_mismatch is on by default (scene.hpp, since session 13): every shipped scene's true camera
-// lenses have the terms, the projector's with its lens model (projector_distortion, off for now),
-// and the key turns them off.
+// lenses have the terms, the projector's with its lens model (projector_distortion, on by default
+// since session 21), and the keys turn them off.
 TEST(LensMismatch, EveryTrueLensHasThinPrismTermsTheFactoryModelLacks) {
   setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0);
   for (const std::string& name : shippedScenes()) {
@@ -130,11 +130,12 @@ TEST(LensMismatch, EveryTrueLensHasThinPrismTermsTheFactoryModelLacks) {
     const SceneDescription scene = loadScene(name);
     ASSERT_TRUE(scene.imperfections.lens_mismatch);  // the documented default
     const double size = scene.imperfections.thin_prism;
-    EXPECT_DOUBLE_EQ(size, 1e-3);                     // the documented size
-    EXPECT_TRUE(scene.truth.projector.dist.empty());  // projector_distortion off: no lens model
-    const SceneDescription with_projector_lens = test::loadWithImperfections(
-        resourceDir() + "/scenes/" + name + ".yaml", "projector_distortion: true");
-    const RigCalibration& t = with_projector_lens.truth;
+    EXPECT_DOUBLE_EQ(size, 1e-3);                           // the documented size
+    ASSERT_TRUE(scene.imperfections.projector_distortion);  // the documented default
+    const SceneDescription without_projector_lens = test::loadWithImperfections(
+        resourceDir() + "/scenes/" + name + ".yaml", "projector_distortion: false");
+    EXPECT_TRUE(without_projector_lens.truth.projector.dist.empty());  // no lens model, no prism
+    const RigCalibration& t = scene.truth;
     for (const PinholeCamera* c :
          {&t.front.color, &t.front.depth, &t.rear.color, &t.rear.depth, &t.projector}) {
       ASSERT_EQ(c->dist.size(), 12u);

@@ -114,9 +114,8 @@ void centreGeometry(const RigCalibration& truth, double z, double* distance, dou
   *cosine = r.z() / r.norm();
 }
 
-// Every shipped scene's rig has its projector's lens distortion, of the documented size; it is off
-// by default for now (resources/scenes/README.md, "Off by default for now"), so the scene is
-// loaded here with its key on (test::loadWithImperfections).
+// Every shipped scene's rig has its projector's lens distortion, of the documented size, on by
+// default since session 21 (resources/scenes/README.md); the key off clears it.
 TEST(ProjectorImperfections, EveryShippedSceneHasProjectorLensDistortion) {
   setenv("AIR_RESOURCE_DIR", AIR_RESOURCE_DIR_FOR_TESTS, 0);
   int scenes = 0;
@@ -126,16 +125,16 @@ TEST(ProjectorImperfections, EveryShippedSceneHasProjectorLensDistortion) {
     ++scenes;
     SCOPED_TRACE(entry.path().filename().string());
     const SceneDescription plain = loadScene(entry.path().string());
-    // The documented defaults: distortion off (its lens cleared at load, lens_mismatch's thin
-    // prism with it), the others on.
-    EXPECT_FALSE(plain.imperfections.projector_distortion);
-    EXPECT_TRUE(plain.truth.projector.dist.empty());
+    // The documented defaults: every projector imperfection on (since session 21 the lens too);
+    // the key off clears the lens at load, lens_mismatch's thin prism with it.
+    EXPECT_TRUE(plain.imperfections.projector_distortion);
     EXPECT_TRUE(plain.imperfections.projector_black_level);
     EXPECT_TRUE(plain.imperfections.projector_falloff);
     EXPECT_TRUE(plain.imperfections.projector_defocus);
-    const SceneDescription s =
-        test::loadWithImperfections(entry.path().string(), "projector_distortion: true");
-    const PinholeCamera& p = s.truth.projector;
+    const SceneDescription off =
+        test::loadWithImperfections(entry.path().string(), "projector_distortion: false");
+    EXPECT_TRUE(off.truth.projector.dist.empty());
+    const PinholeCamera& p = plain.truth.projector;
     ASSERT_GE(p.dist.size(), 2u);
     // The README's size: pico/DLP projection lenses, |k1| 0.01-0.05, a smaller k2.
     EXPECT_GE(std::abs(p.dist[0]), 0.01);

@@ -597,8 +597,9 @@ class ServoLagStep final : public WizardStep {
                                        : std::string("servo lag at full speed:");
     // The board's poses from its shape and print as these frames see it (estimated with them),
     // not as nominal: the board's 0.1 mm print and its bow change how a pose from the nominal
-    // board errs as the board crosses the image, which bent the gain taken from the first move by
-    // 0.06 % over pan +-12.5 deg on the virtual rig.
+    // board errs as the board crosses the image. On the virtual rig at seed 3 the pan's gain
+    // from the first move read 0.090 % low from the nominal board, 0.069 % from the estimated
+    // one, 0.029 % with the print and bow turned off.
     std::vector<CameraBoardView> views;
     const std::vector<cv::Point3f> nominal = board_.objectPoints();
     for (const Sample& x : samples_)
@@ -623,7 +624,8 @@ class ServoLagStep final : public WizardStep {
       axis.shortfall = f.shortfall;
       axis.gain *= f.gain_ratio;
       const std::string name = pan ? "pan" : "tilt";
-      if (f.gain_sd > 0.0) rig->residuals[name + "_gain_sd"] = f.gain_sd;
+      // Beside the motor step's own (which a solve again from the same captures weighs anew).
+      if (f.gain_sd > 0.0) rig->residuals[name + "_gain_weighed_sd"] = f.gain_sd;
       rep.figures.emplace_back(name + " gain at rest (motor axes)", rest_gain);
       if (f.gain_moving > 0.0) {
         rep.figures.emplace_back(name + " gain while moving", f.gain_moving);

@@ -405,11 +405,8 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   options.num_threads = 2;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
-  if ((measure_noise || measure_noise_wobble) && !corner_blocks.empty()) {
-    // Weighted against corners taken as 1 px, the prior holds the stops too tightly when the
-    // corners are better than that (0.1-0.3 px): it then bends the axes and gains towards the
-    // commands. Once more with the corners' noise as this fit leaves it (model mismatch
-    // included), floored at 0.02 px.
+  // The corners' residual variance per coordinate as the fit now leaves them (no loss applied).
+  auto cornerVariance = [&] {
     ceres::Problem::EvaluateOptions eo;
     eo.residual_blocks = corner_blocks;
     eo.apply_loss_function = false;
@@ -417,7 +414,14 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
     problem.Evaluate(eo, nullptr, &r, nullptr, nullptr);
     double ss = 0.0;
     for (double x : r) ss += x * x;
-    const double corner_sigma = std::max(0.02, std::sqrt(ss / std::max<size_t>(1, r.size())));
+    return ss / static_cast<double>(std::max<size_t>(1, r.size()));
+  };
+  if ((measure_noise || measure_noise_wobble) && !corner_blocks.empty()) {
+    // Weighted against corners taken as 1 px, the prior holds the stops too tightly when the
+    // corners are better than that (0.1-0.3 px): it then bends the axes and gains towards the
+    // commands. Once more with the corners' noise as this fit leaves it (model mismatch
+    // included), floored at 0.02 px.
+    const double corner_sigma = std::max(0.02, std::sqrt(cornerVariance()));
     if (measure_noise) prior_weight *= corner_sigma;
     if (measure_noise_wobble) wobble_weight *= corner_sigma;
     ceres::Solve(options, &problem, &summary);
@@ -427,14 +431,7 @@ MotorModelFit fit(const MotorCalibrationInput& in, const PanTiltKinematics& star
   if (!paper_model && !corner_blocks.empty()) {
     // The gains' standard errors: the priors are weighed in corner pixels, so the covariance of
     // the whole problem scales with the corners' variance as this fit leaves it.
-    ceres::Problem::EvaluateOptions eo;
-    eo.residual_blocks = corner_blocks;
-    eo.apply_loss_function = false;
-    std::vector<double> r;
-    problem.Evaluate(eo, nullptr, &r, nullptr, nullptr);
-    double ss = 0.0;
-    for (double x : r) ss += x * x;
-    const double variance = ss / static_cast<double>(std::max<size_t>(1, r.size()));
+    const double variance = cornerVariance();
     out.rms_with_stops_px = std::sqrt(2.0 * variance);  // per corner, as rms_px
     if (with_deviations && !deviations.empty()) {
       double sd = 0.0;

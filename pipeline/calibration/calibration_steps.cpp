@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "calibration/board_geometry.hpp"
+#include "calibration/motor_axis_calibration.hpp"
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
 
@@ -614,7 +615,7 @@ class ServoLagStep final : public WizardStep {
     AxisFit fits[2];
     for (const bool pan : {true, false}) {
       const auto sd = rig->residuals.find(std::string(pan ? "pan" : "tilt") + "_gain_sd");
-      fits[pan ? 0 : 1] = fitAxis(*rig, pan, sd != rig->residuals.end() ? sd->second : 0.0);
+      fits[pan ? 0 : 1] = fitAxis(*rig, pan, sd != rig->residuals.end() ? sd->second : 0.0, points);
     }
     for (const bool pan : {true, false}) {
       const AxisFit& f = fits[pan ? 0 : 1];
@@ -696,7 +697,8 @@ class ServoLagStep final : public WizardStep {
 
   static double angleOf(const PanTilt& a, bool pan) { return pan ? a.pan : a.tilt; }
 
-  AxisFit fitAxis(const RigCalibration& rig, bool pan, double motor_gain_sd) const {
+  AxisFit fitAxis(const RigCalibration& rig, bool pan, double motor_gain_sd,
+                  const std::vector<cv::Point3f>& points) const {
     const std::string name = pan ? "pan" : "tilt";
     std::vector<const Sample*> s;
     for (const Sample& x : samples_)
@@ -785,11 +787,17 @@ class ServoLagStep final : public WizardStep {
       int move = 0;
     };
     std::vector<Seen> measured;
+    // Each frame's angles from where the board's corners land through the rig's model, the
+    // board fixed where the rest saw it (anglesFromCorners: its bearing, not its pose's own
+    // rotation, which read the travel up to 0.05 % short), from the pose's angles.
     for (const Sample* x : s) {
-      if (x->move == 0 || !x->seen) continue;
+      if (x->move == 0 || !x->seen || x->corners.size() != points.size()) continue;
       const Eigen::Isometry3d world_from_front =
           world_from_board * (front_from_color * x->color_from_board).inverse();
-      const auto a = rig.motors.anglesFor(world_from_front.linear(), 0.02);
+      const auto guess = rig.motors.anglesFor(world_from_front.linear(), 0.02);
+      if (!guess) continue;
+      const auto a = anglesFromCorners(rig.motors, rig.front.color_from_depth, rig.front.color,
+                                       world_from_board, points, x->corners, *guess);
       if (a) measured.push_back({toSeconds(x->time), angleOf(*a, pan), x->move});
     }
     // A gain `k` times the motor step's: the measured angles' travel from the rest is k times what
@@ -861,6 +869,11 @@ class ServoLagStep final : public WizardStep {
     // out): its travel against the ramp's is the gain alone. The captures at rest the motor step
     // fitted its gain from each stop somewhere in the dead band, which limits that gain to the
     // sweep's span and count (MotorModelFit::pan_gain_sd); the two are weighed by their errors.
+    // Read from the corners' bearing (above), the frames scatter by about 0.0005 % of the gain, so
+    // the travel's gain all but decides (on the virtual rig at seeds 2 and 3 its error was 0.003-
+    // 0.027 %, the gain at rest's 0.04-0.13 %). Neither standard error counts the front colour
+    // camera's focal error: both gains measure angles through it and share it (seed 3's camera is
+    // 0.028 % long, its gains 0.020 and 0.027 % low), so it does not change their weighing.
     double k = 1.0;
     if (first.size() >= 4) {
       auto travel = [&](double l, double* k_out, double* spread) {

@@ -652,4 +652,72 @@ PanTiltKinematics toCommandedZeroGauge(const PanTiltKinematics& k,
   return out;
 }
 
+namespace {
+
+// One corner's reprojection through the platform's model at angles (pan, tilt) (numeric
+// derivatives: the kinematics, wobble included, are written for doubles).
+struct AngleCornerCost {
+  const PanTiltKinematics* motors;
+  const Eigen::Isometry3d* color_from_front;
+  const PinholeCamera* camera;
+  Eigen::Vector3d in_world;  // the board point
+  Eigen::Vector2d observed;
+  bool operator()(const double* angles, double* residual) const {
+    const Eigen::Vector3d p =
+        *color_from_front * (motors->worldFromFront(angles[0], angles[1]).inverse() * in_world);
+    if (p.z() <= 1e-6) return false;
+    const Eigen::Vector2d q = camera->project(p);
+    residual[0] = q.x() - observed.x();
+    residual[1] = q.y() - observed.y();
+    return true;
+  }
+};
+
+}  // namespace
+
+std::optional<PanTilt> anglesFromCorners(const PanTiltKinematics& motors,
+                                         const Eigen::Isometry3d& color_from_front,
+                                         const PinholeCamera& camera,
+                                         const Eigen::Isometry3d& world_from_board,
+                                         const std::vector<cv::Point3f>& points,
+                                         const std::vector<cv::Point2f>& corners,
+                                         const PanTilt& start, double* rms_px) {
+  if (points.size() != corners.size() || points.empty()) return std::nullopt;
+  double angles[2] = {start.pan, start.tilt};
+  std::vector<AngleCornerCost> corners_in_world;
+  corners_in_world.reserve(points.size());
+  for (size_t i = 0; i < points.size(); ++i)
+    corners_in_world.push_back(
+        {&motors, &color_from_front, &camera,
+         world_from_board * Eigen::Vector3d(static_cast<double>(points[i].x),
+                                            static_cast<double>(points[i].y),
+                                            static_cast<double>(points[i].z)),
+         Eigen::Vector2d(static_cast<double>(corners[i].x), static_cast<double>(corners[i].y))});
+  ceres::Problem problem;
+  for (const AngleCornerCost& c : corners_in_world)
+    problem.AddResidualBlock(
+        new ceres::NumericDiffCostFunction<AngleCornerCost, ceres::CENTRAL, 2, 2>(
+            new AngleCornerCost(c)),
+        new ceres::HuberLoss(2.0), angles);
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 20;
+  options.function_tolerance = 1e-12;
+  options.parameter_tolerance = 1e-12;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  if (!summary.IsSolutionUsable() || !std::isfinite(angles[0]) || !std::isfinite(angles[1]))
+    return std::nullopt;
+  if (rms_px) {
+    double ss = 0.0;
+    for (const AngleCornerCost& c : corners_in_world) {
+      double r[2] = {0.0, 0.0};
+      if (!c(angles, r)) return std::nullopt;
+      ss += r[0] * r[0] + r[1] * r[1];
+    }
+    *rms_px = std::sqrt(ss / static_cast<double>(corners_in_world.size()));
+  }
+  return PanTilt{angles[0], angles[1]};
+}
+
 }  // namespace air

@@ -18,6 +18,7 @@
 // any rig (e.g. the virtual rig's truth) in that gauge so the two can be compared.
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -124,6 +125,24 @@ struct MotorCalibrationResult {
 /// board poses that cannot be found).
 MotorCalibrationResult calibrateMotorAxes(const MotorCalibrationInput& input,
                                           const MotorCalibrationOptions& options = {});
+
+/// The platform's angles (commanded units, as PanTiltKinematics::worldFromFront takes them) at
+/// which `motors` puts the camera where it saw the board's corners: the board's `points` (its
+/// frame) fixed at `world_from_board`, projected through `camera` (`color_from_front`: the
+/// camera from the front frame), the reprojection error minimised over the two angles (Ceres),
+/// from `start`. This reads a turn from where the whole board lands in the image, its bearing,
+/// which a corner detector's few-hundredths-of-a-pixel errors barely move; a board pose's own
+/// rotation (solvePnP) comes from the pattern's foreshortening and errs twenty times more. On the
+/// virtual rig (seed 3, pan moving at 30 deg/s over 25 deg) the travel read by the poses'
+/// rotations was 0.010-0.049 % short, by this 0.002 %. `rms_px` receives the corners' RMS there.
+/// Nullopt when the solve fails or the board would be behind the camera.
+std::optional<PanTilt> anglesFromCorners(const PanTiltKinematics& motors,
+                                         const Eigen::Isometry3d& color_from_front,
+                                         const PinholeCamera& camera,
+                                         const Eigen::Isometry3d& world_from_board,
+                                         const std::vector<cv::Point3f>& points,
+                                         const std::vector<cv::Point2f>& corners,
+                                         const PanTilt& start, double* rms_px = nullptr);
 
 /// The same physical rig with world re-defined as the front frame at commanded (0, 0): axes
 /// re-expressed and offsets folded in. `world_from_new_world` receives the change of frame

@@ -391,6 +391,69 @@ TEST(MotorAxisCalibration, RefiningTheLensRemovesItsBiasFromTheAxes) {
   EXPECT_LT(refined.full.rms_px, 0.2);  // back at the noise floor
 }
 
+// The servo-lag step reads each frame's angle from the board's corners through the rig's model
+// (anglesFromCorners). On the virtual rig a corner detector's errors scale a board's corners by up
+// to 1.3e-4 about their centre, frame by frame (seed 3, detected against projected); a board
+// pose's own rotation turns that into 0.01 deg, which read the servo-lag step's travel up to 0.05 %
+// short. The bearing does not scale: from the same corners the angles stay within 0.002 deg
+// (0.03 px of noise over 54 corners at f = 1060 px is 3e-4 deg; the scale moves the
+// foreshortened board's centre by a little), and the travel's slope within 0.01 %.
+TEST(MotorAxisCalibration, AnglesFromCornersReadTheTurnFromTheBoardsBearing) {
+  const PanTiltKinematics truth = trueRig();
+  const MotorCalibrationInput in = sweepInput(truth);
+  const BoardSpec board = nineBySix(0.055);
+  // As the calibration scene's axis board: 1.5 m ahead, turned 25 deg about the vertical.
+  const Eigen::Isometry3d world_from_board =
+      poseFromRotationVector({0.0, degToRad(25.0), 0.0}, {-0.2, -0.15, 1.5});
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> scale(0.0, 1.3e-4);
+  double worst_fit = 0.0;
+  double worst_pose = 0.0;
+  for (double d = -12.5; d <= 12.5 + 1e-9; d += 1.0) {
+    const PanTilt a{degToRad(d), degToRad(3.0)};
+    const Eigen::Isometry3d color_from_board =
+        in.color_from_front * truth.worldFromFront(a).inverse() * world_from_board;
+    std::vector<cv::Point2f> corners;
+    std::vector<cv::Point3f> points;
+    ASSERT_TRUE(testing::synthesizeCorners(in.camera, color_from_board, board, 0.03, rng, &corners,
+                                           &points));
+    // Exact corners: the angles come back.
+    std::vector<cv::Point2f> exact;
+    std::mt19937 none(1);
+    ASSERT_TRUE(
+        testing::synthesizeCorners(in.camera, color_from_board, board, 0.0, none, &exact, &points));
+    const PanTilt start{a.pan + degToRad(0.3), a.tilt - degToRad(0.2)};
+    double rms = 1.0;
+    const auto back = anglesFromCorners(truth, in.color_from_front, in.camera, world_from_board,
+                                        points, exact, start, &rms);
+    ASSERT_TRUE(back.has_value());
+    EXPECT_NEAR(back->pan, a.pan, 1e-7);
+    EXPECT_NEAR(back->tilt, a.tilt, 1e-7);
+    EXPECT_LT(rms, 1e-3);
+    // The detector's scale about the corners' centre, then the angles from the bearing and from
+    // the board pose's rotation.
+    cv::Point2f centre(0.0f, 0.0f);
+    for (const cv::Point2f& c : corners) centre += c;
+    centre *= 1.0f / static_cast<float>(corners.size());
+    const float k = static_cast<float>(scale(rng));
+    for (cv::Point2f& c : corners) c = centre + (c - centre) * (1.0f + k);
+    const auto fit = anglesFromCorners(truth, in.color_from_front, in.camera, world_from_board,
+                                       points, corners, start);
+    ASSERT_TRUE(fit.has_value());
+    worst_fit = std::max(worst_fit, std::abs(radToDeg(fit->pan - a.pan)));
+    const auto pose = cameraFromBoard(points, corners, in.camera);
+    ASSERT_TRUE(pose.has_value());
+    const Eigen::Isometry3d world_from_front =
+        world_from_board * (in.color_from_front.inverse() * *pose).inverse();
+    const auto by_pose = truth.anglesFor(world_from_front.linear(), 0.02);
+    ASSERT_TRUE(by_pose.has_value());
+    worst_pose = std::max(worst_pose, std::abs(radToDeg(by_pose->pan - a.pan)));
+  }
+  EXPECT_LT(worst_fit, 0.002);
+  // The second reading, for contrast: the same corners, several times further off.
+  EXPECT_GT(worst_pose, 3.0 * worst_fit) << "pose " << worst_pose << " fit " << worst_fit;
+}
+
 TEST(MotorAxisCalibration, PerfectRigIsExplainedByThePaperModel) {
   PanTiltKinematics ideal;
   ideal.pan = MotorAxis::pure(Eigen::Vector3d(0.0, -1.0, 0.0));

@@ -599,8 +599,9 @@ class ServoLagStep final : public WizardStep {
     // The board's poses from its shape and print as these frames see it (estimated with them),
     // not as nominal: the board's 0.1 mm print and its bow change how a pose from the nominal
     // board errs as the board crosses the image. On the virtual rig at seed 3 the pan's gain
-    // from the first move read 0.090 % low from the nominal board, 0.069 % from the estimated
-    // one, 0.029 % with the print and bow turned off.
+    // from the first move, read from the poses' rotations (session 21), was 0.090 % low from
+    // the nominal board and 0.069 % from the estimated one; most of that was the rotations
+    // themselves (fitAxis reads the angles from the corners' bearing since session 22).
     std::vector<CameraBoardView> views;
     const std::vector<cv::Point3f> nominal = board_.objectPoints();
     for (const Sample& x : samples_)

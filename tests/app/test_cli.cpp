@@ -319,8 +319,9 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
   // the truthful-rig issue's targets for what every step estimates. The end-to-end maximum is
   // within the 1 px at seed 1 since session 21 (0.66 px; 1.17 before), when the servo-lag
   // step began to weigh in the gains it sees while the platform moves (the captures at rest stop
-  // anywhere in part of the dead band, which left the tilt gain 0.13 % off at seed 1); it is not
-  // met on every seed (1.38 px at seed 3: the closing notes, scripts/imperfect-rig-figures).
+  // anywhere in part of the dead band, which left the tilt gain 0.13 % off at seed 1), and 0.45 px
+  // since session 22, when that step began to read each frame's angle from the board's bearing
+  // (anglesFromCorners); it is not met on every seed (1.04 px at seed 3: README, session 22).
   // Since session 17 the captures of one servo stop share its deviation (the held axis
   // through a whole sweep), which took the tilt point from 5.2 to 1.28 mm at seed 1; since session
   // 18 the axis board stands at 1.5 m, not 2 m, where its parallax tells a shift of the pan axis
@@ -359,10 +360,12 @@ TEST_F(Cli, CalibrateAllOnTheVirtualRigMeetsTheTargets) {
                                                    {"projector_cx_px", 2.0},
                                                    {"projector_translation_mm", 2.0}};
   for (const auto& [key, limit] : limits) EXPECT_LE(e.at(key).get<double>(), limit) << key;
-  // The gains: each within 0.06 % (0.024 and 0.017 % at seed 1), where the captures at rest alone
-  // left the tilt's 0.127 % off (session 20). The step reports both and the one it took.
-  EXPECT_LE(e.at("pan_gain_pct").get<double>(), 0.06);
-  EXPECT_LE(e.at("tilt_gain_pct").get<double>(), 0.06);
+  // The gains: each within 0.03 % (0.0046 and 0.0088 % at seed 1; at most 0.027 % over seeds 1-5,
+  // the front colour camera's focal error, which both gains measure through), where the captures
+  // at rest alone left the tilt's 0.127 % off (session 20) and the board poses' own rotations
+  // 0.024 and 0.017 % (session 21). The step reports both and the one it took.
+  EXPECT_LE(e.at("pan_gain_pct").get<double>(), 0.03);
+  EXPECT_LE(e.at("tilt_gain_pct").get<double>(), 0.03);
   const auto& lag = j.at("steps").at("servo_lag").at("figures");
   EXPECT_GT(lag.at("tilt gain while moving").get<double>(), 0.0);
   EXPECT_NE(lag.at("tilt gain, both weighed").get<double>(),

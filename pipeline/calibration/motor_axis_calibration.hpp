@@ -132,9 +132,10 @@ MotorCalibrationResult calibrateMotorAxes(const MotorCalibrationInput& input,
 /// camera from the front frame), the reprojection error minimised over the two angles (Ceres),
 /// from `start`. This reads a turn from where the whole board lands in the image, its bearing,
 /// which a corner detector's few-hundredths-of-a-pixel errors barely move; a board pose's own
-/// rotation (solvePnP) comes from the pattern's foreshortening and errs twenty times more. On the
-/// virtual rig (seed 3, pan moving at 30 deg/s over 25 deg) the travel read by the poses'
-/// rotations was 0.010-0.049 % short, by this 0.002 %. `rms_px` receives the corners' RMS there.
+/// rotation (solvePnP) comes from the pattern's foreshortening and errs an order of magnitude
+/// more. On the virtual rig (seed 3, pan moving at 30 deg/s over 25 deg, a harness with the true
+/// camera and axes) the travel read by the poses' rotations was 0.010-0.049 % short, by the
+/// corners' bearing 0.002 %. `rms_px` receives the corners' RMS there.
 /// Nullopt when the solve fails or the board would be behind the camera.
 std::optional<PanTilt> anglesFromCorners(const PanTiltKinematics& motors,
                                          const Eigen::Isometry3d& color_from_front,

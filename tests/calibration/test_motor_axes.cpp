@@ -409,6 +409,7 @@ TEST(MotorAxisCalibration, AnglesFromCornersReadTheTurnFromTheBoardsBearing) {
   std::uniform_real_distribution<double> scale(0.0, 1.3e-4);
   double worst_fit = 0.0;
   double worst_pose = 0.0;
+  std::vector<std::pair<double, double>> travel;  // (true, read by the bearing) pan, degrees
   for (double d = -12.5; d <= 12.5 + 1e-9; d += 1.0) {
     const PanTilt a{degToRad(d), degToRad(3.0)};
     const Eigen::Isometry3d color_from_board =
@@ -441,6 +442,7 @@ TEST(MotorAxisCalibration, AnglesFromCornersReadTheTurnFromTheBoardsBearing) {
                                        points, corners, start);
     ASSERT_TRUE(fit.has_value());
     worst_fit = std::max(worst_fit, std::abs(radToDeg(fit->pan - a.pan)));
+    travel.emplace_back(d, radToDeg(fit->pan));
     const auto pose = cameraFromBoard(points, corners, in.camera);
     ASSERT_TRUE(pose.has_value());
     const Eigen::Isometry3d world_from_front =
@@ -450,6 +452,19 @@ TEST(MotorAxisCalibration, AnglesFromCornersReadTheTurnFromTheBoardsBearing) {
     worst_pose = std::max(worst_pose, std::abs(radToDeg(by_pose->pan - a.pan)));
   }
   EXPECT_LT(worst_fit, 0.002);
+  double mx = 0.0, my = 0.0;
+  for (const auto& [x, y] : travel) {
+    mx += x;
+    my += y;
+  }
+  mx /= static_cast<double>(travel.size());
+  my /= static_cast<double>(travel.size());
+  double sxx = 0.0, sxy = 0.0;
+  for (const auto& [x, y] : travel) {
+    sxx += (x - mx) * (x - mx);
+    sxy += (x - mx) * (y - my);
+  }
+  EXPECT_NEAR(sxy / sxx, 1.0, 1e-4);  // the travel's gain within 0.01 %
   // The second reading, for contrast: the same corners, several times further off.
   EXPECT_GT(worst_pose, 3.0 * worst_fit) << "pose " << worst_pose << " fit " << worst_fit;
 }

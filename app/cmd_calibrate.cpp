@@ -461,7 +461,9 @@ int runGrayCode(const GrayCodeCliOptions& o) {
   if (!(o.square > 0)) throw InvalidInput("--square must be positive");
   opt.board.square = o.square;
   if (!o.camera.empty()) opt.camera = loadOpenCvCamera(o.camera);
-  const GrayCodeCalibration r = calibrateGrayCodeCapture(o.captures, opt);
+  const GrayCodeCaptureFolder capture = scanGrayCodeCapture(o.captures, opt.projector);
+  std::cout << o.captures << ": " << describeGrayCodeCapture(capture) << "\n";
+  const GrayCodeCalibration r = calibrateGrayCodeCapture(capture, opt);
   for (const GrayCodePoseReport& p : r.poses)
     std::cout << "  " << p.name << ": " << (p.used ? "used" : "not used: " + p.reason) << ", "
               << p.corners_used << " of " << p.corners_found << " corners mapped\n";

@@ -350,7 +350,15 @@ GrayCodeCalibration calibrateGrayCode(const std::vector<GrayCodePose>& poses,
 GrayCodeCalibration calibrateGrayCodeCapture(const std::string& dir,
                                              const GrayCodeCalibrationOptions& options) {
   const Clock::time_point t0 = Clock::now();
-  const GrayCodeCaptureFolder capture = scanGrayCodeCapture(dir, options.projector);
+  GrayCodeCalibration result =
+      calibrateGrayCodeCapture(scanGrayCodeCapture(dir, options.projector), options);
+  result.seconds = secondsSince(t0);  // scanning and reading the images are part of the job
+  return result;
+}
+
+GrayCodeCalibration calibrateGrayCodeCapture(const GrayCodeCaptureFolder& capture,
+                                             const GrayCodeCalibrationOptions& options) {
+  const Clock::time_point t0 = Clock::now();
   GrayCodeCalibrator calibrator(options);
   for (const GrayCodeCaptureFolder::Pose& p : capture.poses)
     calibrator.addPose(loadGrayCodePose(p));

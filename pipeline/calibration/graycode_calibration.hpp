@@ -92,5 +92,8 @@ GrayCodeCalibration calibrateGrayCode(const std::vector<GrayCodePose>& poses,
 /// calibrates pose by pose. Throws FileError for the layout, InvalidInput for the calibration.
 GrayCodeCalibration calibrateGrayCodeCapture(const std::string& dir,
                                              const GrayCodeCalibrationOptions& options);
+/// The same from a folder already scanned (scanGrayCodeCapture with options.projector).
+GrayCodeCalibration calibrateGrayCodeCapture(const GrayCodeCaptureFolder& capture,
+                                             const GrayCodeCalibrationOptions& options);
 
 }  // namespace air

@@ -6,6 +6,7 @@
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "calibration/graycode_patterns.hpp"
 #include "geometry/errors.hpp"
@@ -26,64 +27,132 @@ bool isImageExtension(std::string ext) {
   return false;
 }
 
-bool allDigits(const std::string& s) {
-  return !s.empty() &&
-         std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
-}
-
 std::string sizeText(cv::Size s) {
   return std::to_string(s.width) + "x" + std::to_string(s.height);
 }
 
-/// The name a missing index would have, in the folder's own style (padding and extension).
-std::string nameFor(int index, size_t digits, const std::string& ext) {
-  std::string n = std::to_string(index);
-  if (n.size() < digits) n.insert(0, digits - n.size(), '0');
-  return n + ext;
+bool isDigit(char c) {
+  return std::isdigit(static_cast<unsigned char>(c)) != 0;
+}
+
+/// A numbered name: everything before the stem's trailing digits, the digits, the extension.
+struct Numbered {
+  std::string prefix;
+  std::string digits;
+  std::string ext;
+  long number = -1;
+};
+
+std::optional<Numbered> parseNumbered(const fs::path& p) {
+  const std::string stem = p.stem().string();
+  std::size_t i = stem.size();
+  while (i > 0 && isDigit(stem[i - 1])) --i;
+  if (i == stem.size() || stem.size() - i > 9) return std::nullopt;  // no number, or absurd
+  Numbered n;
+  n.prefix = stem.substr(0, i);
+  n.digits = stem.substr(i);
+  n.ext = p.extension().string();
+  n.number = std::stol(n.digits);
+  return n;
+}
+
+/// "graycode_00.png": the name `number` has in the folder's style (prefix, padding, extension).
+std::string nameFor(const GrayCodeCaptureFolder::Naming& naming, long number) {
+  std::string n = std::to_string(number);
+  if (n.size() < naming.digits) n.insert(0, naming.digits - n.size(), '0');
+  return naming.prefix + n + naming.ext;
+}
+
+/// Natural order: "pose_2" before "pose_10" (runs of digits compared by value).
+bool naturalLess(const std::string& a, const std::string& b) {
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (isDigit(a[i]) && isDigit(b[j])) {
+      std::size_t i2 = i, j2 = j;
+      while (i2 < a.size() && a[i2] == '0') ++i2;
+      while (j2 < b.size() && b[j2] == '0') ++j2;
+      std::size_t ie = i2, je = j2;
+      while (ie < a.size() && isDigit(a[ie])) ++ie;
+      while (je < b.size() && isDigit(b[je])) ++je;
+      if (ie - i2 != je - j2) return ie - i2 < je - j2;
+      const int c = a.compare(i2, ie - i2, b, j2, je - j2);
+      if (c != 0) return c < 0;
+      if (ie - i != je - j) return ie - i < je - j;  // fewer leading zeros first
+      i = ie;
+      j = je;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i;
+      ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
 }
 
 GrayCodeCaptureFolder::Pose scanPose(const fs::path& folder, const GrayCodeLayout& layout) {
   GrayCodeCaptureFolder::Pose pose;
   pose.name = folder.filename().string();
   pose.folder = folder.string();
-  std::map<int, fs::path> by_index;
-  size_t digits = 3;
-  std::string ext = ".png";
   std::vector<fs::path> entries;
   for (const fs::directory_entry& e : fs::directory_iterator(folder))
     if (e.is_regular_file()) entries.push_back(e.path());
-  std::sort(entries.begin(), entries.end());
+  std::sort(entries.begin(), entries.end(), [](const fs::path& a, const fs::path& b) {
+    return naturalLess(a.filename().string(), b.filename().string());
+  });
+  std::map<long, fs::path> by_number;
+  std::optional<Numbered> first;
   for (const fs::path& p : entries) {
     if (!isImageExtension(p.extension().string())) continue;  // notes, thumbnails' sidecars
     const std::string stem = p.stem().string();
     if (stem.empty() || stem[0] == '.') continue;
-    if (!allDigits(stem))
+    const std::optional<Numbered> n = parseNumbered(p);
+    if (!n)
       throw FileError(p.string(), "",
-                      "is not named by its projection index (000.png, 001.png, ... expected)");
-    const int index = std::stoi(stem);
-    auto [it, inserted] = by_index.emplace(index, p);
+                      "is not named by its projection index: a capture image's name ends in "
+                      "its number (000.png, graycode_00.png, img_0001.jpg, ...)");
+    if (!first) {
+      first = n;
+    } else if (n->prefix != first->prefix || n->ext != first->ext) {
+      throw FileError(p.string(), "",
+                      "is named '" + n->prefix + "N" + n->ext +
+                          "', the pose folder's first image " +
+                          by_number.begin()->second.filename().string() + " '" + first->prefix +
+                          "N" + first->ext + "': one naming per pose folder");
+    }
+    auto [it, inserted] = by_number.emplace(n->number, p);
     if (!inserted)
       throw FileError(p.string(), "",
                       "has the same projection index as " + it->second.filename().string());
-    digits = stem.size();
-    ext = p.extension().string();
   }
   const int expected = layout.total_images;
   const std::string why_count =
       std::to_string(expected) + " expected for a " + sizeText(layout.projector) + " projector (" +
       std::to_string(layout.pattern_images) + " Gray-code patterns, then white, then black)";
+  if (!first)
+    throw FileError(pose.folder, "",
+                    "holds no images: " + why_count + " (.png .jpg .jpeg .bmp .tif .tiff .pgm " +
+                        ".ppm, named by their number)");
+  GrayCodeCaptureFolder::Naming& naming = pose.naming;
+  naming.prefix = first->prefix;
+  naming.ext = first->ext;
+  naming.digits = first->digits.size();
+  naming.first = by_number.begin()->first;
+  if (naming.first > 1)
+    throw FileError(by_number.begin()->second.string(), "",
+                    "starts the sequence at " + std::to_string(naming.first) +
+                        ": the first projection is numbered 0 or 1");
   // Name the first missing file; else the first one beyond the sequence.
   for (int i = 0; i < expected; ++i)
-    if (!by_index.count(i))
-      throw FileError((folder / nameFor(i, digits, ext)).string(), "",
+    if (!by_number.count(naming.first + i))
+      throw FileError((folder / nameFor(naming, naming.first + i)).string(), "",
                       "is missing: pose folder " + pose.name + " holds " +
-                          std::to_string(by_index.size()) + " images, " + why_count);
-  for (const auto& [index, p] : by_index)
-    if (index >= expected)
+                          std::to_string(by_number.size()) + " images, " + why_count);
+  for (const auto& [number, p] : by_number)
+    if (number >= naming.first + expected)
       throw FileError(p.string(), "",
                       "is beyond the sequence: pose folder " + pose.name + " holds " +
-                          std::to_string(by_index.size()) + " images, " + why_count);
-  for (const auto& kv : by_index) pose.files.push_back(kv.second.string());
+                          std::to_string(by_number.size()) + " images, " + why_count);
+  for (const auto& kv : by_number) pose.files.push_back(kv.second.string());
   return pose;
 }
 
@@ -101,12 +170,33 @@ GrayCodeCaptureFolder scanGrayCodeCapture(const std::string& dir, cv::Size proje
   for (const fs::directory_entry& e : fs::directory_iterator(dir))
     if (e.is_directory() && e.path().filename().string().rfind('.', 0) != 0)
       folders.push_back(e.path());
-  std::sort(folders.begin(), folders.end());
+  std::sort(folders.begin(), folders.end(), [](const fs::path& a, const fs::path& b) {
+    return naturalLess(a.filename().string(), b.filename().string());
+  });
   if (folders.empty())
     throw FileError(dir, "",
                     "holds no pose folders (one sub-folder of images per board pose expected)");
   for (const fs::path& f : folders) capture.poses.push_back(scanPose(f, layout));
   return capture;
+}
+
+std::string describeGrayCodeCapture(const GrayCodeCaptureFolder& capture) {
+  if (capture.poses.empty()) return "no pose folders";
+  const auto range = [](const GrayCodeCaptureFolder::Pose& p) {
+    const long last = p.naming.first + static_cast<long>(p.files.size()) - 1;
+    return nameFor(p.naming, p.naming.first) + " ... " + nameFor(p.naming, last);
+  };
+  const GrayCodeCaptureFolder::Pose& front = capture.poses.front();
+  const std::size_t n = capture.poses.size();
+  std::string text = std::to_string(n) + (n == 1 ? " pose folder (" : " pose folders (") +
+                     front.name + (n > 1 ? " ... " + capture.poses.back().name : "") + "), " +
+                     std::to_string(front.files.size()) + " images each named " + range(front) +
+                     ", in number order";
+  std::string others;
+  for (const GrayCodeCaptureFolder::Pose& p : capture.poses)
+    if (range(p) != range(front)) others += (others.empty() ? "" : ", ") + p.name + ": " + range(p);
+  if (!others.empty()) text += " (" + others + ")";
+  return text;
 }
 
 GrayCodePose loadGrayCodePose(const GrayCodeCaptureFolder::Pose& pose) {

@@ -772,6 +772,31 @@ TEST_F(Cli, CalibrateProjectorByGrayCodeOnTheVirtualRigAndFromItsCaptures) {
         << key;  // lossless PNGs: identical images, identical fits
   const Eigen::Isometry3d saved = transformOf(s.at("camera_from_projector"));
   EXPECT_TRUE(saved.isApprox(transformOf(j.at("camera_from_projector")), 1e-9));
+  // The same images renamed as the Python procam tools write them (graycode_00.png, ...): read
+  // in number order, the layout it understood printed, the same fit.
+  const fs::path renamed = dir.path() / "renamed";
+  for (const auto& entry : fs::directory_iterator(captures)) {
+    if (!entry.is_directory()) continue;
+    fs::create_directories(renamed / entry.path().filename());
+    for (const auto& f : fs::directory_iterator(entry.path())) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "graycode_%02d.png", std::stoi(f.path().stem().string()));
+      fs::copy_file(f.path(), renamed / entry.path().filename() / name);
+    }
+  }
+  const Result procam = air("calibrate projector --graycode --captures " + q(renamed.string()) +
+                            " --projector 1280x800 --board 9x6 --square 0.03 --out " +
+                            q(dir / "renamed.yaml") + " --json " + q(dir / "renamed.json"));
+  ASSERT_EQ(procam.rc, 0) << procam.err;
+  EXPECT_NE(procam.out.find(": 5 pose folders ("), std::string::npos) << procam.out;
+  EXPECT_NE(procam.out.find("44 images each named graycode_00.png ... graycode_43.png, in "
+                            "number order"),
+            std::string::npos)
+      << procam.out;
+  const nlohmann::json rn = readJson(dir / "renamed.json");
+  for (const char* key : {"fx", "fy", "cx", "cy"})
+    EXPECT_EQ(rn.at("projector").at(key).get<double>(), s.at("projector").at(key).get<double>())
+        << key;
   // Against the truth read from the folder's true_rig.yaml (metres: the square was in metres).
   EXPECT_LE(angleDeg(saved.linear(), colorFromProjector(truth).linear()), rotation_guard_deg);
   EXPECT_LE(1000.0 * (saved.translation() - colorFromProjector(truth).translation()).norm(), 2.0);

@@ -138,6 +138,104 @@ TEST(GrayCodeCapture, MisnamedAndDuplicatedImagesAreNamed) {
   EXPECT_NE(std::string(e.what()).find("same projection index as"), std::string::npos) << e.what();
 }
 
+/// Pose folders whose images are named `name(i)` for i = 0 .. count-1.
+template <typename Name>
+void writeNamedCapture(const fs::path& dir, const std::vector<std::string>& poses, int count,
+                       Name name) {
+  const cv::Mat image(6, 8, CV_8UC1, cv::Scalar(128));
+  for (const std::string& p : poses) {
+    fs::create_directories(dir / p);
+    for (int i = 0; i < count; ++i)
+      ASSERT_TRUE(cv::imwrite((dir / p / name(i)).string(), image + i));  // image i holds i
+  }
+}
+
+/// prefix + i zero-padded to `digits` + ext: numbered("img_", 4, ".jpg")(7) is img_0007.jpg.
+auto numbered(std::string prefix, std::size_t digits, std::string ext) {
+  return [=](int i) {
+    std::string n = std::to_string(i);
+    if (n.size() < digits) n.insert(0, digits - n.size(), '0');
+    return prefix + n + ext;
+  };
+}
+
+// The layouts capture tools write: the Python procam tools' graycode_00.png, bare 00.png,
+// img_0001.jpg counting from 1, unpadded 0.png ... 9.png (sorted by number, not by name).
+TEST(GrayCodeCapture, AnyNumberedNamingIsReadInNumberOrder) {
+  TempFolder tmp("graycode_naming");
+  struct Case {
+    const char* prefix;
+    std::size_t digits;
+    const char* ext;
+    int first;
+    const char* described;
+  };
+  const Case cases[] = {
+      {"graycode_", 2, ".png", 0, "graycode_00.png ... graycode_09.png"},
+      {"", 2, ".png", 0, "00.png ... 09.png"},
+      {"img_", 4, ".png", 1, "img_0001.png ... img_0010.png"},
+      {"", 1, ".tif", 0, "0.tif ... 9.tif"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.described);
+    const fs::path dir = tmp.path() / std::to_string(&c - cases);
+    const auto name = numbered(c.prefix, c.digits, c.ext);
+    writeNamedCapture(dir, {"pose_10", "pose_2", "pose_1"}, 10,
+                      [&](int i) { return name(i + c.first); });
+    const GrayCodeCaptureFolder scan = scanGrayCodeCapture(dir.string(), kTinyProjector);
+    ASSERT_EQ(scan.poses.size(), 3u);
+    // Natural order of the pose folders, the images by number.
+    EXPECT_EQ(scan.poses[0].name, "pose_1");
+    EXPECT_EQ(scan.poses[1].name, "pose_2");
+    EXPECT_EQ(scan.poses[2].name, "pose_10");
+    EXPECT_EQ(scan.poses[1].naming.first, c.first);
+    const GrayCodePose pose = loadGrayCodePose(scan.poses[1]);
+    ASSERT_EQ(pose.images.size(), 10u);
+    for (int i = 0; i < 10; ++i)
+      EXPECT_EQ(pose.images[static_cast<size_t>(i)].at<unsigned char>(0, 0), 128 + i) << i;
+    EXPECT_EQ(describeGrayCodeCapture(scan),
+              "3 pose folders (pose_1 ... pose_10), 10 images each "
+              "named " +
+                  std::string(c.described) + ", in number order");
+  }
+}
+
+TEST(GrayCodeCapture, AFolderThatDoesNotFitSaysWhichFileAndWhy) {
+  TempFolder tmp("graycode_misfit");
+  // Two namings in one pose folder.
+  writeNamedCapture(tmp.path() / "mixed", {"pose_a"}, 10, numbered("graycode_", 2, ".png"));
+  cv::imwrite((tmp.path() / "mixed" / "pose_a" / "frame_03.png").string(), cv::Mat(6, 8, CV_8UC1));
+  FileError e =
+      fileErrorOf([&] { scanGrayCodeCapture((tmp.path() / "mixed").string(), kTinyProjector); });
+  EXPECT_EQ(e.file(), (tmp.path() / "mixed" / "pose_a" / "graycode_00.png").string()) << e.what();
+  EXPECT_NE(std::string(e.what()).find("is named 'graycode_N.png', the pose folder's first image "
+                                       "frame_03.png 'frame_N.png': one naming per pose folder"),
+            std::string::npos)
+      << e.what();
+  // A sequence that starts past 1 (a truncated copy).
+  writeNamedCapture(tmp.path() / "late", {"pose_a"}, 10,
+                    [](int i) { return numbered("img_", 4, ".png")(i + 5); });
+  e = fileErrorOf([&] { scanGrayCodeCapture((tmp.path() / "late").string(), kTinyProjector); });
+  EXPECT_EQ(e.file(), (tmp.path() / "late" / "pose_a" / "img_0005.png").string());
+  EXPECT_NE(std::string(e.what()).find("starts the sequence at 5: the first projection is "
+                                       "numbered 0 or 1"),
+            std::string::npos)
+      << e.what();
+  // A gap in a 1-based sequence names the missing file in the folder's own style.
+  writeNamedCapture(tmp.path() / "gap", {"pose_a"}, 10,
+                    [](int i) { return numbered("img_", 4, ".jpg")(i + 1); });
+  fs::remove(tmp.path() / "gap" / "pose_a" / "img_0004.jpg");
+  e = fileErrorOf([&] { scanGrayCodeCapture((tmp.path() / "gap").string(), kTinyProjector); });
+  EXPECT_EQ(e.file(), (tmp.path() / "gap" / "pose_a" / "img_0004.jpg").string()) << e.what();
+  // A pose folder without images.
+  fs::create_directories(tmp.path() / "empty" / "pose_a");
+  std::ofstream(tmp.path() / "empty" / "pose_a" / "notes.txt") << "no images";
+  e = fileErrorOf([&] { scanGrayCodeCapture((tmp.path() / "empty").string(), kTinyProjector); });
+  EXPECT_EQ(e.file(), (tmp.path() / "empty" / "pose_a").string());
+  EXPECT_NE(std::string(e.what()).find("holds no images: 10 expected"), std::string::npos)
+      << e.what();
+}
+
 TEST(GrayCodeCapture, NoFolderOrNoPosesIsRefused) {
   TempFolder tmp("graycode_nofolder");
   FileError e =

@@ -4,7 +4,7 @@ BUILD  := build/$(PRESET)
 AIR    := $(BUILD)/app/air
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps configure build test bench demo format tidy clean
+.PHONY: all deps configure build build-air test bench demo format tidy clean
 
 all: build
 
@@ -17,6 +17,11 @@ configure: deps
 build: configure
 	cmake --build --preset $(PRESET)
 
+# Only the `air` program and the libraries it links: what `make demo` runs (the tests and
+# benchmarks are built by `make test` / `make bench`).
+build-air: configure
+	cmake --build --preset $(PRESET) --target air
+
 test: build
 	ctest --preset $(PRESET)
 
@@ -27,7 +32,7 @@ bench: build
 # of it while the platform pans, describe what was written, calibrate the whole rig hands-free,
 # run the live loop with that rig headless, evaluate it, and open the operator console on the
 # living room with the pipes (with no display: under Xvfb, playing resources/console/demo.txt).
-demo: build
+demo: build-air
 	$(AIR) sim render --scene living_room --out $(DEMO_OUT)/render --frames 3 --force --json $(DEMO_OUT)/render.json
 	$(AIR) record --sim --scene living_room --frames 30 --pan-sweep-deg 40 --force --out $(DEMO_OUT)/recording
 	$(AIR) info $(DEMO_OUT)/recording

@@ -1,5 +1,7 @@
 #include "calibration/graycode_calibration.hpp"
 
+#include <optional>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -360,8 +362,40 @@ GrayCodeCalibration calibrateGrayCodeCapture(const GrayCodeCaptureFolder& captur
                                              const GrayCodeCalibrationOptions& options) {
   const Clock::time_point t0 = Clock::now();
   GrayCodeCalibrator calibrator(options);
-  for (const GrayCodeCaptureFolder::Pose& p : capture.poses)
-    calibrator.addPose(loadGrayCodePose(p));
+  // Every core reads images while this thread finds each pose's board in its white image and
+  // decodes the corner windows' bits as the patterns arrive, each image dropped once read
+  // (a few dozen ahead: the board search's time, ~0.1 s, at ~10 ms an image per core).
+  const GrayCodeDecoder& decoder = calibrator.decoder();
+  const GrayCodeLayout& layout = decoder.layout();
+  cv::Mat white;
+  GrayCodeWindows windows;
+  std::optional<GrayCodeBits> bits;
+  forEachGrayCodeImage(capture, 0, 24, [&](std::size_t k, int index, const cv::Mat& image) {
+    const std::string& name = capture.poses[k].name;
+    if (index == layout.white_index) {
+      white = image;
+      return true;
+    }
+    if (index == layout.black_index) {
+      windows = decoder.windows(name, white, image, options.board);
+      white.release();
+      if (!windows.corners.reason.empty()) {
+        calibrator.addCorners(std::move(windows.corners), image.size());
+        windows = {};
+        return false;  // its patterns are not read
+      }
+      bits.emplace(decoder, windows);
+      return true;
+    }
+    bits->add(index, image);
+    if (index == layout.pattern_images - 1) {
+      const cv::Size size = image.size();
+      calibrator.addCorners(decoder.cornersFromDecoded(std::move(windows), bits->decoded()), size);
+      windows = {};
+      bits.reset();
+    }
+    return true;
+  });
   GrayCodeCalibration result = calibrator.calibrate();
   result.seconds = secondsSince(t0);  // reading the images is part of the job here
   return result;

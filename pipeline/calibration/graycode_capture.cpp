@@ -1,12 +1,19 @@
 #include "calibration/graycode_capture.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
+#include <condition_variable>
+#include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <thread>
 
 #include "calibration/graycode_patterns.hpp"
 #include "geometry/errors.hpp"
@@ -199,20 +206,183 @@ std::string describeGrayCodeCapture(const GrayCodeCaptureFolder& capture) {
   return text;
 }
 
+namespace {
+
+constexpr std::uintmax_t kMaxImageFileBytes = 256u << 20;
+
+}  // namespace
+
+cv::Mat readGreyImage(const std::string& file) {
+  std::error_code ec;
+  const std::uintmax_t bytes = fs::file_size(file, ec);
+  if (ec) throw FileError(file, "", "cannot be read: " + ec.message());
+  if (bytes > kMaxImageFileBytes)
+    throw FileError(file, "",
+                    "is " + std::to_string(bytes >> 20) + " MiB, more than an image of a capture " +
+                        "can be (" + std::to_string(kMaxImageFileBytes >> 20) + " MiB)");
+  cv::Mat image = cv::imread(file, cv::IMREAD_GRAYSCALE);
+  if (image.empty()) throw FileError(file, "", "cannot be read as an image");
+  return image;
+}
+
+namespace {
+
+void checkSameSize(const std::string& file, const cv::Mat& image, const cv::Mat& first) {
+  if (image.size() != first.size())
+    throw FileError(file, "",
+                    "is " + sizeText(image.size()) + ", the sequence's first image is " +
+                        sizeText(first.size()));
+}
+
+}  // namespace
+
 GrayCodePose loadGrayCodePose(const GrayCodeCaptureFolder::Pose& pose) {
   GrayCodePose out;
   out.name = pose.name;
   out.images.reserve(pose.files.size());
   for (const std::string& file : pose.files) {
-    cv::Mat image = cv::imread(file, cv::IMREAD_GRAYSCALE);
-    if (image.empty()) throw FileError(file, "", "cannot be read as an image");
-    if (!out.images.empty() && image.size() != out.images.front().size())
-      throw FileError(file, "",
-                      "is " + sizeText(image.size()) + ", the sequence's first image is " +
-                          sizeText(out.images.front().size()));
+    cv::Mat image = readGreyImage(file);
+    if (!out.images.empty()) checkSameSize(file, image, out.images.front());
     out.images.push_back(std::move(image));
   }
   return out;
+}
+
+void forEachGrayCodeImage(
+    const GrayCodeCaptureFolder& capture, unsigned threads, int ahead,
+    const std::function<bool(std::size_t pose, int index, const cv::Mat& image)>& use) {
+  const GrayCodeLayout layout = GrayCodeLayout::of(capture.projector);
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  ahead = std::max(ahead, 1);
+  struct Task {
+    std::size_t pose;
+    int index;
+    cv::Mat image;
+    std::exception_ptr error;
+    bool done = false;
+  };
+  // Each pose's white and black first (its board and windows), then its patterns in order.
+  std::vector<Task> tasks;
+  for (std::size_t k = 0; k < capture.poses.size(); ++k) {
+    const int n = static_cast<int>(capture.poses[k].files.size());
+    for (const int i : {layout.white_index, layout.black_index})
+      if (i < n) tasks.push_back({k, i, {}, {}, false});
+    for (int i = 0; i < n; ++i)
+      if (i != layout.white_index && i != layout.black_index)
+        tasks.push_back({k, i, {}, {}, false});
+  }
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::size_t next = 0;      // the next task a reader takes
+  std::size_t consumed = 0;  // tasks handed to `use` (or skipped)
+  std::vector<char> skip(capture.poses.size(), 0);
+  bool stop = false;
+  const auto limit = static_cast<std::size_t>(ahead);
+  const auto work = [&] {
+    for (;;) {
+      std::size_t t = 0;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        changed.wait(lock, [&] { return stop || next >= tasks.size() || next < consumed + limit; });
+        if (stop || next >= tasks.size()) return;
+        t = next++;
+        if (skip[tasks[t].pose]) {
+          tasks[t].done = true;
+          changed.notify_all();
+          continue;
+        }
+      }
+      cv::Mat image;
+      std::exception_ptr error;
+      try {
+        image = readGreyImage(
+            capture.poses[tasks[t].pose].files[static_cast<std::size_t>(tasks[t].index)]);
+      } catch (...) {
+        error = std::current_exception();
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        tasks[t].image = std::move(image);
+        tasks[t].error = error;
+        tasks[t].done = true;
+      }
+      changed.notify_all();
+    }
+  };
+  std::vector<std::thread> workers;
+  const auto join = [&] {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stop = true;
+    }
+    changed.notify_all();
+    for (std::thread& w : workers) w.join();
+    workers.clear();
+  };
+  const unsigned count = static_cast<unsigned>(std::min<std::size_t>(threads, tasks.size()));
+  for (unsigned i = 0; i < count; ++i) workers.emplace_back(work);
+  try {
+    cv::Size first;  // the size of the pose's first image read (its white image)
+    for (std::size_t t = 0; t < tasks.size(); ++t) {
+      Task& task = tasks[t];
+      cv::Mat image;
+      std::exception_ptr error;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        changed.wait(lock, [&] { return task.done; });
+        image = std::move(task.image);
+        error = task.error;
+      }
+      const bool skipped = skip[task.pose] != 0;
+      if (!skipped) {
+        if (error) std::rethrow_exception(error);
+        const GrayCodeCaptureFolder::Pose& pose = capture.poses[task.pose];
+        const std::string& file = pose.files[static_cast<std::size_t>(task.index)];
+        if (t == 0 || tasks[t - 1].pose != task.pose) first = image.size();
+        if (image.size() != first)
+          throw FileError(file, "",
+                          "is " + sizeText(image.size()) + ", the sequence's first image is " +
+                              sizeText(first));
+        if (!use(task.pose, task.index, image)) {
+          std::lock_guard<std::mutex> lock(mutex);
+          skip[task.pose] = 1;
+        }
+      }
+      image.release();  // unless `use` kept it
+      std::lock_guard<std::mutex> lock(mutex);
+      ++consumed;
+      changed.notify_all();
+    }
+  } catch (...) {
+    join();
+    throw;
+  }
+  join();
+}
+
+void forEachGrayCodePose(const GrayCodeCaptureFolder& capture, unsigned threads,
+                         const std::function<void(GrayCodePose&&)>& use) {
+  GrayCodePose pose;
+  std::size_t filled = 0;
+  const auto most = std::max_element(
+      capture.poses.begin(), capture.poses.end(),
+      [](const auto& a, const auto& b) { return a.files.size() < b.files.size(); });
+  const int ahead = most == capture.poses.end() ? 1 : static_cast<int>(most->files.size()) + 4;
+  forEachGrayCodeImage(capture, threads, ahead,
+                       [&](std::size_t k, int index, const cv::Mat& image) {
+                         const GrayCodeCaptureFolder::Pose& p = capture.poses[k];
+                         if (filled == 0) {
+                           pose.name = p.name;
+                           pose.images.assign(p.files.size(), cv::Mat());
+                         }
+                         pose.images[static_cast<std::size_t>(index)] = image;
+                         if (++filled == p.files.size()) {
+                           filled = 0;
+                           use(std::move(pose));
+                           pose = {};
+                         }
+                         return true;
+                       });
 }
 
 }  // namespace air

@@ -7,6 +7,7 @@
 // layout before anything is decoded, so a missing, extra or misnamed image is reported by folder
 // and file name rather than as a failed calibration; describeGrayCodeCapture says what it
 // understood.
+#include <functional>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -48,6 +49,25 @@ GrayCodeCaptureFolder scanGrayCodeCapture(const std::string& dir, cv::Size proje
 /// The layout understood, one line: "5 pose folders (pose_0 ... pose_4), 42 images each named
 /// graycode_00.png ... graycode_41.png, in number order"; poses named otherwise are listed.
 std::string describeGrayCodeCapture(const GrayCodeCaptureFolder& capture);
+
+/// Reads an image file as 8-bit grey (cv::imread, which is safe to call from several threads).
+/// Refuses files over 256 MiB before reading them. Throws FileError naming the file.
+cv::Mat readGreyImage(const std::string& file);
+
+/// Reads the capture's images on `threads` threads (0: one per core) and hands each to `use` on
+/// the calling thread, pose by pose: its white and black images first (GrayCodeLayout's
+/// white_index, black_index), then its patterns in capture order. The readers stay at most `ahead`
+/// images ahead of `use`; `use` returning false skips the rest of that pose (not read). An image is
+/// freed when `use` returns, unless `use` kept a reference to it. Errors
+/// (FileError naming the file: unreadable, or not the size of the pose's first image) surface in
+/// that order; whatever `use` throws stops the reading.
+void forEachGrayCodeImage(
+    const GrayCodeCaptureFolder& capture, unsigned threads, int ahead,
+    const std::function<bool(std::size_t pose, int index, const cv::Mat& image)>& use);
+
+/// The same a whole pose at a time, its images in capture order (a pose and a few images ahead).
+void forEachGrayCodePose(const GrayCodeCaptureFolder& capture, unsigned threads,
+                         const std::function<void(GrayCodePose&&)>& use);
 
 /// Reads one pose's images as 8-bit grey. Throws FileError naming the file that cannot be read
 /// or whose size differs from the first image of the sequence.

@@ -1,7 +1,9 @@
 #include "calibration/graycode_decoder.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/structured_light.hpp>
@@ -23,6 +25,7 @@ double boardContrast(const cv::Mat& white, const cv::Mat& black,
                      const std::vector<cv::Point2f>& corners) {
   std::vector<cv::Point> hull;
   std::vector<cv::Point> pts;
+  pts.reserve(corners.size());
   for (const cv::Point2f& c : corners) pts.emplace_back(cvRound(c.x), cvRound(c.y));
   cv::convexHull(pts, hull);
   cv::Mat mask = cv::Mat::zeros(white.size(), CV_8UC1);
@@ -193,8 +196,6 @@ GrayCodeLocalMap GrayCodeDecoder::mapToProjector(const cv::Mat& decoded, cv::Poi
 
 GrayCodePoseCorners GrayCodeDecoder::projectorCorners(const GrayCodePose& pose,
                                                       const BoardSpec& board) const {
-  GrayCodePoseCorners r;
-  r.name = pose.name;
   if (static_cast<int>(pose.images.size()) != layout_.total_images)
     throw InvalidInput("Gray-code pose " + pose.name + ": " + std::to_string(pose.images.size()) +
                        " images, " + std::to_string(layout_.total_images) + " expected for a " +
@@ -220,13 +221,23 @@ GrayCodePoseCorners GrayCodeDecoder::projectorCorners(const GrayCodePose& pose,
                          std::to_string(im.channels()) + " channels (1 or 3 expected)");
     }
   }
-  const cv::Mat& white = gray[static_cast<size_t>(layout_.white_index)];
-  const cv::Mat& black = gray[static_cast<size_t>(layout_.black_index)];
+  GrayCodeWindows w = windows(pose.name, gray[static_cast<size_t>(layout_.white_index)],
+                              gray[static_cast<size_t>(layout_.black_index)], board);
+  if (!w.corners.reason.empty()) return w.corners;
+  const cv::Mat decoded = decodePixels(gray, w.mask);
+  return cornersFromDecoded(std::move(w), decoded);
+}
+
+GrayCodeWindows GrayCodeDecoder::windows(const std::string& name, const cv::Mat& white,
+                                         const cv::Mat& black, const BoardSpec& board) const {
+  GrayCodeWindows out;
+  GrayCodePoseCorners& r = out.corners;
+  r.name = name;
 
   r.board = detectBoardQuickly(white, board, options_.full_resolution_search);
   if (!r.board.found) {
     r.reason = "board not found in the white image: " + r.board.reason;
-    return r;
+    return out;
   }
   r.contrast = boardContrast(white, black, r.board.corners);
   if (r.contrast <= options_.black_threshold) {
@@ -237,13 +248,14 @@ GrayCodePoseCorners GrayCodeDecoder::projectorCorners(const GrayCodePose& pose,
                   "the board?)",
                   r.contrast, options_.black_threshold);
     r.reason = why;
-    return r;
+    return out;
   }
 
   // Decode only the union of the corner windows, on a lattice of window_step.
   const cv::Rect image_rect(0, 0, white.cols, white.rows);
   const int rad = options_.window_radius;
-  cv::Mat mask = cv::Mat::zeros(white.size(), CV_8UC1);
+  cv::Mat& mask = out.mask;
+  mask = cv::Mat::zeros(white.size(), CV_8UC1);
   for (const cv::Point2f& c : r.board.corners) {
     const cv::Rect w =
         cv::Rect(cvRound(c.x) - rad, cvRound(c.y) - rad, 2 * rad + 1, 2 * rad + 1) & image_rect;
@@ -256,7 +268,15 @@ GrayCodePoseCorners GrayCodeDecoder::projectorCorners(const GrayCodePose& pose,
       for (int x = 0; x < mask.cols; ++x)
         if (y % step != 0 || x % step != 0) m[x] = 0;
     }
-  const cv::Mat decoded = decodePixels(gray, mask);
+  out.white = white;
+  out.black = black;
+  return out;
+}
+
+GrayCodePoseCorners GrayCodeDecoder::cornersFromDecoded(GrayCodeWindows windows,
+                                                        const cv::Mat& decoded) const {
+  GrayCodePoseCorners r = std::move(windows.corners);
+  const cv::Mat& mask = windows.mask;
   const int window_pixels = cv::countNonZero(mask);
   int decoded_count = 0;
   for (int y = 0; y < decoded.rows; ++y) {
@@ -307,6 +327,72 @@ GrayCodePoseCorners GrayCodeDecoder::projectorCorners(const GrayCodePose& pose,
     r.reason = "patterns not decoded: " + std::to_string(decoded_count) + " of " +
                std::to_string(window_pixels) + " pixels around the corners decoded; " + r.rejection;
   return r;
+}
+
+GrayCodeBits::GrayCodeBits(const GrayCodeDecoder& decoder, const GrayCodeWindows& windows)
+    : layout_(decoder.layout()),
+      white_threshold_(decoder.options().white_threshold),
+      size_(windows.mask.size()) {
+  const int lit = decoder.options().black_threshold;
+  for (int y = 0; y < windows.mask.rows; ++y) {
+    const uchar* m = windows.mask.ptr<uchar>(y);
+    const uchar* w = windows.white.ptr<uchar>(y);
+    const uchar* b = windows.black.ptr<uchar>(y);
+    for (int x = 0; x < windows.mask.cols; ++x)
+      if (m[x] && w[x] - b[x] > lit) pixels_.push_back(y * size_.width + x);  // lit: decoded
+  }
+  gray_.assign(pixels_.size(), 0);
+  ambiguous_.assign(pixels_.size(), 0);
+  have_.assign(static_cast<std::size_t>(layout_.pattern_images), 0);
+}
+
+void GrayCodeBits::add(int index, const cv::Mat& image) {
+  CV_Assert(index >= 0 && index < layout_.pattern_images && image.type() == CV_8UC1 &&
+            image.size() == size_ && image.isContinuous());
+  const int pair = index / 2;
+  if (index % 2 == 0) {  // the pattern: its values wait for the inverse
+    pending_.assign(pixels_.size(), 0);
+    const uchar* d = image.ptr<uchar>();
+    for (std::size_t i = 0; i < pixels_.size(); ++i) pending_[i] = d[pixels_[i]];
+    pending_pair_ = pair;
+  } else {
+    CV_Assert(pending_pair_ == pair);  // the inverse right after its pattern
+    const uchar* d = image.ptr<uchar>();
+    // OpenCV's getProjPixel: a bit is the pattern brighter than its inverse; |difference| under
+    // whiteThreshold makes the pixel ambiguous. Bits are most significant first, the columns'
+    // then the rows'.
+    const int bits = layout_.column_bits + layout_.row_bits;
+    const std::uint64_t bit = std::uint64_t{1} << (bits - 1 - pair);
+    for (std::size_t i = 0; i < pixels_.size(); ++i) {
+      const int v1 = pending_[i];
+      const int v2 = d[pixels_[i]];
+      if (std::abs(v1 - v2) < white_threshold_) ambiguous_[i] = 1;
+      if (v1 > v2) gray_[i] |= bit;
+    }
+    pending_pair_ = -1;
+  }
+  have_[static_cast<std::size_t>(index)] = 1;
+}
+
+cv::Mat GrayCodeBits::decoded() const {
+  for (int i = 0; i < layout_.pattern_images; ++i) CV_Assert(have_[static_cast<std::size_t>(i)]);
+  cv::Mat out(size_, CV_32SC2, cv::Scalar(-1, -1));
+  const int row_bits = layout_.row_bits;
+  const auto binary = [](std::uint32_t g) {
+    for (std::uint32_t shift = g >> 1; shift != 0; shift >>= 1) g ^= shift;
+    return g;
+  };
+  for (std::size_t i = 0; i < pixels_.size(); ++i) {
+    if (ambiguous_[i]) continue;
+    const auto column = binary(static_cast<std::uint32_t>(gray_[i] >> row_bits));
+    const auto row = binary(static_cast<std::uint32_t>(gray_[i] & ((1u << row_bits) - 1u)));
+    if (static_cast<int>(column) >= layout_.projector.width ||
+        static_cast<int>(row) >= layout_.projector.height)
+      continue;
+    out.at<cv::Vec2i>(pixels_[i] / size_.width, pixels_[i] % size_.width) =
+        cv::Vec2i(static_cast<int>(column), static_cast<int>(row));
+  }
+  return out;
 }
 
 }  // namespace air

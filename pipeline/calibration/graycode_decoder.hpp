@@ -5,6 +5,7 @@
 // structured_light GrayCodePattern, fit a local homography from those camera pixels to their
 // projector pixels, and map the corner through it. Only the windows are decoded: the method needs
 // nothing else, and it keeps a 1280x1024 pose to a few milliseconds.
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -64,6 +65,15 @@ struct GrayCodePoseCorners {
   bool usable() const { return reason.empty(); }
 };
 
+/// What a pose's white and black images give before any pattern is read: the board, the
+/// projector's contrast on it and the corner windows to decode (`corners.reason` set when the
+/// pose cannot be decoded).
+struct GrayCodeWindows {
+  GrayCodePoseCorners corners;  ///< name, board, contrast; the corners themselves come later
+  cv::Mat mask;                 ///< CV_8UC1, the window pixels to decode
+  cv::Mat white, black;         ///< the two images (the shadow mask)
+};
+
 /// A camera point mapped into the projector through the local homography of its window.
 struct GrayCodeLocalMap {
   enum class Failure { None, TooFewDecoded, NoHomography, OutsideProjector };
@@ -95,10 +105,41 @@ class GrayCodeDecoder {
   /// Throws InvalidInput when the pose holds the wrong number of images or images of mixed size.
   GrayCodePoseCorners projectorCorners(const GrayCodePose& pose, const BoardSpec& board) const;
 
+  /// projectorCorners in its stages, for images that arrive one by one (GrayCodeBits): the
+  /// board and windows from the white and black images (CV_8UC1, one size), then the corners from
+  /// the decoded windows.
+  GrayCodeWindows windows(const std::string& name, const cv::Mat& white, const cv::Mat& black,
+                          const BoardSpec& board) const;
+  GrayCodePoseCorners cornersFromDecoded(GrayCodeWindows windows, const cv::Mat& decoded) const;
+
  private:
   GrayCodeLayout layout_;
   GrayCodeDecodeOptions options_;
   cv::Ptr<cv::structured_light::GrayCodePattern> code_;  // its header stays in the source
+};
+
+/// The windows' pixels decoded as the pattern images arrive, each image dropped once its bits are
+/// taken (a pattern waits only for its inverse): what decodePixels gives from all images at once,
+/// bit for bit (OpenCV's getProjPixel: the shadow mask, whiteThreshold, Gray to binary, range).
+class GrayCodeBits {
+ public:
+  GrayCodeBits(const GrayCodeDecoder& decoder, const GrayCodeWindows& windows);
+  /// Pattern image `index` (capture order, 0 .. pattern_images - 1, CV_8UC1, the windows' size);
+  /// an inverse (odd index) must follow its pattern.
+  void add(int index, const cv::Mat& image);
+  /// Once every pattern image was added: CV_32SC2 as GrayCodeDecoder::decodePixels.
+  cv::Mat decoded() const;
+
+ private:
+  GrayCodeLayout layout_;
+  int white_threshold_;
+  cv::Size size_;
+  std::vector<int> pixels_;          // linear indices of the lit window pixels
+  std::vector<std::uint64_t> gray_;  // per pixel: Gray-code bits, columns' then rows'
+  std::vector<unsigned char> ambiguous_;
+  std::vector<unsigned char> pending_;  // the last pattern's values, until its inverse
+  int pending_pair_ = -1;
+  std::vector<unsigned char> have_;
 };
 
 }  // namespace air

@@ -15,10 +15,15 @@ if(AIR_BUILD_BENCHMARKS)
   add_executable(air_bench_graycode ${CMAKE_CURRENT_SOURCE_DIR}/bench_graycode.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/graycode_synth.cpp)
   target_include_directories(air_bench_graycode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(air_bench_graycode PRIVATE air_warnings air::calibration opencv_imgproc
+  target_link_libraries(air_bench_graycode PRIVATE air_warnings air::calibration opencv_imgproc opencv_imgcodecs
     benchmark::benchmark_main)
   set_target_properties(air_bench_graycode PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bench)
+  if(NOT AIR_PIPELINE_ONLY)
+    # The CLI run as a user runs it, for its time and peak memory as a process of its own.
+    target_compile_definitions(air_bench_graycode PRIVATE AIR_CLI_FOR_BENCH="$<TARGET_FILE:air>")
+    add_dependencies(air_bench_graycode air)
+  endif()
 endif()
 
 # The calibration scene's boards against the projector and cameras (geometry only, no rendering),

@@ -3,7 +3,18 @@
 // The captures are rendered once, outside the timed loops.
 #include <benchmark/benchmark.h>
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "calibration/graycode_calibration.hpp"
 #include "graycode_synth.hpp"
@@ -95,4 +106,210 @@ void BM_FullImageDetectBoardOnePose(benchmark::State& state) {
 }
 BENCHMARK(BM_FullImageDetectBoardOnePose)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// From files, as `air calibrate projector --graycode --captures DIR` runs (issue 17, item 1): 5
+// board poses of 42 PNG images each, 1280x1024 grey (a 1024x768 projector: 20 Gray-code bits
+// with their inverses, white and black), written once to a temporary folder in the Python procam
+// tools' layout (graycode_00.png ...). Beside the whole job: the same job as before (cv::imread on
+// one thread), decoding alone both ways, and the CLI as a process (its peak resident memory);
+// the projector's RMS is a counter of both paths (the same images, the same fit).
+namespace files {
+
+namespace fs = std::filesystem;
+
+struct Folder {
+  air::testing::GrayCodeScene scene;
+  fs::path dir;
+  std::vector<std::string> files;
+  ~Folder() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
+/// `colour`: the images saved as 3-channel PNGs, as a colour camera's capture tool writes them.
+void fill(Folder& out, bool colour) {
+  {
+    out.scene = air::testing::airLikeGrayCodeScene({1280, 1024}, {1024, 768});
+    out.dir =
+        fs::temp_directory_path() /
+        ("air_bench_graycode_" + std::string(colour ? "rgb_" : "") + std::to_string(::getpid()));
+    fs::remove_all(out.dir);
+    const air::testing::GrayCodeRenderer renderer(out.scene);
+    const auto truth = air::testing::graycodeBoardPoses(out.scene, 5);
+    for (size_t i = 0; i < truth.size(); ++i) {
+      const GrayCodePose p =
+          renderer.render(truth[i], "pose_" + std::to_string(i), static_cast<unsigned>(i) + 1u)
+              .pose;
+      fs::create_directories(out.dir / p.name);
+      for (size_t k = 0; k < p.images.size(); ++k) {
+        const std::string number = (k < 10 ? "0" : "") + std::to_string(k);
+        const std::string path = (out.dir / p.name / ("graycode_" + number + ".png")).string();
+        if (colour) {
+          cv::Mat bgr;
+          cv::cvtColor(p.images[k], bgr, cv::COLOR_GRAY2BGR);
+          cv::imwrite(path, bgr);
+        } else {
+          cv::imwrite(path, p.images[k]);
+        }
+        out.files.push_back(path);
+      }
+    }
+  }
+}
+
+const Folder& folder() {
+  static Folder f;
+  static const bool filled = (fill(f, false), true);
+  (void)filled;
+  return f;
+}
+const Folder& colourFolder() {
+  static Folder f;
+  static const bool filled = (fill(f, true), true);
+  (void)filled;
+  return f;
+}
+
+air::GrayCodeCalibrationOptions options() {
+  air::GrayCodeCalibrationOptions o;
+  o.board = folder().scene.board;
+  o.projector = folder().scene.projector.size();
+  return o;
+}
+
+void BM_GrayCodeFromFiles5Poses(benchmark::State& state) {
+  const Folder& f = folder();
+  double rms = 0.0;
+  for (auto _ : state) {
+    const air::GrayCodeCalibration r = air::calibrateGrayCodeCapture(f.dir.string(), options());
+    rms = r.projector_rms;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["projector_rms_px"] = rms;
+  state.counters["images"] = static_cast<double>(f.files.size());
+}
+BENCHMARK(BM_GrayCodeFromFiles5Poses)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+/// The same from 3-channel PNGs (each read as grey).
+void BM_GrayCodeFromColourFiles5Poses(benchmark::State& state) {
+  const Folder& f = colourFolder();
+  double rms = 0.0;
+  for (auto _ : state) {
+    const air::GrayCodeCalibration r = air::calibrateGrayCodeCapture(f.dir.string(), options());
+    rms = r.projector_rms;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["projector_rms_px"] = rms;
+}
+BENCHMARK(BM_GrayCodeFromColourFiles5Poses)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
+/// For comparison: the same job as before session 23, one thread reading with cv::imread
+/// (libpng), pose after pose.
+void BM_GrayCodeFromFiles5PosesImreadOneThread(benchmark::State& state) {
+  const Folder& f = folder();
+  double rms = 0.0;
+  for (auto _ : state) {
+    const air::GrayCodeCaptureFolder capture =
+        air::scanGrayCodeCapture(f.dir.string(), options().projector);
+    air::GrayCodeCalibrator calibrator(options());
+    for (const auto& p : capture.poses) {
+      GrayCodePose pose;
+      pose.name = p.name;
+      for (const std::string& file : p.files)
+        pose.images.push_back(cv::imread(file, cv::IMREAD_GRAYSCALE));
+      calibrator.addPose(pose);
+    }
+    const air::GrayCodeCalibration r = calibrator.calibrate();
+    rms = r.projector_rms;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["projector_rms_px"] = rms;
+}
+BENCHMARK(BM_GrayCodeFromFiles5PosesImreadOneThread)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
+
+/// Decoding alone, the floor: every image read by forEachGrayCodePose (both cores).
+void BM_GrayCodeDecodeOnly(benchmark::State& state) {
+  const Folder& f = folder();
+  const air::GrayCodeCaptureFolder capture =
+      air::scanGrayCodeCapture(f.dir.string(), options().projector);
+  for (auto _ : state) {
+    std::size_t pixels = 0;
+    air::forEachGrayCodePose(capture, 0, [&](GrayCodePose&& p) {
+      for (const cv::Mat& m : p.images) pixels += m.total();
+    });
+    benchmark::DoNotOptimize(pixels);
+  }
+}
+BENCHMARK(BM_GrayCodeDecodeOnly)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+/// Decoding alone with cv::imread on one thread (libpng).
+void BM_GrayCodeDecodeOnlyImreadOneThread(benchmark::State& state) {
+  const Folder& f = folder();
+  for (auto _ : state) {
+    std::size_t pixels = 0;
+    for (const std::string& file : f.files)
+      pixels += cv::imread(file, cv::IMREAD_GRAYSCALE).total();
+    benchmark::DoNotOptimize(pixels);
+  }
+}
+BENCHMARK(BM_GrayCodeDecodeOnlyImreadOneThread)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
+
+#ifdef AIR_CLI_FOR_BENCH
+/// `air calibrate projector --graycode --captures DIR` as a process of its own: its wall time
+/// (process start, reading, decoding, calibrating, writing) and its peak resident memory
+/// (ru_maxrss), the figures a user sees.
+void BM_GrayCodeCliFromFiles5Poses(benchmark::State& state) {
+  const Folder& f = folder();
+  const std::string out = (f.dir / "projector.yaml").string();
+  const std::string json = (f.dir / "projector.json").string();
+  const std::string square = std::to_string(f.scene.board.square);
+  const std::string board =
+      std::to_string(f.scene.board.cols) + "x" + std::to_string(f.scene.board.rows);
+  const std::string projector =
+      std::to_string(f.scene.projector.width) + "x" + std::to_string(f.scene.projector.height);
+  std::vector<std::string> args = {
+      AIR_CLI_FOR_BENCH, "calibrate", "projector", "--graycode", "--captures", f.dir.string(),
+      "--projector",     projector,   "--board",   board,        "--square",   square,
+      "--out",           out,         "--json",    json};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  double peak = 0.0;
+  for (auto _ : state) {
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    pid_t pid = 0;
+    if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) {
+      state.SkipWithError("cannot start air");
+      break;
+    }
+    posix_spawn_file_actions_destroy(&actions);
+    int status = 0;
+    rusage usage{};
+    wait4(pid, &status, 0, &usage);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      state.SkipWithError("air calibrate projector failed");
+      break;
+    }
+    peak = std::max(peak, static_cast<double>(usage.ru_maxrss) / 1024.0);
+  }
+  state.counters["peak_rss_MiB"] = peak;
+}
+BENCHMARK(BM_GrayCodeCliFromFiles5Poses)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+#endif
+
+}  // namespace files
 }  // namespace

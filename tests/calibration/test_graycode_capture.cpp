@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "calibration/graycode_calibration.hpp"
+#include "calibration/graycode_decoder.hpp"
 #include "geometry/errors.hpp"
 #include "geometry/pose.hpp"
 #include "graycode_synth.hpp"
@@ -294,6 +295,95 @@ TEST(GrayCodeCapture, AFolderCalibratesAsTheSameImagesInMemory) {
   // A quarter-size camera sees coarser corners; still a projector within 1 % (a sanity bound
   // for the folder path: the accuracy targets are tested at full size).
   EXPECT_NEAR(from_folder.projector.fx, scene.projector.fx, 0.01 * scene.projector.fx);
+}
+
+// The windows' bits decoded as the images arrive (GrayCodeBits, the folder path) against OpenCV's
+// getProjPixel over all images at once (decodePixels, the in-memory path): the same pixels, the
+// same projector coordinates, bit for bit, on a rendered pose whose stripe edges leave some pixels
+// ambiguous. A second decoder threshold (white_threshold 12) makes more of them so.
+TEST(GrayCodeBits, DecodeTheWindowsAsOpenCvDoesFromAllImages) {
+  const testing::GrayCodeScene scene = testing::airLikeGrayCodeScene({640, 512}, {1280, 800});
+  const testing::GrayCodeRenderer renderer(scene);
+  const std::vector<Eigen::Isometry3d> truth = testing::graycodeBoardPoses(scene, 2);
+  const GrayCodePose pose = renderer.render(truth[1], "pose_1", 7u).pose;
+  for (const int threshold : {4, 12}) {
+    SCOPED_TRACE(threshold);
+    GrayCodeDecodeOptions o;
+    o.white_threshold = threshold;
+    const GrayCodeDecoder decoder(scene.projector.size(), o);
+    const GrayCodeLayout& layout = decoder.layout();
+    GrayCodeWindows w = decoder.windows(pose.name, pose.images[layout.white_index],
+                                        pose.images[layout.black_index], scene.board);
+    ASSERT_TRUE(w.corners.reason.empty()) << w.corners.reason;
+    const cv::Mat all = decoder.decodePixels(pose.images, w.mask);
+    GrayCodeBits bits(decoder, w);
+    for (int i = 0; i < layout.pattern_images; ++i)
+      bits.add(i, pose.images[static_cast<size_t>(i)].clone());  // each image its own buffer
+    const cv::Mat streamed = bits.decoded();
+    ASSERT_EQ(streamed.size(), all.size());
+    int decoded = 0;
+    int lit = cv::countNonZero(w.mask);
+    int differ = 0;
+    for (int y = 0; y < all.rows; ++y)
+      for (int x = 0; x < all.cols; ++x) {
+        const cv::Vec2i a = all.at<cv::Vec2i>(y, x);
+        const cv::Vec2i b = streamed.at<cv::Vec2i>(y, x);
+        differ += a != b ? 1 : 0;
+        decoded += a[0] >= 0 ? 1 : 0;
+      }
+    EXPECT_EQ(differ, 0);
+    EXPECT_GT(decoded, lit / 2);  // most of the windows decode
+    EXPECT_LT(decoded, lit);      // and some pixels are ambiguous or in shadow
+    // The corners from the streamed bits are those of the in-memory path.
+    const GrayCodePoseCorners from_all = decoder.projectorCorners(pose, scene.board);
+    const GrayCodePoseCorners from_bits = decoder.cornersFromDecoded(std::move(w), streamed);
+    ASSERT_EQ(from_bits.projector.size(), from_all.projector.size());
+    for (size_t i = 0; i < from_all.projector.size(); ++i)
+      EXPECT_EQ(from_bits.projector[i], from_all.projector[i]) << i;
+  }
+}
+
+// The folder reader: each pose's white and black images first, then its patterns in order; a pose
+// `use` gives up on is not read further (its unreadable image is never opened); an unreadable
+// image of a pose that is read is named; what `use` throws stops the readers.
+TEST(GrayCodeCapture, ImagesArriveWhiteAndBlackFirstAndASkippedPoseIsNotRead) {
+  TempFolder tmp("graycode_stream");
+  writeNamedCapture(tmp.path(), {"pose_0", "pose_1", "pose_2"}, 10, numbered("", 3, ".png"));
+  std::ofstream(tmp.path() / "pose_1" / "004.png", std::ios::trunc) << "not a png";
+  const GrayCodeCaptureFolder c = scanGrayCodeCapture(tmp.path().string(), kTinyProjector);
+  const GrayCodeLayout layout = GrayCodeLayout::of(kTinyProjector);  // white 8, black 9
+  for (const unsigned threads : {1u, 2u, 3u}) {
+    SCOPED_TRACE(threads);
+    std::vector<std::pair<std::size_t, int>> seen;
+    forEachGrayCodeImage(c, threads, 3, [&](std::size_t k, int index, const cv::Mat& image) {
+      EXPECT_EQ(image.at<unsigned char>(0, 0), 128 + index);  // image i holds i
+      seen.emplace_back(k, index);
+      return k != 1 || index != layout.black_index;  // give pose_1 up after its black image
+    });
+    std::vector<std::pair<std::size_t, int>> expected;
+    for (std::size_t k = 0; k < 3; ++k) {
+      expected.emplace_back(k, layout.white_index);
+      expected.emplace_back(k, layout.black_index);
+      if (k != 1)
+        for (int i = 0; i < layout.pattern_images; ++i) expected.emplace_back(k, i);
+    }
+    EXPECT_EQ(seen, expected);
+    // Read to the end, pose_1's broken image is named.
+    const FileError e = fileErrorOf([&] {
+      forEachGrayCodeImage(c, threads, 3, [](std::size_t, int, const cv::Mat&) { return true; });
+    });
+    EXPECT_EQ(e.file(), (tmp.path() / "pose_1" / "004.png").string());
+    EXPECT_NE(std::string(e.what()).find("cannot be read as an image"), std::string::npos);
+    // `use` throwing ends the reading with its exception.
+    int calls = 0;
+    EXPECT_THROW(forEachGrayCodeImage(c, threads, 3,
+                                      [&](std::size_t, int, const cv::Mat&) -> bool {
+                                        if (++calls == 4) throw InvalidInput("stop here");
+                                        return true;
+                                      }),
+                 InvalidInput);
+    EXPECT_EQ(calls, 4);
+  }
 }
 
 GrayCodeCalibration sampleResult() {

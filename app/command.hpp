@@ -26,7 +26,8 @@ const std::vector<Command>& commands();
 
 /// Adds the `--json FILE` option every computing subcommand has.
 void addJsonOption(CLI::App& sub, std::string& path);
-/// Writes `report` to `path` (pretty, atomic); does nothing for an empty path.
+/// Writes `report` to `path` (pretty, atomic); does nothing for an empty path. An object gains
+/// "peak_memory_mib", the process's peak resident memory so far (VmHWM), unless it has one.
 void writeJson(const std::string& path, const nlohmann::json& report);
 
 /// "air <version>": what --version prints and what "creator" fields say.

@@ -1,8 +1,10 @@
 #include "command.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
 #include <system_error>
 
 #include "geometry/errors.hpp"
@@ -23,8 +25,8 @@ Command consoleCommand();
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> all = {
-      simCommand(),  recordCommand(), calibrateCommand(), consoleCommand(), runCommand(),    evalCommand(),
-      playCommand(), infoCommand(),   devicesCommand(),   doctorCommand(),
+      simCommand(),  recordCommand(), calibrateCommand(), consoleCommand(), runCommand(),
+      evalCommand(), playCommand(),   infoCommand(),      devicesCommand(), doctorCommand(),
   };
   return all;
 }
@@ -34,8 +36,25 @@ void addJsonOption(CLI::App& sub, std::string& path) {
       ->type_name("FILE");
 }
 
-void writeJson(const std::string& path, const nlohmann::json& report) {
+namespace {
+
+/// The process's peak resident memory so far, MiB (Linux VmHWM: this program's own, from its
+/// start, whatever started it); 0 where /proc does not tell.
+double peakResidentMiB() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) / 1024.0;
+  return 0.0;
+}
+
+}  // namespace
+
+void writeJson(const std::string& path, const nlohmann::json& given) {
   if (path.empty()) return;
+  nlohmann::json report = given;
+  if (report.is_object() && !report.contains("peak_memory_mib"))
+    report["peak_memory_mib"] = peakResidentMiB();
   namespace fs = std::filesystem;
   const fs::path target(path);
   std::error_code ec;

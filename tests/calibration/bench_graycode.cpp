@@ -5,7 +5,6 @@
 
 #include <fcntl.h>
 #include <spawn.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -265,8 +265,8 @@ BENCHMARK(BM_GrayCodeDecodeOnlyImreadOneThread)
 
 #ifdef AIR_CLI_FOR_BENCH
 /// `air calibrate projector --graycode --captures DIR` as a process of its own: its wall time
-/// (process start, reading, decoding, calibrating, writing) and its peak resident memory
-/// (ru_maxrss), the figures a user sees.
+/// (process start, reading, decoding, calibrating, writing) and its peak resident memory (its
+/// --json's peak_memory_mib), the figures a user sees.
 void BM_GrayCodeCliFromFiles5Poses(benchmark::State& state) {
   const Folder& f = folder();
   const std::string out = (f.dir / "projector.yaml").string();
@@ -295,13 +295,18 @@ void BM_GrayCodeCliFromFiles5Poses(benchmark::State& state) {
     }
     posix_spawn_file_actions_destroy(&actions);
     int status = 0;
-    rusage usage{};
-    wait4(pid, &status, 0, &usage);
+    waitpid(pid, &status, 0);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
       state.SkipWithError("air calibrate projector failed");
       break;
     }
-    peak = std::max(peak, static_cast<double>(usage.ru_maxrss) / 1024.0);
+    // The CLI's own figure (VmHWM): ru_maxrss would count this process's memory as well, which
+    // a spawned child's high-water mark starts from until its exec.
+    std::ostringstream read;
+    read << std::ifstream(json).rdbuf();
+    const std::string text = read.str();
+    const std::size_t at = text.find("\"peak_memory_mib\":");
+    if (at != std::string::npos) peak = std::max(peak, std::stod(text.substr(at + 18)));
   }
   state.counters["peak_rss_MiB"] = peak;
 }

@@ -237,6 +237,21 @@ TEST(GrayCodeCapture, AFolderThatDoesNotFitSaysWhichFileAndWhy) {
       << e.what();
 }
 
+// A file no camera image can be (a copy gone wrong, a disk image under a .png name) is refused by
+// its size before anything is read into memory: a sparse 300 MiB file, no disk used.
+TEST(GrayCodeCapture, AnOversizedImageIsRefusedBeforeItIsRead) {
+  TempFolder tmp("graycode_huge");
+  const fs::path huge = tmp.path() / "000.png";
+  std::ofstream(huge) << "x";
+  fs::resize_file(huge, std::uintmax_t{300} << 20);
+  const FileError e = fileErrorOf([&] { readGreyImage(huge.string()); });
+  EXPECT_EQ(e.file(), huge.string());
+  EXPECT_NE(std::string(e.what()).find("is 300 MiB, more than an image of a capture can be (256 "
+                                       "MiB)"),
+            std::string::npos)
+      << e.what();
+}
+
 TEST(GrayCodeCapture, NoFolderOrNoPosesIsRefused) {
   TempFolder tmp("graycode_nofolder");
   FileError e =

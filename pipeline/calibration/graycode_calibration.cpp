@@ -1,12 +1,11 @@
 #include "calibration/graycode_calibration.hpp"
 
-#include <optional>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <opencv2/calib3d.hpp>
+#include <optional>
 
 #include "geometry/errors.hpp"
 

@@ -1,17 +1,13 @@
 #include "calibration/graycode_capture.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <condition_variable>
-#include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <map>
-#include <memory>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <thread>
 
@@ -227,11 +223,10 @@ cv::Mat readGreyImage(const std::string& file) {
 
 namespace {
 
-void checkSameSize(const std::string& file, const cv::Mat& image, const cv::Mat& first) {
-  if (image.size() != first.size())
+void checkSameSize(const std::string& file, cv::Size size, cv::Size first) {
+  if (size != first)
     throw FileError(file, "",
-                    "is " + sizeText(image.size()) + ", the sequence's first image is " +
-                        sizeText(first.size()));
+                    "is " + sizeText(size) + ", the sequence's first image is " + sizeText(first));
 }
 
 }  // namespace
@@ -242,7 +237,7 @@ GrayCodePose loadGrayCodePose(const GrayCodeCaptureFolder::Pose& pose) {
   out.images.reserve(pose.files.size());
   for (const std::string& file : pose.files) {
     cv::Mat image = readGreyImage(file);
-    if (!out.images.empty()) checkSameSize(file, image, out.images.front());
+    if (!out.images.empty()) checkSameSize(file, image.size(), out.images.front().size());
     out.images.push_back(std::move(image));
   }
   return out;
@@ -339,10 +334,7 @@ void forEachGrayCodeImage(
         const GrayCodeCaptureFolder::Pose& pose = capture.poses[task.pose];
         const std::string& file = pose.files[static_cast<std::size_t>(task.index)];
         if (t == 0 || tasks[t - 1].pose != task.pose) first = image.size();
-        if (image.size() != first)
-          throw FileError(file, "",
-                          "is " + sizeText(image.size()) + ", the sequence's first image is " +
-                              sizeText(first));
+        checkSameSize(file, image.size(), first);
         if (!use(task.pose, task.index, image)) {
           std::lock_guard<std::mutex> lock(mutex);
           skip[task.pose] = 1;

@@ -128,45 +128,32 @@ struct Folder {
 
 /// `colour`: the images saved as 3-channel PNGs, as a colour camera's capture tool writes them.
 void fill(Folder& out, bool colour) {
-  {
-    out.scene = air::testing::airLikeGrayCodeScene({1280, 1024}, {1024, 768});
-    out.dir =
-        fs::temp_directory_path() /
-        ("air_bench_graycode_" + std::string(colour ? "rgb_" : "") + std::to_string(::getpid()));
-    fs::remove_all(out.dir);
-    const air::testing::GrayCodeRenderer renderer(out.scene);
-    const auto truth = air::testing::graycodeBoardPoses(out.scene, 5);
-    for (size_t i = 0; i < truth.size(); ++i) {
-      const GrayCodePose p =
-          renderer.render(truth[i], "pose_" + std::to_string(i), static_cast<unsigned>(i) + 1u)
-              .pose;
-      fs::create_directories(out.dir / p.name);
-      for (size_t k = 0; k < p.images.size(); ++k) {
-        const std::string number = (k < 10 ? "0" : "") + std::to_string(k);
-        const std::string path = (out.dir / p.name / ("graycode_" + number + ".png")).string();
-        if (colour) {
-          cv::Mat bgr;
-          cv::cvtColor(p.images[k], bgr, cv::COLOR_GRAY2BGR);
-          cv::imwrite(path, bgr);
-        } else {
-          cv::imwrite(path, p.images[k]);
-        }
-        out.files.push_back(path);
-      }
+  out.scene = air::testing::airLikeGrayCodeScene({1280, 1024}, {1024, 768});
+  out.dir = fs::temp_directory_path() / ("air_bench_graycode_" + std::string(colour ? "rgb_" : "") +
+                                         std::to_string(::getpid()));
+  fs::remove_all(out.dir);
+  const air::testing::GrayCodeRenderer renderer(out.scene);
+  const auto truth = air::testing::graycodeBoardPoses(out.scene, 5);
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const GrayCodePose p =
+        renderer.render(truth[i], "pose_" + std::to_string(i), static_cast<unsigned>(i) + 1u).pose;
+    fs::create_directories(out.dir / p.name);
+    for (size_t k = 0; k < p.images.size(); ++k) {
+      const std::string number = (k < 10 ? "0" : "") + std::to_string(k);
+      const std::string path = (out.dir / p.name / ("graycode_" + number + ".png")).string();
+      cv::Mat image = p.images[k];
+      if (colour) cv::cvtColor(p.images[k], image, cv::COLOR_GRAY2BGR);
+      cv::imwrite(path, image);
+      out.files.push_back(path);
     }
   }
 }
 
-const Folder& folder() {
-  static Folder f;
-  static const bool filled = (fill(f, false), true);
-  (void)filled;
-  return f;
-}
-const Folder& colourFolder() {
-  static Folder f;
-  static const bool filled = (fill(f, true), true);
-  (void)filled;
+/// The grey folder, or (`colour`) the 3-channel one; each written when first asked for.
+const Folder& folder(bool colour = false) {
+  static Folder folders[2];
+  Folder& f = folders[colour ? 1 : 0];
+  if (f.files.empty()) fill(f, colour);
   return f;
 }
 
@@ -177,8 +164,7 @@ air::GrayCodeCalibrationOptions options() {
   return o;
 }
 
-void BM_GrayCodeFromFiles5Poses(benchmark::State& state) {
-  const Folder& f = folder();
+void fromFiles(benchmark::State& state, const Folder& f) {
   double rms = 0.0;
   for (auto _ : state) {
     const air::GrayCodeCalibration r = air::calibrateGrayCodeCapture(f.dir.string(), options());
@@ -188,18 +174,15 @@ void BM_GrayCodeFromFiles5Poses(benchmark::State& state) {
   state.counters["projector_rms_px"] = rms;
   state.counters["images"] = static_cast<double>(f.files.size());
 }
+
+void BM_GrayCodeFromFiles5Poses(benchmark::State& state) {
+  fromFiles(state, folder());
+}
 BENCHMARK(BM_GrayCodeFromFiles5Poses)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 /// The same from 3-channel PNGs (each read as grey).
 void BM_GrayCodeFromColourFiles5Poses(benchmark::State& state) {
-  const Folder& f = colourFolder();
-  double rms = 0.0;
-  for (auto _ : state) {
-    const air::GrayCodeCalibration r = air::calibrateGrayCodeCapture(f.dir.string(), options());
-    rms = r.projector_rms;
-    benchmark::DoNotOptimize(r);
-  }
-  state.counters["projector_rms_px"] = rms;
+  fromFiles(state, folder(true));
 }
 BENCHMARK(BM_GrayCodeFromColourFiles5Poses)
     ->Unit(benchmark::kMillisecond)

@@ -47,14 +47,21 @@ std::string indexName(int i) {
   return name;
 }
 
-/// Pose folders of tiny images, `count` images each.
-void writeTinyCapture(const fs::path& dir, const std::vector<std::string>& poses, int count) {
+/// Pose folders whose images are named `name(i)` for i = 0 .. count-1.
+template <typename Name>
+void writeNamedCapture(const fs::path& dir, const std::vector<std::string>& poses, int count,
+                       Name name) {
   const cv::Mat image(6, 8, CV_8UC1, cv::Scalar(128));
   for (const std::string& p : poses) {
     fs::create_directories(dir / p);
     for (int i = 0; i < count; ++i)
-      ASSERT_TRUE(cv::imwrite((dir / p / indexName(i)).string(), image));
+      ASSERT_TRUE(cv::imwrite((dir / p / name(i)).string(), image + i));  // image i holds i
   }
+}
+
+/// Pose folders of tiny 8x6 images named 000.png, 001.png, ..., `count` each.
+void writeTinyCapture(const fs::path& dir, const std::vector<std::string>& poses, int count) {
+  writeNamedCapture(dir, poses, count, indexName);
 }
 
 /// Runs `f`, which must throw FileError; returns it.
@@ -137,18 +144,6 @@ TEST(GrayCodeCapture, MisnamedAndDuplicatedImagesAreNamed) {
   cv::imwrite((tmp.path() / "b" / "pose_a" / "3.png").string(), cv::Mat(6, 8, CV_8UC1));
   e = fileErrorOf([&] { scanGrayCodeCapture((tmp.path() / "b").string(), kTinyProjector); });
   EXPECT_NE(std::string(e.what()).find("same projection index as"), std::string::npos) << e.what();
-}
-
-/// Pose folders whose images are named `name(i)` for i = 0 .. count-1.
-template <typename Name>
-void writeNamedCapture(const fs::path& dir, const std::vector<std::string>& poses, int count,
-                       Name name) {
-  const cv::Mat image(6, 8, CV_8UC1, cv::Scalar(128));
-  for (const std::string& p : poses) {
-    fs::create_directories(dir / p);
-    for (int i = 0; i < count; ++i)
-      ASSERT_TRUE(cv::imwrite((dir / p / name(i)).string(), image + i));  // image i holds i
-  }
 }
 
 /// prefix + i zero-padded to `digits` + ext: numbered("img_", 4, ".jpg")(7) is img_0007.jpg.
